@@ -1,0 +1,39 @@
+"""Subcommand modules of the ``workbench`` CLI and the helpers they share."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any, Callable
+
+from ..records import to_plain
+
+
+def add_json_flag(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+
+
+def emit(args: argparse.Namespace, result: Any, text: Callable[[Any], str] | str) -> int:
+    """Print ``result`` as JSON (``--json``) or as the text ``text(result)``; return 0."""
+    if getattr(args, "json", False):
+        json.dump(to_plain(result), sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write("\n")
+    else:
+        sys.stdout.write((text(result) if callable(text) else text).rstrip("\n") + "\n")
+    return 0
+
+
+def table(rows: list[list[Any]], header: list[str]) -> str:
+    """A plain fixed-width text table."""
+    cells = [[str(c) for c in header]] + [[_fmt(c) for c in r] for r in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)) for r in cells]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def _fmt(c: Any) -> str:
+    if isinstance(c, float):
+        return f"{c:.4g}"
+    return str(c)
