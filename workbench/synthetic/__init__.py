@@ -1,0 +1,1 @@
+"""Generators of synthetic, labelled data sets (tensile sessions, TTC runs, ...)."""
