@@ -1,0 +1,267 @@
+"""Flat-track (TTC / Calspan TIRF) run files -> :class:`TTCRun` records in SI, SAE J670 tire axes.
+
+Two forms, both unit systems:
+
+* ASCII ``.dat``: tab-delimited; line 1 a title, line 2 the channel names, line 3 their units,
+  data from line 4.
+* MATLAB ``.mat``: one vector per channel, named by the channel, with the names and units
+  alongside: a ``channel`` struct with fields ``name`` and ``units`` (the TTC's layout), or
+  top-level ``names`` and ``units`` cell/char arrays.
+
+Channels (TTC names): ET V N SA IA RL RE P FX FY FZ MX MZ NFX NFY RST TSTI TSTC TSTO AMBTMP SR,
+optional SL and RUN. USCS files use s, mph, rpm, deg, in, psi, lb, ft-lb, degF; SI files s, kph,
+rpm, deg, cm, kPa, N, N-m, degC. Every unit is converted through :mod:`workbench.units`.
+
+Axes. The Calspan files are in the SAE J670 tire axis system (x forward, y right, z down): a
+loaded tire has FZ < 0 (the road pushes up) and FY has the sign opposite to SA. The record keeps
+SAE J670 by default (the study's, section 2.1); ``axes="iso-w"`` gives ISO-W (y left, z up: FY,
+FZ, MZ and SA change sign; FX, MX, IA and the slip ratios do not). The reader checks the file's
+signs and refuses a file whose FZ is positive under load or whose FY follows SA, instead of
+guessing.
+
+Slip ratios, both named: ``sr_loaded`` = omega R_L / v - 1 (SR, the one the machine controls,
+study eq. 6.4) and ``sx_sae`` = omega R_e / v - 1 (SL, study eq. 6.3).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..records import Provenance, Record, sha256_file
+from ..units import canonical_unit, dimension_of, to_si
+
+#: TTC channel -> (record field, physical dimension). Angles stay in degrees (the name says so).
+CHANNELS: dict[str, tuple[str, str]] = {
+    "ET": ("elapsed_time_s", "time"),
+    "V": ("road_speed_m_per_s", "velocity"),
+    "N": ("wheel_speed_rad_per_s", "angular_velocity"),
+    "SA": ("slip_angle_deg", "angle"),
+    "IA": ("inclination_angle_deg", "angle"),
+    "RL": ("loaded_radius_m", "length"),
+    "RE": ("effective_radius_m", "length"),
+    "P": ("pressure_Pa", "pressure"),
+    "FX": ("fx_N", "force"),
+    "FY": ("fy_N", "force"),
+    "FZ": ("fz_N", "force"),
+    "MX": ("mx_Nm", "moment"),
+    "MZ": ("mz_Nm", "moment"),
+    "NFX": ("nfx", "dimensionless"),
+    "NFY": ("nfy", "dimensionless"),
+    "RST": ("road_temperature_K", "temperature"),
+    "TSTI": ("tread_temperature_inner_K", "temperature"),
+    "TSTC": ("tread_temperature_centre_K", "temperature"),
+    "TSTO": ("tread_temperature_outer_K", "temperature"),
+    "AMBTMP": ("ambient_temperature_K", "temperature"),
+    "SR": ("sr_loaded", "dimensionless"),
+    "SL": ("sx_sae", "dimensionless"),
+    "RUN": ("run_number", "dimensionless"),
+}
+REQUIRED = ("ET", "V", "N", "SA", "IA", "RL", "RE", "P", "FX", "FY", "FZ", "MX", "MZ", "NFX", "NFY",
+            "RST", "TSTI", "TSTC", "TSTO", "AMBTMP", "SR")
+OPTIONAL = ("SL", "RUN")
+AXES = ("sae", "iso-w")
+#: channels whose sign flips from SAE J670 to ISO-W (y and z axes reversed)
+_ISO_FLIP = ("SA", "FY", "FZ", "MZ")
+#: file units (canonical) of each unit system, for the record's ``unit_system`` label
+_USCS = {"mph", "in", "psi", "lb", "lbf", "ft-lb", "degF"}
+_SI = {"kph", "km/h", "cm", "kPa", "N", "N-m", "degC"}
+
+
+@dataclasses.dataclass(frozen=True)
+class TTCRun(Record):
+    """One flat-track run: every channel as an SI numpy array, named by quantity and unit.
+
+    ``channels`` maps a field name of :data:`CHANNELS` (``fy_N``, ``slip_angle_deg``, ...) to its
+    samples; ``file_units`` the units the file declared per TTC channel; ``axes`` the tire axis
+    system of the forces and angles ("sae" = SAE J670 or "iso-w").
+    """
+
+    path: str
+    title: str
+    channels: dict[str, np.ndarray]
+    file_units: dict[str, str]
+    unit_system: str              # "USCS", "SI" or "mixed"
+    axes: str = "sae"
+    provenance: Provenance = dataclasses.field(default_factory=Provenance)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.channels[name]
+
+    @property
+    def n_samples(self) -> int:
+        return len(self.channels["elapsed_time_s"])
+
+    @property
+    def load_N(self) -> np.ndarray:
+        """Normal load as a positive magnitude (compression), whichever the axes."""
+        return -self.channels["fz_N"] if self.axes == "sae" else self.channels["fz_N"].copy()
+
+
+def read_ttc(path: str | Path, dataset=None, axes: str = "sae") -> TTCRun:
+    """Read a TTC run file (``.dat`` or ``.mat``) into a :class:`TTCRun` (SI, ``axes``).
+
+    ``dataset`` (a :class:`~workbench.catalogue.Dataset`) may mark the run synthetic and supply
+    ``[test] axes``; an unknown suffix, a truncated line, a missing channel or an unknown unit is
+    an :class:`InputError` naming the file and the line or channel.
+    """
+    path = Path(path)
+    if axes not in AXES:
+        raise InputError(f"axes must be one of {AXES}, got '{axes}'", path=path)
+    if not path.is_file():
+        raise InputError("file not found", path=path)
+    suffix = path.suffix.lower()
+    if suffix == ".dat":
+        title, raw, units = _parse_dat(path)
+    elif suffix == ".mat":
+        title, raw, units = _parse_mat(path)
+    else:
+        raise InputError(f"unknown TTC file type '{path.suffix}' (expected .dat or .mat)", path=path)
+    channels, file_units = _to_si(path, raw, units)
+    _check_signs(path, channels)
+    if axes == "iso-w":
+        for ttc in _ISO_FLIP:
+            channels[CHANNELS[ttc][0]] = -channels[CHANNELS[ttc][0]]
+    synthetic = bool(getattr(dataset, "synthetic", False)) or "synthetic" in title.lower()
+    prov = Provenance(inputs={str(path): sha256_file(path)}, parameters={"axes": axes},
+                      synthetic=synthetic)
+    return TTCRun(path=str(path), title=title, channels=channels, file_units=file_units,
+                  unit_system=_unit_system(file_units), axes=axes, provenance=prov)
+
+
+def _parse_dat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
+    lines = path.read_text(errors="replace").splitlines()
+    if len(lines) < 4:
+        raise InputError(f"only {len(lines)} lines; expected a title, channel names, units and data",
+                         path=path)
+    title = lines[0].strip()
+    names = [n.strip() for n in lines[1].split("\t")]
+    units = [u.strip() for u in lines[2].split("\t")]
+    if len(units) != len(names):
+        raise InputError(f"{len(units)} units for {len(names)} channels", path=path, line=3)
+    rows = []
+    for i, line in enumerate(lines[3:], start=4):
+        if not line.strip():
+            continue
+        fields = line.split("\t")
+        if len(fields) != len(names):
+            raise InputError(f"{len(fields)} fields, expected {len(names)} (truncated file?)",
+                             path=path, line=i)
+        try:
+            rows.append([float(f) for f in fields])
+        except ValueError:
+            bad = next(n for n, f in zip(names, fields) if not _is_number(f))
+            raise InputError("value is not a number", path=path, line=i, channel=bad) from None
+    if not rows:
+        raise InputError("no data lines after the units line", path=path)
+    data = np.asarray(rows, dtype=float)
+    return title, {n: data[:, k] for k, n in enumerate(names)}, dict(zip(names, units))
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def _parse_mat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
+    import scipy.io
+
+    try:
+        mat = scipy.io.loadmat(str(path), squeeze_me=True, struct_as_record=False)
+    except Exception as exc:  # scipy raises several types for a damaged file
+        raise InputError(f"not a readable MATLAB file ({type(exc).__name__}: {exc})".splitlines()[0],
+                         path=path) from None
+    names, units = _mat_names_units(path, mat)
+    raw = {}
+    for name in names:
+        if name not in mat:
+            raise InputError("channel listed in the names has no vector", path=path, channel=name)
+        vec = np.atleast_1d(np.asarray(mat[name], dtype=float)).ravel()
+        raw[name] = vec
+    lengths = {n: len(v) for n, v in raw.items()}
+    if len(set(lengths.values())) > 1:
+        shortest = min(lengths, key=lengths.get)
+        raise InputError(f"{lengths[shortest]} samples, others have {max(lengths.values())} "
+                         "(truncated file?)", path=path, channel=shortest)
+    title = _mat_text(mat.get("testid", mat.get("title", "")))
+    return title, raw, dict(zip(names, units))
+
+
+def _mat_names_units(path: Path, mat: dict) -> tuple[list[str], list[str]]:
+    """Channel names and units from a ``channel`` struct or ``names``/``units`` arrays."""
+    if "channel" in mat and hasattr(mat["channel"], "name") and hasattr(mat["channel"], "units"):
+        names, units = mat["channel"].name, mat["channel"].units
+    elif "names" in mat and "units" in mat:
+        names, units = mat["names"], mat["units"]
+    else:
+        raise InputError("no channel names and units (expected a 'channel' struct with 'name' and "
+                         "'units', or 'names' and 'units' arrays)", path=path)
+    names, units = _mat_strings(names), _mat_strings(units)
+    if len(names) != len(units):
+        raise InputError(f"{len(units)} units for {len(names)} channel names", path=path)
+    return names, units
+
+
+def _mat_strings(value) -> list[str]:
+    arr = np.atleast_1d(np.asarray(value, dtype=object))
+    return [_mat_text(v) for v in arr.ravel()]
+
+
+def _mat_text(value) -> str:
+    if isinstance(value, np.ndarray):
+        return "".join(str(v) for v in value.ravel()).strip()
+    return str(value).strip()
+
+
+def _to_si(path: Path, raw: dict[str, np.ndarray], units: dict[str, str]):
+    for ttc in REQUIRED:
+        if ttc not in raw:
+            raise InputError("required channel missing", path=path, channel=ttc)
+    channels, file_units = {}, {}
+    for ttc in REQUIRED + OPTIONAL:
+        if ttc not in raw:
+            continue
+        field, dim = CHANNELS[ttc]
+        unit = units[ttc]
+        try:
+            found = dimension_of(unit)
+        except InputError:
+            raise InputError(f"unknown unit '{unit}'", path=path, channel=ttc) from None
+        if found != dim:
+            raise InputError(f"unit '{unit}' is a {found}, expected a {dim}", path=path, channel=ttc)
+        values = raw[ttc]
+        if not np.all(np.isfinite(values)):
+            first = int(np.flatnonzero(~np.isfinite(values))[0])
+            raise InputError(f"non-numeric value at sample {first + 1}", path=path, channel=ttc)
+        channels[field] = np.asarray(to_si(values, unit, dim), dtype=float)
+        file_units[ttc] = canonical_unit(unit)
+    for angle in ("slip_angle_deg", "inclination_angle_deg"):  # stored in degrees by name
+        channels[angle] = np.degrees(channels[angle])
+    return channels, file_units
+
+
+def _check_signs(path: Path, ch: dict[str, np.ndarray]) -> None:
+    """Calspan/SAE J670 signs: FZ < 0 under load, FY opposite to SA over a sweep."""
+    fz = ch["fz_N"]
+    if np.median(fz) > 0:
+        raise InputError("FZ is positive under load; expected the Calspan/SAE J670 sign (FZ < 0)",
+                         path=path, channel="FZ")
+    sa = ch["slip_angle_deg"]
+    if np.ptp(sa) > 2.0:
+        loaded = -fz > 0.2 * np.median(-fz)
+        r = np.corrcoef(sa[loaded], ch["fy_N"][loaded])[0, 1]
+        if r > 0.5:
+            raise InputError(f"FY follows SA (correlation {r:.2f}); expected the Calspan/SAE J670 "
+                             "sign (FY opposite to SA)", path=path, channel="FY")
+
+
+def _unit_system(file_units: dict[str, str]) -> str:
+    found = set(file_units.values())
+    uscs, si = bool(found & _USCS), bool(found & _SI)
+    return "USCS" if uscs and not si else "SI" if si and not uscs else "mixed"
