@@ -1,0 +1,81 @@
+"""Grey-level interpolation by bicubic B-splines: the sub-pixel image model of IC-GN.
+
+The image is represented as ``I(x, y) = sum_kl c_kl beta3(x - l) beta3(y - k)`` with the cubic
+B-spline ``beta3`` and coefficients ``c`` from the exact interpolating prefilter (Unser 1999,
+"Splines: a perfect fit", IEEE Signal Proc. Mag. 16(6), eq. 6), so ``I`` passes through every
+pixel and is C2 between them. Measured on the synthetic speckle of :mod:`workbench.dic.speckle`
+(``benchmarks/dic_speed.py``): the sub-pixel bias of a rigid shift stays below 0.002 px, where
+``cv2.remap`` with ``INTER_CUBIC`` (Keys kernel, coordinates quantised to 1/32 px) shows about
+ten times more; that is why the evaluation goes through ``scipy.ndimage`` on prefiltered
+coefficients and not through OpenCV.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+
+def worker_count() -> int:
+    """Cores this process may use (the DIC batches split into this many threads)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - non-Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class BSplineImage:
+    """One image as bicubic B-spline coefficients, evaluated at arbitrary points.
+
+    ``values(x, y)`` interpolates at pixel coordinates (x to the right, y down, pixel centres at
+    integers). ``gradients()`` returns the exact derivatives of the interpolant at the pixel
+    centres: ``dI/dx = c * ([1, 0, -1]/2 along x) * ([1, 4, 1]/6 along y)`` (and transposed),
+    the derivative of ``beta3`` sampled at the knots.
+    """
+
+    def __init__(self, image: np.ndarray):
+        from scipy import ndimage
+
+        self.image = np.asarray(image, dtype=np.float64)
+        self.shape = self.image.shape
+        self.coeffs = ndimage.spline_filter(self.image, order=3, mode="mirror").astype(np.float32)
+        self._gradients: tuple[np.ndarray, np.ndarray] | None = None
+
+    def values(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """I(x, y) at points of any shape (float32); split over threads for big batches."""
+        from scipy import ndimage
+
+        shape = np.shape(x)
+        xf = np.ascontiguousarray(x, dtype=np.float64).ravel()
+        yf = np.ascontiguousarray(y, dtype=np.float64).ravel()
+        out = np.empty(xf.size, dtype=np.float32)
+
+        def run(sl: slice) -> None:
+            ndimage.map_coordinates(self.coeffs, (yf[sl], xf[sl]), output=out[sl], order=3,
+                                    mode="mirror", prefilter=False)
+
+        workers = worker_count()
+        if workers == 1 or xf.size < 200_000:
+            run(slice(None))
+        else:
+            bounds = np.linspace(0, xf.size, workers + 1).astype(int)
+            with ThreadPoolExecutor(workers) as pool:
+                list(pool.map(run, [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]))
+        return out.reshape(shape)
+
+    def gradients(self) -> tuple[np.ndarray, np.ndarray]:
+        """(dI/dx, dI/dy) at every pixel centre, float32, exact for the B-spline interpolant."""
+        if self._gradients is None:
+            from scipy import ndimage
+
+            c = self.coeffs.astype(np.float64)
+            deriv = np.array([-0.5, 0.0, 0.5])
+            smooth = np.array([1.0, 4.0, 1.0]) / 6.0
+            gx = ndimage.correlate1d(ndimage.correlate1d(c, deriv, axis=1, mode="mirror"),
+                                     smooth, axis=0, mode="mirror")
+            gy = ndimage.correlate1d(ndimage.correlate1d(c, deriv, axis=0, mode="mirror"),
+                                     smooth, axis=1, mode="mirror")
+            self._gradients = (gx.astype(np.float32), gy.astype(np.float32))
+        return self._gradients

@@ -1,0 +1,305 @@
+"""Segmenting a flat-track run: warm-up, steady conditions, sweeps, and the curves per condition.
+
+1. Kind: a drive/brake run sweeps the slip ratio SR (2-98 % range above ``sr_sweep_min``), a
+   cornering run the slip angle SA (range above ``sa_sweep_min_deg``); neither is an error.
+2. Steady conditions: each condition variable (pressure, load, inclination, road speed, and for
+   drive/brake runs the slip angle) is clustered into nominal levels: the modes of a histogram of
+   bin width ``tolerance/2`` holding at least ``min_dwell_s`` of samples, merged when adjacent
+   (or the nominal levels given). A sample is steady when every variable is within its tolerance
+   of a level; a block is a contiguous stretch of one combination lasting ``min_dwell_s``.
+3. Warm-up: everything before the first steady block (or before ``warmup_s`` when given).
+4. Sweeps: in each block the slip signal is split at its turning points (a reversal counts once
+   the signal has come back by ``reversal_fraction`` of the block's slip range); each piece is a
+   sweep labelled "up" (slip increasing) or "down".
+5. Curves: per condition and direction all sweep samples are averaged in bins of the slip axis
+   (``bin_width``, bins centred on multiples of it, at least ``min_bin_count`` samples); the
+   direction-averaged curve is the mean of up and down where both exist; the study's single curve
+   (section 6.4: negative to positive sweep; section 6.5: up for SR < 0, down for SR > 0).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..errors import InputError
+from ..io.ttc import TTCRun
+from ..records import Provenance, Record
+from .curves import SlipSweep
+
+
+@dataclasses.dataclass(frozen=True)
+class Tolerances(Record):
+    """Half-widths within which a sample belongs to a nominal level."""
+
+    pressure_Pa: float = 5.0e3
+    load_N: float = 100.0
+    ia_deg: float = 0.5
+    speed_m_per_s: float = 1.5
+    slip_angle_deg: float = 0.5
+
+
+@dataclasses.dataclass(frozen=True)
+class Condition(Record):
+    """A steady condition: median values over its blocks, and where it was held."""
+
+    index: int
+    kind: str
+    pressure_Pa: float
+    load_N: float
+    ia_deg: float
+    speed_m_per_s: float
+    slip_angle_deg: float           # fixed SA of a drive/brake condition (0 for cornering)
+    duration_s: float
+    blocks_s: tuple[tuple[float, float], ...]
+    n_up: int
+    n_down: int
+
+
+@dataclasses.dataclass(frozen=True)
+class Sweep(Record):
+    condition: int
+    direction: str                  # "up" | "down"
+    start_s: float
+    end_s: float
+    slip_start: float
+    slip_end: float
+
+
+@dataclasses.dataclass(frozen=True)
+class Segmentation(Record):
+    kind: str
+    slip_quantity: str
+    warmup_end_s: float
+    conditions: tuple[Condition, ...]
+    sweeps: tuple[Sweep, ...]
+    sample_condition: np.ndarray = dataclasses.field(metadata={"json": False})  # -1: none
+    sample_sweep: np.ndarray = dataclasses.field(metadata={"json": False})      # -1: none
+    provenance: Provenance = dataclasses.field(default_factory=Provenance)
+
+
+_VARIABLES = ("pressure_Pa", "load_N", "ia_deg", "speed_m_per_s", "slip_angle_deg")
+
+
+def run_kind(run: TTCRun, sr_sweep_min: float = 0.06, sa_sweep_min_deg: float = 3.0) -> str:
+    """"drive-brake" if SR is swept, "cornering" if SA is, else an InputError (no sweep)."""
+    lo, hi = np.percentile(run["sr_loaded"], [2, 98])
+    if hi - lo > sr_sweep_min:
+        return "drive-brake"
+    lo, hi = np.percentile(run["slip_angle_deg"], [2, 98])
+    if hi - lo > sa_sweep_min_deg:
+        return "cornering"
+    raise InputError(f"no sweep: SA spans {hi - lo:.2g} deg and SR less than {sr_sweep_min}; "
+                     "expected a slip-angle or slip-ratio sweep", path=run.path, channel="SA")
+
+
+def _variables(run: TTCRun) -> dict[str, np.ndarray]:
+    return {"pressure_Pa": run["pressure_Pa"], "load_N": run.load_N,
+            "ia_deg": run["inclination_angle_deg"], "speed_m_per_s": run["road_speed_m_per_s"],
+            "slip_angle_deg": run["slip_angle_deg"]}
+
+
+def nominal_levels(values: np.ndarray, tolerance: float, min_count: int) -> np.ndarray:
+    """Levels a signal dwells at: histogram modes (bin ``tolerance/2``) with >= ``min_count``
+    samples, adjacent bins merged, each level the median of its samples."""
+    width = tolerance / 2
+    idx = np.floor(values / width).astype(np.int64)
+    bins, counts = np.unique(idx, return_counts=True)
+    dense = bins[counts >= max(min_count // 4, 1)]
+    levels, group = [], []
+    for b in dense:
+        if group and b != group[-1] + 1:
+            levels.append(group)
+            group = []
+        group.append(b)
+    if group:
+        levels.append(group)
+    out = []
+    for g in levels:
+        sel = (idx >= g[0]) & (idx <= g[-1])
+        if sel.sum() >= min_count:
+            out.append(float(np.median(values[sel])))
+    return np.asarray(out)
+
+
+def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s: float = 5.0,
+                warmup_s: float | None = None, nominal: dict[str, list[float]] | None = None,
+                reversal_fraction: float = 0.2, min_sweep_fraction: float = 0.3) -> Segmentation:
+    """Conditions and sweeps of ``run`` (see the module docstring)."""
+    kind = run_kind(run)
+    slip_q = "slip_angle_deg" if kind == "cornering" else "sr_loaded"
+    t = run["elapsed_time_s"]
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+    min_count = max(int(round(min_dwell_s / dt)), 3)
+    variables = _variables(run)
+    names = [v for v in _VARIABLES if kind == "drive-brake" or v != "slip_angle_deg"]
+    after = t >= (warmup_s if warmup_s is not None else -np.inf)
+    labels = np.zeros((len(t), len(names)), dtype=np.int64)
+    steady = after.copy()
+    levels_of = {}
+    for k, name in enumerate(names):
+        tol = getattr(tolerances, name)
+        x = variables[name]
+        if nominal and name in nominal:
+            levels = np.asarray(nominal[name], float)
+        else:
+            levels = nominal_levels(x[after], tol, min_count)
+        if levels.size == 0:
+            raise InputError(f"no steady level of {name} lasting {min_dwell_s} s", path=run.path)
+        nearest = np.argmin(np.abs(x[:, None] - levels[None, :]), axis=1)
+        steady &= np.abs(x - levels[nearest]) <= tol
+        labels[:, k] = nearest
+        levels_of[name] = levels
+    blocks = _blocks(steady, labels, min_count)
+    if not blocks:
+        raise InputError(f"no steady condition lasting {min_dwell_s} s", path=run.path)
+    warmup_end = t[blocks[0][0]] if warmup_s is None else max(warmup_s, float(t[0]))
+    slip = run[slip_q]
+    combos: dict[tuple, list[tuple[int, int]]] = {}
+    for i0, i1 in blocks:
+        combos.setdefault(tuple(labels[i0]), []).append((i0, i1))
+    sample_condition = np.full(len(t), -1)
+    sample_sweep = np.full(len(t), -1)
+    conditions, sweeps = [], []
+    for key, spans in sorted(combos.items(), key=lambda kv: kv[1][0][0]):
+        sw = []
+        for i0, i1 in spans:
+            for a, b in _split_sweeps(slip[i0:i1], reversal_fraction):
+                s0, s1 = slip[i0 + a], slip[i0 + b - 1]
+                if np.ptp(slip[i0:i1]) == 0 or abs(s1 - s0) < min_sweep_fraction * np.ptp(slip[i0:i1]):
+                    continue
+                sw.append((i0 + a, i0 + b, "up" if s1 > s0 else "down"))
+        if not sw:
+            continue
+        cidx = len(conditions)
+        sel = np.concatenate([np.arange(a, b) for a, b in spans])
+        med = {n: float(np.median(variables[n][sel])) for n in _VARIABLES}
+        for a, b, d in sw:
+            sample_sweep[a:b] = len(sweeps)
+            sweeps.append(Sweep(cidx, d, float(t[a]), float(t[b - 1]), float(slip[a]), float(slip[b - 1])))
+        sample_condition[sel] = cidx
+        conditions.append(Condition(
+            index=cidx, kind=kind, pressure_Pa=med["pressure_Pa"], load_N=med["load_N"],
+            ia_deg=med["ia_deg"], speed_m_per_s=med["speed_m_per_s"],
+            slip_angle_deg=med["slip_angle_deg"] if kind == "drive-brake" else 0.0,
+            duration_s=float(sum(t[b - 1] - t[a] for a, b in spans)),
+            blocks_s=tuple((float(t[a]), float(t[b - 1])) for a, b in spans),
+            n_up=sum(d == "up" for *_, d in sw), n_down=sum(d == "down" for *_, d in sw)))
+    if not conditions:
+        raise InputError(f"no sweep of {slip_q} in any steady condition", path=run.path)
+    prov = run.provenance.merged(parameters={"segmentation": {
+        "tolerances": tolerances.to_dict(), "min_dwell_s": min_dwell_s, "warmup_s": warmup_s,
+        "reversal_fraction": reversal_fraction, "min_sweep_fraction": min_sweep_fraction}})
+    return Segmentation(kind=kind, slip_quantity=slip_q, warmup_end_s=float(warmup_end),
+                        conditions=tuple(conditions), sweeps=tuple(sweeps),
+                        sample_condition=sample_condition, sample_sweep=sample_sweep, provenance=prov)
+
+
+def _blocks(steady: np.ndarray, labels: np.ndarray, min_count: int) -> list[tuple[int, int]]:
+    """Contiguous [start, end) stretches of steady samples with one label, >= min_count long."""
+    change = np.ones(len(steady), bool)
+    change[1:] = (steady[1:] != steady[:-1]) | np.any(labels[1:] != labels[:-1], axis=1)
+    starts = np.flatnonzero(change)
+    ends = np.append(starts[1:], len(steady))
+    return [(int(a), int(b)) for a, b in zip(starts, ends) if steady[a] and b - a >= min_count]
+
+
+def _split_sweeps(x: np.ndarray, reversal_fraction: float) -> list[tuple[int, int]]:
+    """[start, end) pieces of ``x`` between turning points (zig-zag with a reversal threshold)."""
+    if len(x) < 3 or np.ptp(x) == 0:
+        return []
+    threshold = reversal_fraction * np.ptp(x)
+    turns = [0]
+    ext_i, trend = 0, 0
+    for i in range(1, len(x)):
+        if trend >= 0 and x[i] > x[ext_i] or trend <= 0 and x[i] < x[ext_i]:
+            ext_i = i
+        elif abs(x[i] - x[ext_i]) >= threshold:
+            if trend != 0 or ext_i != 0:
+                turns.append(ext_i)
+            trend = 1 if x[i] > x[ext_i] else -1
+            ext_i = i
+    turns.append(len(x) - 1)
+    turns = sorted(set(turns))
+    return [(a, b + 1) for a, b in zip(turns[:-1], turns[1:]) if b > a]
+
+
+def default_bin_width(slip_quantity: str) -> float:
+    return 0.25 if slip_quantity == "slip_angle_deg" else 0.005
+
+
+def bin_curve(slip: np.ndarray, force: np.ndarray, width: float, min_count: int = 3,
+              extra: np.ndarray | None = None):
+    """Bin means of ``force`` (and ``extra``) on the slip axis, bins centred on k * width."""
+    k = np.round(slip / width).astype(np.int64)
+    keys, inverse, counts = np.unique(k, return_inverse=True, return_counts=True)
+    keep = counts >= min_count
+    mean = np.bincount(inverse, weights=force) / counts
+    out_extra = None if extra is None else (np.bincount(inverse, weights=extra) / counts)[keep]
+    return keys[keep] * width, mean[keep], out_extra
+
+
+def condition_curves(run: TTCRun, seg: Segmentation, condition: Condition,
+                     bin_width: float | None = None, min_bin_count: int = 3) -> dict[str, SlipSweep]:
+    """The up, down, mean and study curves of one condition (binned on the slip axis)."""
+    width = bin_width or default_bin_width(seg.slip_quantity)
+    force_ch = "fy_N" if seg.kind == "cornering" else "fx_N"
+    # records are SAE J670: an ISO-W cornering run has SA, FY and MZ reversed (so up <-> down)
+    flip = run.axes == "iso-w"
+    sign = -1.0 if flip else 1.0
+    out = {}
+    for d in ("up", "down"):
+        ids = [i for i, s in enumerate(seg.sweeps) if s.condition == condition.index and s.direction == d]
+        sel = np.isin(seg.sample_sweep, ids)
+        if not sel.any():
+            continue
+        slip_sign = sign if seg.kind == "cornering" else 1.0
+        x, f, m = bin_curve(run[seg.slip_quantity][sel] * slip_sign, run[force_ch][sel] * slip_sign,
+                            width, min_bin_count, run["mz_Nm"][sel] * sign)
+        sae_d = {"up": "down", "down": "up"}[d] if slip_sign < 0 else d
+        if len(x) >= 3:
+            out[sae_d] = _curve(run, seg, condition, sae_d, x, f, m, width)
+    if "up" in out and "down" in out:
+        up, down = out["up"], out["down"]
+        common, iu, idn = np.intersect1d(np.round(up.slip / width), np.round(down.slip / width),
+                                         return_indices=True)
+        if len(common) >= 3:
+            out["mean"] = _curve(run, seg, condition, "mean", up.slip[iu],
+                                 (up.force_N[iu] + down.force_N[idn]) / 2,
+                                 (up.mz_Nm[iu] + down.mz_Nm[idn]) / 2, width)
+        out["study"] = study_curve(up, down)
+    elif "up" in out and seg.kind == "cornering":
+        out["study"] = dataclasses.replace(out["up"], direction="study")
+    return out
+
+
+def study_curve(up: SlipSweep, down: SlipSweep) -> SlipSweep:
+    """The single curve the study validates against.
+
+    Cornering (section 6.4): the sweep from negative to positive slip angle ("up").
+    Drive/brake (section 6.5): the up sweep for SR < 0 joined to the down sweep for SR >= 0.
+    """
+    if up.kind == "cornering":
+        return dataclasses.replace(up, direction="study")
+    lo, hi = up.slip < 0, down.slip >= 0
+    return dataclasses.replace(up, direction="study", slip=np.concatenate([up.slip[lo], down.slip[hi]]),
+                               force_N=np.concatenate([up.force_N[lo], down.force_N[hi]]),
+                               mz_Nm=np.concatenate([up.mz_Nm[lo], down.mz_Nm[hi]]))
+
+
+def _curve(run, seg, c: Condition, direction, x, f, m, width) -> SlipSweep:
+    source = "synthetic" if run.provenance.synthetic else "measured"
+    return SlipSweep(kind=seg.kind, pressure_Pa=c.pressure_Pa, load_N=c.load_N, ia_deg=c.ia_deg,
+                     direction=direction, slip_quantity=seg.slip_quantity, slip=np.asarray(x),
+                     force_N=np.asarray(f), mz_Nm=np.asarray(m), slip_angle_deg=c.slip_angle_deg,
+                     speed_m_per_s=c.speed_m_per_s, source=source,
+                     label=f"{run.path} condition {c.index}",
+                     provenance=seg.provenance.merged(condition=c.index, direction=direction,
+                                                      bin_width=width))
+
+
+def all_curves(run: TTCRun, seg: Segmentation | None = None, **kwargs) -> list[tuple[Condition, dict[str, SlipSweep]]]:
+    """Every condition of ``run`` with its curves."""
+    seg = seg or segment_run(run)
+    return [(c, condition_curves(run, seg, c, **kwargs)) for c in seg.conditions]
