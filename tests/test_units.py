@@ -16,7 +16,7 @@ from workbench.units import format_quantity, from_si, parse_quantity, parse_quan
     ("3.4GPa", "pressure", 3.4e9),
     ("25 mph", "velocity", 11.176),
     ("4.953e5 psi", "pressure", 3.41498e9),
-    ("0.000105 lbf s^2/in^4", "density", 1122.1194),
+    ("0.000105 lbf s^2/in^4", "density", 1122.1240),
     ("12 deg", "angle", math.radians(12)),
     ("2.5 mm", "length", 2.5e-3),
     ("500 lbf/in", "stiffness", 87563.4),
