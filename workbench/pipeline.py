@@ -1,0 +1,117 @@
+"""The whole workflow of a study as stages: lab data -> records -> report.
+
+``reproduce("hoosier_lc0")`` runs every stage whose data is in ``lab_data/<study>/`` and whose
+module is built, and writes ``reports/<study>/index.html`` plus ``results.json`` (every
+number of the report, SI). Stages take records and return records; each is a function
+``stage(context) -> StageResult | None`` (None: no data for it in this study).
+
+    tensile/          rubber sessions      -> hyperelastic fits, material card (section 4.4.1)
+    coupons/          coupon load-displ.   -> cord modulus by inverse FE (sections 4.4.2-4.4.3)
+    load_deflection/  tire load frame      -> spring rates (section 5.2)
+    flat_track/       TTC runs             -> curves, metrics, Magic Formula, .tir (chapter 6)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any, Callable
+
+from .catalogue import Dataset, find_dataset, lab_data_root
+from .errors import InputError
+from .records import Record, to_plain, write_atomic
+from .report import Section
+
+
+@dataclasses.dataclass(frozen=True)
+class Context:
+    study: str
+    lab_data: Path
+    outdir: Path
+    fe_models: Path
+
+    def dataset(self, name: str) -> Dataset | None:
+        """``lab_data/<study>/<name>`` if it holds a dataset.toml, else None."""
+        if not (self.lab_data / self.study / name / "dataset.toml").is_file():
+            return None
+        return find_dataset(f"{self.study}/{name}", self.lab_data)
+
+
+@dataclasses.dataclass(frozen=True)
+class StageResult:
+    name: str
+    section: Section
+    summary: dict[str, Any]
+    records: tuple[Record, ...] = ()
+
+
+def rubber_stage(ctx: Context) -> StageResult | None:
+    """Table 4.1 fits of the stabilised loading curves; the fig. 4.11 small-range lesson; card."""
+    from .materials.card import MaterialCard, write_card
+    from .materials.cyclic import session_scatter, stable_curves
+    from .materials.fit import fit_hyperelastic
+    from .report import html_table
+    from .report.materials import materials_section
+
+    ds = ctx.dataset("tensile")
+    if ds is None:
+        return None
+    curves = stable_curves(ds.root, mode="uniaxial", lab_data=ctx.lab_data)
+    large = [c for c in curves if c.stretch.max() > 1.3]
+    small = [c for c in curves if c.stretch.max() <= 1.3]
+    if not large:
+        raise InputError(f"{ds.id}: no session reaches 30 % strain; the Yeoh fit needs large-strain data")
+    fits = [fit_hyperelastic(m, large, error="relative") for m in ("neo_hookean", "mooney_rivlin", "yeoh")]
+    lesson = fit_hyperelastic("mooney_rivlin", small or large, stretch_range=(1.0, 1.09))
+    yeoh = fits[-1]
+    figdir = ctx.outdir / "figures"
+    scatter = session_scatter(curves)
+    scatter_html = html_table(_scatter_rows(scatter), ["quantity", "value"],
+                              caption="Scatter between sessions and specimens")
+    section = materials_section(fits, figdir, ctx.outdir, lesson=lesson, scatter_html=scatter_html,
+                                notes=f"Fitted to {len(large)} stabilised loading curves "
+                                      f"({', '.join(c.label for c in large)}) of dataset {ds.id}.")
+    card_path = write_card(MaterialCard(name=f"{ctx.study}_tread", model="yeoh", parameters=yeoh.values,
+                                        density_kg_per_m3=1122.0, bulk_to_shear=1000.0,
+                                        provenance=yeoh.provenance),
+                           ctx.outdir / "materials" / "tread_yeoh.toml")
+    summary = {"fits": {f.model: f.summary() for f in fits}, "small_range_lesson": lesson.summary(),
+               "session_scatter": to_plain(scatter), "card": str(card_path.relative_to(ctx.outdir)),
+               "dataset": ds.id, "synthetic": ds.synthetic}
+    return StageResult("rubber", section, summary, tuple(fits))
+
+
+def _scatter_rows(scatter) -> list[list]:
+    plain = to_plain(scatter)
+    return [[k, v if not isinstance(v, list) else ", ".join(f"{x:.4g}" if isinstance(x, float) else str(x)
+                                                           for x in v[:8])]
+            for k, v in plain.items() if not isinstance(v, dict)]
+
+
+#: the stages, in the order of the workflow; later issues add theirs here
+STAGES: list[Callable[[Context], StageResult | None]] = [rubber_stage]
+
+
+def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path | None = None,
+              fe_models: str | Path | None = None, progress: bool = True) -> dict:
+    """Run every stage of ``study``; write the report and ``results.json``; return the summary."""
+    from tqdm import tqdm
+
+    from .report.html import write_report
+
+    root = lab_data_root(lab_data)
+    if not (root / study).is_dir():
+        raise InputError(f"no study '{study}' in {root}")
+    ctx = Context(study, root, Path(outdir or Path("reports") / study).resolve(),
+                  Path(fe_models or root.parent / "fe_models").resolve())
+    ctx.outdir.mkdir(parents=True, exist_ok=True)
+    results: list[StageResult] = []
+    for stage in tqdm(STAGES, desc=f"{study}", unit="stage", disable=not progress):
+        r = stage(ctx)
+        if r is not None:
+            results.append(r)
+    index = write_report([r.section for r in results], ctx.outdir, f"{study}: tire characterisation report")
+    summary = {"study": study, "report": str(index), "stages": {r.name: r.summary for r in results}}
+    write_atomic(ctx.outdir / "results.json", json.dumps(to_plain(summary), indent=1, allow_nan=False))
+    return summary
