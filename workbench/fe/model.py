@@ -109,7 +109,8 @@ class FEModel:
         balance, volume = [], []
         if hyper:
             cells = np.sort(np.concatenate([mesh.region_cells(n) for n in hyper]))
-            rubber = domain.create_region("Rubber", "cells " + ",".join(map(str, cells))) \
+            rubber = domain.create_region(
+                "Rubber", " +c ".join(f"r.{regions[n].name}" for n in hyper)) \
                 if len(hyper) < len(regions) else omega
             field_p = Field.from_args("pressure", np.float64, "scalar", rubber, approx_order=0)
             p = FieldVariable("p", "unknown", field_p)
@@ -162,7 +163,8 @@ class FEModel:
         if volume:
             eqs.append(Equation("volume", sum(volume[1:], volume[0])))
         self.problem = Problem("body", equations=Equations(eqs), active_only=True)
-        self.problem.time_update()
+        self.problem.time_update(create_matrix=True)
+        self.problem.update_materials(verbose=False)
         self.problem.equations.variables.init_state()
         self._ev = self.problem.get_evaluator()
         self.n_u = 3 * mesh.n_nodes

@@ -1,0 +1,291 @@
+"""Newton driver of our own on an assembled residual and tangent, and the sparse solver.
+
+The system is anything with ``residual(x)``, ``tangent(x)`` (CSR, evaluated after the residual
+at the same x) and ``n_dofs``: an :class:`~workbench.fe.model.FEModel`, possibly plus a hook
+adding nodal forces and stiffness (contact, friction, follower loads) - see :class:`Extra`.
+
+Load path: Dirichlet values ``u_c(lambda) = lambda * u_c_final`` (:class:`Dirichlet`). Each step
+to a requested load factor
+
+1. predicts with the last tangent: ``dx_f = -K_ff^-1 K_fc du_c`` (the linearised response to the
+   boundary increment; writing the new boundary values alone would invert the elements next to
+   it), with ``K_fc du_c`` from the stored full tangent;
+2. iterates Newton ``K_ff dx_f = -r_f`` with a backtracking line search on ||r_f|| (a step that
+   inverts an element counts as a failed trial);
+3. on divergence (no convergence in ``max_iterations``, inverted elements) halves the increment,
+   down to ``min_increment``; then raises :class:`~workbench.errors.SolverError` naming the
+   step, the load factor and the residual.
+
+Convergence: ||r_u,free|| <= rtol * max(||r_u,fixed||, force_floor_N) and, for the pressure
+equations, ||r_p|| <= rtol * V (V: the model volume), plus ||r|| not growing.
+Linear solves: MKL pardiso (real non-symmetric, so follower and friction tangents are fine),
+symbolic analysis done once per sparsity pattern and reused over all iterations and steps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..errors import SolverError
+from ..records import Record
+
+
+@dataclasses.dataclass(frozen=True)
+class Dirichlet:
+    """Prescribed displacement of one component at ``nodes``: ``load_factor * value_m``."""
+
+    nodes: np.ndarray
+    component: int
+    value_m: float | np.ndarray = 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Extra:
+    """Extra nodal forces and stiffness added to the residual and tangent at each iteration:
+    ``fn(x, load_factor) -> (r_extra (n,), K_extra (n, n) sparse or None)``."""
+
+    fn: Callable
+
+
+@dataclasses.dataclass(frozen=True)
+class NewtonOptions:
+    rtol: float = 1e-7
+    force_floor_N: float = 1e-6
+    max_iterations: int = 12
+    line_search_steps: int = 5
+    min_increment: float = 1.0 / 1024
+    first_increment: float = 1.0            # first trial increment as a fraction of a step
+
+
+@dataclasses.dataclass(frozen=True)
+class IterationLog(Record):
+    step: int
+    load_factor: float
+    iteration: int
+    residual_rel: float
+    line_search: float
+    assembly_s: float
+    solve_s: float
+
+
+@dataclasses.dataclass(frozen=True)
+class SolveLog(Record):
+    """What the solve did: every Newton iteration, the cut-backs, the time split."""
+
+    n_dofs: int
+    iterations: tuple[IterationLog, ...] = ()
+    cutbacks: int = 0
+
+    @property
+    def n_iterations(self) -> int:
+        return len(self.iterations)
+
+    @property
+    def assembly_s(self) -> float:
+        return float(sum(i.assembly_s for i in self.iterations))
+
+    @property
+    def solve_s(self) -> float:
+        return float(sum(i.solve_s for i in self.iterations))
+
+    def summary(self) -> dict:
+        n = max(self.n_iterations, 1)
+        return {"n_dofs": self.n_dofs, "newton_iterations": self.n_iterations,
+                "cutbacks": self.cutbacks, "assembly_s_per_iteration": self.assembly_s / n,
+                "solve_s_per_iteration": self.solve_s / n}
+
+
+class PardisoSolver:
+    """MKL pardiso on CSR matrices: analysis once per sparsity pattern, then factor + solve."""
+
+    def __init__(self):
+        import pypardiso
+
+        self._ps = pypardiso.PyPardisoSolver(mtype=11)
+        self._pattern = None
+
+    def factor(self, A) -> None:
+        A = A.tocsr()
+        A.sort_indices()
+        b = np.zeros((A.shape[0], 1))
+        key = (A.shape[0], A.nnz, hash(A.indptr.tobytes()), hash(A.indices.tobytes()))
+        if key != self._pattern:
+            self._ps.set_phase(11)
+            self._ps._check_A(A)
+            self._ps._call_pardiso(A, b)
+            self._pattern = key
+        self._ps.set_phase(22)
+        self._ps._call_pardiso(A, b)
+        self._A = A
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        self._ps.set_phase(33)
+        return self._ps._call_pardiso(self._A, np.asfortranarray(b.reshape(-1, 1)))[:, 0]
+
+    def free(self) -> None:
+        self._ps.free_memory(everything=True)
+        self._pattern = None
+
+
+def _is_inverted(exc: Exception) -> bool:
+    return isinstance(exc, ValueError) and "warp" in str(exc)
+
+
+class LoadPath:
+    """Displacement-controlled quasi-static path of a system under :class:`Dirichlet` BCs."""
+
+    def __init__(self, system, bcs: Sequence[Dirichlet], extra: Extra | None = None,
+                 options: NewtonOptions = NewtonOptions(), volume_m3: float = 1.0,
+                 n_u: int | None = None):
+        self.system = system
+        self.extra = extra
+        self.options = options
+        self.volume_m3 = volume_m3
+        n = system.n_dofs
+        self.n_u = n if n_u is None else n_u
+        fixed, values = [], []
+        for bc in bcs:
+            idx = 3 * np.asarray(bc.nodes, int) + bc.component
+            fixed.append(idx)
+            values.append(np.broadcast_to(np.asarray(bc.value_m, float), idx.shape))
+        fixed_all = np.concatenate(fixed) if fixed else np.zeros(0, int)
+        final = np.concatenate(values) if values else np.zeros(0)
+        self.fixed, first = np.unique(fixed_all, return_index=True)
+        self.final = final[first]
+        mask = np.ones(n, bool)
+        mask[self.fixed] = False
+        self.free = np.flatnonzero(mask)
+        self.free_u = self.free[self.free < self.n_u]
+        self.free_p = self.free[self.free >= self.n_u]
+        self.linear = PardisoSolver()
+        self.x = np.zeros(n)
+        self.load_factor = 0.0
+        self._K = None
+        self.log: list[IterationLog] = []
+        self.cutbacks = 0
+        self.step = 0
+
+    # -- assembled quantities ------------------------------------------------------------
+    def _residual(self, x, lam):
+        r = self.system.residual(x)
+        if self.extra is not None:
+            r_extra, _ = self.extra.fn(x, lam)
+            r = r + r_extra
+        return r
+
+    def _tangent(self, x, lam):
+        K = self.system.tangent(x)
+        if self.extra is not None:
+            _, K_extra = self.extra.fn(x, lam)
+            if K_extra is not None:
+                K = (K + K_extra).tocsr()
+        return K
+
+    def _error(self, r) -> float:
+        ru = np.linalg.norm(r[self.free_u])
+        scale = max(np.linalg.norm(r[self.fixed]), self.options.force_floor_N)
+        err = ru / scale
+        if len(self.free_p):
+            err = max(err, np.linalg.norm(r[self.free_p]) / self.volume_m3)
+        return float(err)
+
+    def reactions_N(self, r: np.ndarray | None = None) -> np.ndarray:
+        """Full-vector nodal reaction forces (zero on free DOFs) at the current state."""
+        r = self._residual(self.x, self.load_factor) if r is None else r
+        out = np.zeros_like(r)
+        out[self.fixed] = r[self.fixed]
+        return out
+
+    # -- the path --------------------------------------------------------------------------
+    def advance(self, target: float) -> None:
+        """Converge at load factor ``target`` (cutting the increment back as needed)."""
+        increment = (target - self.load_factor) * self.options.first_increment
+        while self.load_factor < target - 1e-12:
+            lam = min(self.load_factor + increment, target)
+            saved = (self.x.copy(), self.load_factor)
+            if self._try_step(lam):
+                self.step += 1
+                increment = min(2 * increment, target - self.load_factor) or increment
+                continue
+            self.x, self.load_factor = saved
+            increment /= 2
+            self.cutbacks += 1
+            if increment < self.options.min_increment * max(target, 1e-12):
+                raise SolverError(f"Newton did not converge at step {self.step + 1}, load "
+                                  f"factor {lam:.6g} (last relative residual "
+                                  f"{self._last_err:.3g}) after {self.cutbacks} cut-backs")
+
+    def _try_step(self, lam: float) -> bool:
+        o = self.options
+        x = self.x.copy()
+        du_c = (lam - self.load_factor) * self.final
+        if self._K is not None and len(self.fixed):
+            Kfc_du = self._K[:, self.fixed] @ du_c
+            x[self.free] -= self.linear.solve(Kfc_du[self.free])
+        x[self.fixed] = lam * self.final
+        self._last_err = np.inf
+        try:
+            r = self._residual(x, lam)
+        except ValueError as exc:
+            if not _is_inverted(exc):
+                raise
+            x = self.x.copy()
+            x[self.fixed] = lam * self.final
+            try:
+                r = self._residual(x, lam)
+            except ValueError as exc2:
+                if _is_inverted(exc2):
+                    return False
+                raise
+        err = self._error(r)
+        for it in range(o.max_iterations):
+            t0 = time.perf_counter()
+            K = self._tangent(x, lam)
+            Kff = K[self.free][:, self.free]
+            t1 = time.perf_counter()
+            self.linear.factor(Kff)
+            dx = self.linear.solve(-r[self.free])
+            t2 = time.perf_counter()
+            self._K = K
+            alpha, norm0 = 1.0, np.linalg.norm(r[self.free])
+            for _ in range(o.line_search_steps):
+                trial = x.copy()
+                trial[self.free] += alpha * dx
+                try:
+                    r_trial = self._residual(trial, lam)
+                    if np.linalg.norm(r_trial[self.free]) <= norm0 or alpha < 0.1:
+                        break
+                except ValueError as exc:
+                    if not _is_inverted(exc):
+                        raise
+                    r_trial = None
+                alpha /= 2
+            if r_trial is None:
+                self._last_err = err
+                return False
+            t3 = time.perf_counter()
+            x, r = trial, r_trial
+            err = self._error(r)
+            self._last_err = err
+            self.log.append(IterationLog(step=self.step + 1, load_factor=lam, iteration=it + 1,
+                                         residual_rel=err, line_search=alpha,
+                                         assembly_s=(t1 - t0) + (t3 - t2), solve_s=t2 - t1))
+            if err <= o.rtol:
+                self.x, self.load_factor = x, lam
+                self._r = r
+                return True
+            if not np.isfinite(err):
+                return False
+        return False
+
+    def solve_log(self) -> SolveLog:
+        return SolveLog(n_dofs=self.system.n_dofs, iterations=tuple(self.log),
+                        cutbacks=self.cutbacks)
+
+    def residual_now(self) -> np.ndarray:
+        """Residual at the last converged state (reactions on the fixed DOFs)."""
+        return self._r
