@@ -31,7 +31,7 @@ class SlipSweep(Record):
     aligning moment when known (else empty). ``source`` says measured, synthetic or simulated.
     """
 
-    kind: str
+    test: str
     pressure_Pa: float
     load_N: float
     ia_deg: float
@@ -47,22 +47,22 @@ class SlipSweep(Record):
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def __post_init__(self):
-        if self.kind not in KINDS:
-            raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
+        if self.test not in KINDS:
+            raise ValueError(f"test must be one of {KINDS}, got {self.test!r}")
         if self.direction not in DIRECTIONS:
             raise ValueError(f"direction must be one of {DIRECTIONS}, got {self.direction!r}")
-        if self.slip_quantity not in SLIP_QUANTITIES[self.kind]:
-            raise ValueError(f"slip of a {self.kind} curve is one of {SLIP_QUANTITIES[self.kind]}")
+        if self.slip_quantity not in SLIP_QUANTITIES[self.test]:
+            raise ValueError(f"slip of a {self.test} curve is one of {SLIP_QUANTITIES[self.test]}")
         if len(self.slip) != len(self.force_N):
             raise ValueError("slip and force_N differ in length")
 
     @property
     def force_quantity(self) -> str:
-        return "fy_N" if self.kind == "cornering" else "fx_N"
+        return "fy_N" if self.test == "cornering" else "fx_N"
 
     def same_condition(self, other: "SlipSweep", rtol: float = 0.05, ia_tol_deg: float = 0.5) -> bool:
-        """Same kind, slip quantity and condition (pressure and load within ``rtol``, IA and SA)."""
-        return (self.kind == other.kind and self.slip_quantity == other.slip_quantity
+        """Same test, slip quantity and condition (pressure and load within ``rtol``, IA and SA)."""
+        return (self.test == other.test and self.slip_quantity == other.slip_quantity
                 and abs(self.pressure_Pa - other.pressure_Pa) <= rtol * abs(other.pressure_Pa)
                 and abs(self.load_N - other.load_N) <= rtol * abs(other.load_N)
                 and abs(self.ia_deg - other.ia_deg) <= ia_tol_deg

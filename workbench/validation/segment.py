@@ -3,9 +3,10 @@
 1. Kind: a drive/brake run sweeps the slip ratio SR (2-98 % range above ``sr_sweep_min``), a
    cornering run the slip angle SA (range above ``sa_sweep_min_deg``); neither is an error.
 2. Steady conditions: each condition variable (pressure, load, inclination, road speed, and for
-   drive/brake runs the slip angle) is clustered into nominal levels: the modes of a histogram of
-   bin width ``tolerance/2`` holding at least ``min_dwell_s`` of samples, merged when adjacent
-   (or the nominal levels given). A sample is steady when every variable is within its tolerance
+   drive/brake runs the slip angle) is clustered into nominal levels: among the samples whose
+   moving range over ``min_dwell_s`` is within 2 tolerances, the modes of a histogram of bin
+   width ``tolerance/2`` holding at least ``min_dwell_s`` of samples, merged when adjacent (or
+   the nominal levels given). A sample is steady when every variable is within its tolerance
    of a level; a block is a contiguous stretch of one combination lasting ``min_dwell_s``.
 3. Warm-up: everything before the first steady block (or before ``warmup_s`` when given).
 4. Sweeps: in each block the slip signal is split at its turning points (a reversal counts once
@@ -45,7 +46,7 @@ class Condition(Record):
     """A steady condition: median values over its blocks, and where it was held."""
 
     index: int
-    kind: str
+    test: str
     pressure_Pa: float
     load_N: float
     ia_deg: float
@@ -69,7 +70,7 @@ class Sweep(Record):
 
 @dataclasses.dataclass(frozen=True)
 class Segmentation(Record):
-    kind: str
+    test: str
     slip_quantity: str
     warmup_end_s: float
     conditions: tuple[Condition, ...]
@@ -106,7 +107,7 @@ def nominal_levels(values: np.ndarray, tolerance: float, min_count: int) -> np.n
     width = tolerance / 2
     idx = np.floor(values / width).astype(np.int64)
     bins, counts = np.unique(idx, return_counts=True)
-    dense = bins[counts >= max(min_count // 4, 1)]
+    dense = bins[counts >= max(min_count // 2, 1)]
     levels, group = [], []
     for b in dense:
         if group and b != group[-1] + 1:
@@ -141,10 +142,11 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
     for k, name in enumerate(names):
         tol = getattr(tolerances, name)
         x = variables[name]
+        held = after & _locally_steady(x, tol, min_count)
         if nominal and name in nominal:
             levels = np.asarray(nominal[name], float)
         else:
-            levels = nominal_levels(x[after], tol, min_count)
+            levels = nominal_levels(x[held], tol, min_count)
         if levels.size == 0:
             raise InputError(f"no steady level of {name} lasting {min_dwell_s} s", path=run.path)
         nearest = np.argmin(np.abs(x[:, None] - levels[None, :]), axis=1)
@@ -180,7 +182,7 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
             sweeps.append(Sweep(cidx, d, float(t[a]), float(t[b - 1]), float(slip[a]), float(slip[b - 1])))
         sample_condition[sel] = cidx
         conditions.append(Condition(
-            index=cidx, kind=kind, pressure_Pa=med["pressure_Pa"], load_N=med["load_N"],
+            index=cidx, test=kind, pressure_Pa=med["pressure_Pa"], load_N=med["load_N"],
             ia_deg=med["ia_deg"], speed_m_per_s=med["speed_m_per_s"],
             slip_angle_deg=med["slip_angle_deg"] if kind == "drive-brake" else 0.0,
             duration_s=float(sum(t[b - 1] - t[a] for a, b in spans)),
@@ -191,9 +193,16 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
     prov = run.provenance.merged(parameters={"segmentation": {
         "tolerances": tolerances.to_dict(), "min_dwell_s": min_dwell_s, "warmup_s": warmup_s,
         "reversal_fraction": reversal_fraction, "min_sweep_fraction": min_sweep_fraction}})
-    return Segmentation(kind=kind, slip_quantity=slip_q, warmup_end_s=float(warmup_end),
+    return Segmentation(test=kind, slip_quantity=slip_q, warmup_end_s=float(warmup_end),
                         conditions=tuple(conditions), sweeps=tuple(sweeps),
                         sample_condition=sample_condition, sample_sweep=sample_sweep, provenance=prov)
+
+
+def _locally_steady(x: np.ndarray, tol: float, window: int) -> np.ndarray:
+    """Samples whose centred moving range over ``window`` samples is within 2 ``tol``."""
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d
+
+    return maximum_filter1d(x, window) - minimum_filter1d(x, window) <= 2 * tol
 
 
 def _blocks(steady: np.ndarray, labels: np.ndarray, min_count: int) -> list[tuple[int, int]]:
@@ -210,16 +219,20 @@ def _split_sweeps(x: np.ndarray, reversal_fraction: float) -> list[tuple[int, in
     if len(x) < 3 or np.ptp(x) == 0:
         return []
     threshold = reversal_fraction * np.ptp(x)
-    turns = [0]
-    ext_i, trend = 0, 0
+    turns, trend, ext, hi, lo = [0], 0, 0, 0, 0
     for i in range(1, len(x)):
-        if trend >= 0 and x[i] > x[ext_i] or trend <= 0 and x[i] < x[ext_i]:
-            ext_i = i
-        elif abs(x[i] - x[ext_i]) >= threshold:
-            if trend != 0 or ext_i != 0:
-                turns.append(ext_i)
-            trend = 1 if x[i] > x[ext_i] else -1
-            ext_i = i
+        if trend == 0:                      # direction not known yet: watch both extremes
+            hi = i if x[i] > x[hi] else hi
+            lo = i if x[i] < x[lo] else lo
+            if x[i] - x[lo] >= threshold or x[hi] - x[i] >= threshold:
+                trend = 1 if x[i] - x[lo] >= threshold else -1
+                turns.append(lo if trend == 1 else hi)
+                ext = i
+        elif trend * (x[i] - x[ext]) >= 0:  # still going the same way
+            ext = i
+        elif abs(x[i] - x[ext]) >= threshold:
+            turns.append(ext)
+            trend, ext = -trend, i
     turns.append(len(x) - 1)
     turns = sorted(set(turns))
     return [(a, b + 1) for a, b in zip(turns[:-1], turns[1:]) if b > a]
@@ -244,7 +257,7 @@ def condition_curves(run: TTCRun, seg: Segmentation, condition: Condition,
                      bin_width: float | None = None, min_bin_count: int = 3) -> dict[str, SlipSweep]:
     """The up, down, mean and study curves of one condition (binned on the slip axis)."""
     width = bin_width or default_bin_width(seg.slip_quantity)
-    force_ch = "fy_N" if seg.kind == "cornering" else "fx_N"
+    force_ch = "fy_N" if seg.test == "cornering" else "fx_N"
     # records are SAE J670: an ISO-W cornering run has SA, FY and MZ reversed (so up <-> down)
     flip = run.axes == "iso-w"
     sign = -1.0 if flip else 1.0
@@ -254,7 +267,7 @@ def condition_curves(run: TTCRun, seg: Segmentation, condition: Condition,
         sel = np.isin(seg.sample_sweep, ids)
         if not sel.any():
             continue
-        slip_sign = sign if seg.kind == "cornering" else 1.0
+        slip_sign = sign if seg.test == "cornering" else 1.0
         x, f, m = bin_curve(run[seg.slip_quantity][sel] * slip_sign, run[force_ch][sel] * slip_sign,
                             width, min_bin_count, run["mz_Nm"][sel] * sign)
         sae_d = {"up": "down", "down": "up"}[d] if slip_sign < 0 else d
@@ -269,7 +282,7 @@ def condition_curves(run: TTCRun, seg: Segmentation, condition: Condition,
                                  (up.force_N[iu] + down.force_N[idn]) / 2,
                                  (up.mz_Nm[iu] + down.mz_Nm[idn]) / 2, width)
         out["study"] = study_curve(up, down)
-    elif "up" in out and seg.kind == "cornering":
+    elif "up" in out and seg.test == "cornering":
         out["study"] = dataclasses.replace(out["up"], direction="study")
     return out
 
@@ -280,7 +293,7 @@ def study_curve(up: SlipSweep, down: SlipSweep) -> SlipSweep:
     Cornering (section 6.4): the sweep from negative to positive slip angle ("up").
     Drive/brake (section 6.5): the up sweep for SR < 0 joined to the down sweep for SR >= 0.
     """
-    if up.kind == "cornering":
+    if up.test == "cornering":
         return dataclasses.replace(up, direction="study")
     lo, hi = up.slip < 0, down.slip >= 0
     return dataclasses.replace(up, direction="study", slip=np.concatenate([up.slip[lo], down.slip[hi]]),
@@ -290,7 +303,7 @@ def study_curve(up: SlipSweep, down: SlipSweep) -> SlipSweep:
 
 def _curve(run, seg, c: Condition, direction, x, f, m, width) -> SlipSweep:
     source = "synthetic" if run.provenance.synthetic else "measured"
-    return SlipSweep(kind=seg.kind, pressure_Pa=c.pressure_Pa, load_N=c.load_N, ia_deg=c.ia_deg,
+    return SlipSweep(test=seg.test, pressure_Pa=c.pressure_Pa, load_N=c.load_N, ia_deg=c.ia_deg,
                      direction=direction, slip_quantity=seg.slip_quantity, slip=np.asarray(x),
                      force_N=np.asarray(f), mz_Nm=np.asarray(m), slip_angle_deg=c.slip_angle_deg,
                      speed_m_per_s=c.speed_m_per_s, source=source,
