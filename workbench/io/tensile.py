@@ -207,25 +207,30 @@ def _is_number(cell: str) -> bool:
 
 
 def _split_header(lines: list[str]) -> tuple[dict[str, tuple[str, int]], int]:
-    """The metadata block, if any: {key: (value text, line number)} and the index after it.
+    """The metadata block, if any: {key: (value text, line number)}, and the column line's index.
 
-    A block is the lines before the first blank line, when none of them starts with a number.
-    Keys are normalised; unknown keys are kept (they are metadata, not errors).
+    The column line is the first line naming two recognised columns, else the last line of
+    text before the first line of numbers (not counting a units line). Every non-blank line
+    above it is a ``key,value[,unit]`` metadata line; keys are normalised, unknown keys kept.
     """
-    start = next(i for i, ln in enumerate(lines) if ln.strip())
-    blank = next((i for i in range(start, len(lines)) if not lines[i].strip()), None)
-    if blank is None:
-        return {}, start
-    block = lines[start:blank]
-    cells = [_cells(ln, _delimiter(ln)) for ln in block]
-    if any(not c or _is_number(c[0]) for c in cells):
-        return {}, start
+    first_data = next((i for i, ln in enumerate(lines)
+                       if ln.strip() and _is_number(_cells(ln, _delimiter(ln))[0])), len(lines))
+    text = [i for i in range(first_data) if lines[i].strip()]
+    named = [i for i in text
+             if sum(_role_of(c)[0] is not None for c in _cells(lines[i], _delimiter(lines[i]))) >= 2]
+    if named:
+        at = named[0]
+    else:
+        plain = [i for i in text if not all(not c or _PAREN.match(c)
+                                            for c in _cells(lines[i], _delimiter(lines[i])))]
+        at = plain[-1] if plain else (text[0] if text else 0)
     meta = {}
-    for k, c in enumerate(cells):
-        key = _lookup(HEADER_ALIASES, c[0]) or _norm(c[0])
-        value = " ".join(x for x in c[1:] if x)
-        meta[key] = (value, start + k + 1)
-    return meta, blank
+    for i in range(at):
+        if lines[i].strip():
+            c = _cells(lines[i], _delimiter(lines[i]))
+            key = _lookup(HEADER_ALIASES, c[0]) or _norm(c[0])
+            meta[key] = (" ".join(x for x in c[1:] if x), i + 1)
+    return meta, at
 
 
 def _role_of(name: str) -> tuple[str | None, str | None]:
