@@ -43,8 +43,8 @@ class BSplineImage:
         self.coeffs = ndimage.spline_filter(self.image, order=3, mode="mirror").astype(np.float32)
         self._gradients: tuple[np.ndarray, np.ndarray] | None = None
 
-    def values(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """I(x, y) at points of any shape (float32); split over threads for big batches."""
+    def values(self, x: np.ndarray, y: np.ndarray, threads: int | None = None) -> np.ndarray:
+        """I(x, y) at points of any shape (float32); big batches split over ``threads``."""
         from scipy import ndimage
 
         shape = np.shape(x)
@@ -56,7 +56,7 @@ class BSplineImage:
             ndimage.map_coordinates(self.coeffs, (yf[sl], xf[sl]), output=out[sl], order=3,
                                     mode="mirror", prefilter=False)
 
-        workers = worker_count()
+        workers = threads or worker_count()
         if workers == 1 or xf.size < 200_000:
             run(slice(None))
         else:
