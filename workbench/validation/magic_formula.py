@@ -288,7 +288,7 @@ def admissibility(p: Mapping[str, float], fittyp: int, rng: OperatingRange,
         c.update({"fx: 1 - Cx": 1 - cx, "fx: Cx - 2": cx - 2, "fx: -mu_x": float(np.max(-mux)),
                   "fx: Ex - 1": float(ex - 1), "fx: -Kxk": float(np.max(-kxk))})
     if "mz" in which:
-        c["mz: -Dt"] = -float(np.min(p["QDZ1"] + p["QDZ2"] * dfz)) * np.sign(p["LTR"])
+        c["mz: -Dt"] = -float(np.min(p["QDZ1"] + p["QDZ2"] * dfz) * np.sign(p["LTR"]))
         c["mz: -Bt"] = -float(np.min(p["QBZ1"] + p["QBZ2"] * dfz + p["QBZ3"] * dfz**2))
         c["mz: -Ct"] = -float(p["QCZ1"])
     return c

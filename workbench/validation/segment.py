@@ -10,11 +10,13 @@
    of a level; a block is a contiguous stretch of one combination lasting ``min_dwell_s``.
 3. Warm-up: everything before the first steady block (or before ``warmup_s`` when given).
 4. Sweeps: in each block the slip signal is split at its turning points (a reversal counts once
-   the signal has come back by ``reversal_fraction`` of the block's slip range); each piece is a
-   sweep labelled "up" (slip increasing) or "down".
+   the signal has come back by ``reversal_fraction`` of the block's slip range); each piece,
+   without the samples held at its end values (dwells, within 2 % of the range), is a sweep
+   labelled "up" (slip increasing) or "down".
 5. Curves: per condition and direction all sweep samples are averaged in bins of the slip axis
-   (``bin_width``, bins centred on multiples of it, at least ``min_bin_count`` samples); the
-   direction-averaged curve is the mean of up and down where both exist; the study's single curve
+   (``bin_width``, bins centred on multiples of it, at least ``min_bin_count`` samples, abscissa
+   the bin's mean slip); the direction-averaged curve is the mean of up and down (slip and
+   force) in the bins both have; the study's single curve
    (section 6.4: negative to positive sweep; section 6.5: up for SR < 0, down for SR > 0).
 """
 
@@ -235,7 +237,15 @@ def _split_sweeps(x: np.ndarray, reversal_fraction: float) -> list[tuple[int, in
             trend, ext = -trend, i
     turns.append(len(x) - 1)
     turns = sorted(set(turns))
-    return [(a, b + 1) for a, b in zip(turns[:-1], turns[1:]) if b > a]
+    return [_trim_dwell(x, a, b + 1, 0.02 * np.ptp(x)) for a, b in zip(turns[:-1], turns[1:]) if b > a]
+
+
+def _trim_dwell(x: np.ndarray, a: int, b: int, tau: float) -> tuple[int, int]:
+    """Drop the samples held at a piece's end values (within ``tau``): dwells are not sweep."""
+    piece = x[a:b]
+    start = a + int(np.flatnonzero(np.abs(piece - piece[0]) <= tau)[-1]) if len(piece) > 1 else a
+    end = a + int(np.flatnonzero(np.abs(piece - piece[-1]) <= tau)[0]) + 1
+    return (start, end) if end - start >= 2 else (a, b)
 
 
 def default_bin_width(slip_quantity: str) -> float:
@@ -244,43 +254,56 @@ def default_bin_width(slip_quantity: str) -> float:
 
 def bin_curve(slip: np.ndarray, force: np.ndarray, width: float, min_count: int = 3,
               extra: np.ndarray | None = None):
-    """Bin means of ``force`` (and ``extra``) on the slip axis, bins centred on k * width."""
+    """Bin means on the slip axis, bins centred on k * width with >= ``min_count`` samples:
+    (mean slip, mean force, mean extra, bin index k). The mean slip, not the bin centre, is the
+    abscissa, so a bin the sweep fills only partly is not biased by the slope."""
     k = np.round(slip / width).astype(np.int64)
     keys, inverse, counts = np.unique(k, return_inverse=True, return_counts=True)
     keep = counts >= min_count
-    mean = np.bincount(inverse, weights=force) / counts
-    out_extra = None if extra is None else (np.bincount(inverse, weights=extra) / counts)[keep]
-    return keys[keep] * width, mean[keep], out_extra
+    mean = lambda v: (np.bincount(inverse, weights=v) / counts)[keep]  # noqa: E731
+    return mean(slip), mean(force), None if extra is None else mean(extra), keys[keep]
 
 
 def condition_curves(run: TTCRun, seg: Segmentation, condition: Condition,
-                     bin_width: float | None = None, min_bin_count: int = 3) -> dict[str, SlipSweep]:
-    """The up, down, mean and study curves of one condition (binned on the slip axis)."""
-    width = bin_width or default_bin_width(seg.slip_quantity)
+                     bin_width: float | None = None, min_bin_count: int = 3,
+                     slip: str | None = None) -> dict[str, SlipSweep]:
+    """The up, down, mean and study curves of one condition (binned on the slip axis).
+
+    ``slip`` picks the slip axis of a drive/brake curve: ``sr_loaded`` (default, the machine's
+    SR) or ``sx_sae`` (SL, based on R_e: what the Magic Formula takes); sweep directions are
+    those of SR either way.
+    """
+    slip_q = slip or seg.slip_quantity
+    if slip_q != seg.slip_quantity and not (seg.test == "drive-brake" and slip_q == "sx_sae"):
+        raise InputError(f"a {seg.test} curve cannot use slip '{slip_q}'", path=run.path)
+    if slip_q not in run.channels:
+        raise InputError("channel needed for sx_sae curves is missing", path=run.path, channel="SL")
+    width = bin_width or default_bin_width(slip_q)
     force_ch = "fy_N" if seg.test == "cornering" else "fx_N"
     # records are SAE J670: an ISO-W cornering run has SA, FY and MZ reversed (so up <-> down)
     flip = run.axes == "iso-w"
     sign = -1.0 if flip else 1.0
-    out = {}
+    out, bins = {}, {}
     for d in ("up", "down"):
         ids = [i for i, s in enumerate(seg.sweeps) if s.condition == condition.index and s.direction == d]
         sel = np.isin(seg.sample_sweep, ids)
         if not sel.any():
             continue
         slip_sign = sign if seg.test == "cornering" else 1.0
-        x, f, m = bin_curve(run[seg.slip_quantity][sel] * slip_sign, run[force_ch][sel] * slip_sign,
-                            width, min_bin_count, run["mz_Nm"][sel] * sign)
+        x, f, m, k = bin_curve(run[slip_q][sel] * slip_sign, run[force_ch][sel] * slip_sign,
+                               width, min_bin_count, run["mz_Nm"][sel] * sign)
         sae_d = {"up": "down", "down": "up"}[d] if slip_sign < 0 else d
         if len(x) >= 3:
-            out[sae_d] = _curve(run, seg, condition, sae_d, x, f, m, width)
+            out[sae_d] = _curve(run, seg, condition, sae_d, x, f, m, width, slip_q)
+            bins[sae_d] = k
     if "up" in out and "down" in out:
         up, down = out["up"], out["down"]
-        common, iu, idn = np.intersect1d(np.round(up.slip / width), np.round(down.slip / width),
-                                         return_indices=True)
-        if len(common) >= 3:
-            out["mean"] = _curve(run, seg, condition, "mean", up.slip[iu],
-                                 (up.force_N[iu] + down.force_N[idn]) / 2,
-                                 (up.mz_Nm[iu] + down.mz_Nm[idn]) / 2, width)
+        _, iu, idn = np.intersect1d(bins["up"], bins["down"], return_indices=True)
+        if len(iu) >= 3:
+            mean = lambda a, b: (a[iu] + b[idn]) / 2  # noqa: E731
+            out["mean"] = _curve(run, seg, condition, "mean", mean(up.slip, down.slip),
+                                 mean(up.force_N, down.force_N), mean(up.mz_Nm, down.mz_Nm),
+                                 width, slip_q)
         out["study"] = study_curve(up, down)
     elif "up" in out and seg.test == "cornering":
         out["study"] = dataclasses.replace(out["up"], direction="study")
@@ -301,10 +324,10 @@ def study_curve(up: SlipSweep, down: SlipSweep) -> SlipSweep:
                                mz_Nm=np.concatenate([up.mz_Nm[lo], down.mz_Nm[hi]]))
 
 
-def _curve(run, seg, c: Condition, direction, x, f, m, width) -> SlipSweep:
+def _curve(run, seg, c: Condition, direction, x, f, m, width, slip_q) -> SlipSweep:
     source = "synthetic" if run.provenance.synthetic else "measured"
     return SlipSweep(test=seg.test, pressure_Pa=c.pressure_Pa, load_N=c.load_N, ia_deg=c.ia_deg,
-                     direction=direction, slip_quantity=seg.slip_quantity, slip=np.asarray(x),
+                     direction=direction, slip_quantity=slip_q, slip=np.asarray(x),
                      force_N=np.asarray(f), mz_Nm=np.asarray(m), slip_angle_deg=c.slip_angle_deg,
                      speed_m_per_s=c.speed_m_per_s, source=source,
                      label=f"{run.path} condition {c.index}",
