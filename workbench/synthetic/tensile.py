@@ -21,11 +21,12 @@ factor (below). Cycle by cycle (n = 1..6), in terms of the crosshead strain e = 
   virgin specimen, 0.05 in a repeat session), f_n = 1 + a r^(n-2) for n >= 2 (a = 0.0333,
   r = 0.1), so successive loadings differ by 3 %, 0.3 %, 0.03 %, ... of the peak stress and
   the 4th cycle is the first within 1 % of the previous one;
-* unloading to the new set e_s(n): lambda'' = (1 + e) / (1 + e_s(n)), T = c eta(W) s f_n
-  T_Yeoh(lambda'') / (1 + e_s(n)), with the Ogden-Roxburgh damage function
-  eta = 1 - erf((W_max - W) / (m W_max)) / r_or (r_or = 3, m = 0.5; W the Yeoh energy at
-  lambda'') and c matching the loading stress at the peak: unloading runs below loading
-  (hysteresis) and ends at zero stress at the new set.
+* unloading to the new set e_s(n): T(e) = eta(W) T_load(e_m), the cycle's loading curve at
+  the strain e_m = e_s(n-1) + (e - e_s(n)) (e_max - e_s(n-1)) / (e_max - e_s(n)) (which maps
+  the unloading range [e_s(n), e_max] onto the loading one), times the Ogden-Roxburgh damage
+  function eta = 1 - erf((W_max - W) / (m W_max)) / r_or (r_or = 3, m = 0.5; W the Yeoh energy
+  at e_m, W_max at the peak): unloading runs below loading (hysteresis), meets it at the peak
+  and ends at zero stress at the new set; the virgin first cycle dissipates most.
 
 Noise: load cell N(0, 0.01 N), encoder N(0, 0.2 um) on every sample. Geometry: ASTM D412 die C
 (estimate, hoosier_lc0.md): gauge 33 mm x 6 mm, tread thickness about 2 mm (estimate); each
@@ -147,15 +148,18 @@ def nominal_stress(run: Run, e: np.ndarray) -> np.ndarray:
     for n in range(1, CYCLES + 1):
         s0, s1 = run.set_before(n), run.set_before(n + 1)
         f = run.scale * run.softening(n)
+
+        def loading(strain):
+            return f * yeoh_stress((1 + strain) / (1 + s0)) / (1 + s0)
+
         a = (n - 1) * per_cycle
         load = slice(a, a + SAMPLES_PER_BRANCH + 1)
         unload = slice(a + SAMPLES_PER_BRANCH, a + per_cycle + 1)
-        T[load] = f * yeoh_stress((1 + e[load]) / (1 + s0)) / (1 + s0)
-        lam_u = (1 + e[unload]) / (1 + s1)
-        lam_peak = (1 + run.max_strain) / (1 + s1)
-        base = f * yeoh_stress(lam_u) / (1 + s1)
-        c = T[a + SAMPLES_PER_BRANCH] / (f * yeoh_stress(lam_peak) / (1 + s1))
-        T[unload] = c * ogden_roxburgh(yeoh_energy(lam_u), float(yeoh_energy(lam_peak))) * base
+        T[load] = loading(e[load])
+        mapped = s0 + (e[unload] - s1) * (run.max_strain - s0) / (run.max_strain - s1)
+        W = yeoh_energy((1 + mapped) / (1 + s0))
+        W_max = float(yeoh_energy((1 + run.max_strain) / (1 + s0)))
+        T[unload] = np.where(e[unload] > s1, ogden_roxburgh(W, W_max) * loading(mapped), 0.0)
     return T
 
 
