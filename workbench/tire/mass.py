@@ -1,0 +1,53 @@
+"""Tire mass from region volumes and densities (section 4.5.1, table 4.5).
+
+Each region's volume is its section cells revolved a full turn (exact for the bilinear cells:
+V = 2 pi integral of r dA); its density comes from the region's material card. Cords are
+neglected (natural textile, section 4.5.1): the rebar card's density is not used. The check is
+against the weighed tire, 7.03 lbf = 3.19 kg; the study's model came within 5 %.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..records import Provenance, Record
+from .mesh import SectionMesh
+from .section import TireSection
+
+WEIGHED_MASS_KG = 7.03 * 4.4482216152605 / 9.80665    # 7.03 lbf on a scale
+
+
+@dataclasses.dataclass(frozen=True)
+class TireMass(Record):
+    """Mass of the model by region, with the rubber / bead-steel split."""
+
+    mass_kg: float
+    parts: dict[str, float]              # region -> kg
+    volumes_m3: dict[str, float]         # region -> m^3
+    densities_kg_per_m3: dict[str, float]
+    rubber_kg: float                     # every region but the bead coil
+    bead_steel_kg: float
+    weighed_kg: float = WEIGHED_MASS_KG
+    provenance: Provenance = dataclasses.field(default_factory=Provenance)
+
+    @property
+    def relative_difference(self) -> float:
+        """(model - weighed) / weighed."""
+        return (self.mass_kg - self.weighed_kg) / self.weighed_kg
+
+
+def tire_mass(section: TireSection, mesh: SectionMesh) -> TireMass:
+    """Sum of density x revolved volume over the regions of the full section mesh."""
+    vol = mesh.revolved_volumes_m3()
+    volumes, parts, dens = {}, {}, {}
+    for i, name in enumerate(mesh.region_names):
+        volumes[name] = float(vol[mesh.cell_region == i].sum())
+        dens[name] = section.card(name).density_kg_per_m3
+        parts[name] = volumes[name] * dens[name]
+    steel = parts.get("bead_coil", 0.0)
+    total = float(sum(parts.values()))
+    return TireMass(mass_kg=total, parts=parts, volumes_m3=volumes, densities_kg_per_m3=dens,
+                    rubber_kg=total - steel, bead_steel_kg=steel,
+                    provenance=section.provenance.merged(Provenance(parameters={"cells": mesh.n_cells})))

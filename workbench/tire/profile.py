@@ -1,0 +1,566 @@
+"""Tire profile: piecewise cubic Lagrange curves (eqs 4.1-4.2), the PHB netting contour (eqs
+5.1-5.2) and profile sample points generated from the tire's dimensions.
+
+Coordinates of a cross-section (section 4.2, figure 4.4): ``r`` is the radial distance from the
+axle (the study's x, in the centre plane), ``z`` the axial distance from the centre plane (the
+study's y). Only the half section z >= 0 is described; the other half is its mirror image.
+
+*Profile curves.* The outer and the inner profile are each a chain of cubic Lagrange pieces
+(eqs 4.1-4.2) with control points at xi = -1, -1/3, 1/3, 1; adjacent pieces share a control
+point, so n pieces use 3 n + 1. Both chains run from the centre plane (first control point with
+z = 0, section 4.2) to the bead tip, where they share their last control point. By the
+workbench's convention the last outer piece is the bead base (heel to toe, the seat on the rim).
+
+*Profile CSV* (points as measured on a cut section, ordered from the centre plane to the bead)::
+
+    profile,piece,r_mm,z_mm
+    outer,1,228.6,0.0
+    ...
+    inner,3,127.0,80.2
+
+*PHB contour.* The carcass of a bias tire under inflation as an inextensible cord network
+(section 5.1): cord angle law sin(beta)/r = sin(beta_c)/r_c (beta from the meridian) and the
+first integral of eq. 5.1, cos(theta) = f(r) = (r^2 - r_w^2) cos(beta(r)) / ((r_c^2 - r_w^2)
+cos(beta_c)), theta the angle of the meridian tangent to the axle (ROLLING.md). Eq. 5.2's
+integrand is singular at r_w, where the contour is vertical; here the contour is the solution of
+the regular arc-length system dr/ds = -sin(theta), dz/ds = cos(theta), dtheta/ds = f'(r)
+(curvature f'(r)), integrated from the crown (r_c, 0, 0) to the bead radius.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..records import Provenance, Record
+
+XI_NODES = np.array([-1.0, -1.0 / 3.0, 1.0 / 3.0, 1.0])
+
+
+def lagrange_shape(xi) -> np.ndarray:
+    """Cubic Lagrange shape functions N_1..N_4 at ``xi`` (eqs 4.1-4.2, figure 4.5): (len(xi), 4)."""
+    xi = np.atleast_1d(np.asarray(xi, dtype=float))
+    n = np.empty((len(xi), 4))
+    for i, a in enumerate(XI_NODES):
+        others = [b for b in XI_NODES if b != a]
+        n[:, i] = np.prod([(xi - b) / (a - b) for b in others], axis=0)
+    return n
+
+
+def lagrange_shape_derivative(xi) -> np.ndarray:
+    """dN_i/dxi at ``xi``: (len(xi), 4)."""
+    xi = np.atleast_1d(np.asarray(xi, dtype=float))
+    d = np.zeros((len(xi), 4))
+    for i, a in enumerate(XI_NODES):
+        others = [b for b in XI_NODES if b != a]
+        denom = np.prod([a - b for b in others])
+        for j in range(3):
+            d[:, i] += np.prod([xi - others[k] for k in range(3) if k != j], axis=0)
+        d[:, i] /= denom
+    return d
+
+
+@dataclasses.dataclass(frozen=True)
+class LagrangeCurve(Record):
+    """A chain of cubic Lagrange pieces: control points (3 n + 1, 2) as (r_m, z_m)."""
+
+    control_points_m: np.ndarray
+
+    def __post_init__(self):
+        cp = np.asarray(self.control_points_m, dtype=float).reshape(-1, 2)
+        if (len(cp) - 1) % 3 or len(cp) < 4:
+            raise InputError(f"a Lagrange chain needs 3 n + 1 control points, got {len(cp)}")
+        object.__setattr__(self, "control_points_m", cp)
+
+    @property
+    def n_pieces(self) -> int:
+        return (len(self.control_points_m) - 1) // 3
+
+    def piece(self, k: int) -> np.ndarray:
+        """Control points (4, 2) of piece ``k`` (0-based)."""
+        return self.control_points_m[3 * k:3 * k + 4]
+
+    def evaluate(self, tau) -> np.ndarray:
+        """Points (len(tau), 2) at chain parameter tau in [0, n_pieces] (piece k on [k, k + 1])."""
+        k, xi = self._split(tau)
+        n = lagrange_shape(xi)
+        cp = self.control_points_m
+        idx = 3 * k[:, None] + np.arange(4)
+        return np.einsum("ni,nic->nc", n, cp[idx])
+
+    def tangent(self, tau) -> np.ndarray:
+        """d(point)/d(tau) at ``tau``: (len(tau), 2)."""
+        k, xi = self._split(tau)
+        d = lagrange_shape_derivative(xi) * 2.0      # dxi/dtau = 2
+        idx = 3 * k[:, None] + np.arange(4)
+        return np.einsum("ni,nic->nc", d, self.control_points_m[idx])
+
+    def _split(self, tau):
+        tau = np.clip(np.atleast_1d(np.asarray(tau, dtype=float)), 0.0, self.n_pieces)
+        k = np.minimum(np.floor(tau).astype(int), self.n_pieces - 1)
+        return k, 2.0 * (tau - k) - 1.0
+
+    def polyline(self, n_per_piece: int = 40) -> np.ndarray:
+        tau = np.linspace(0.0, self.n_pieces, self.n_pieces * n_per_piece + 1)
+        return self.evaluate(tau)
+
+    def arc_length_parameter(self, s_fraction, tau_range: tuple[float, float] | None = None,
+                             n_per_piece: int = 200) -> np.ndarray:
+        """Chain parameters at fractions ``s_fraction`` of the arc length over ``tau_range``."""
+        a, b = tau_range or (0.0, float(self.n_pieces))
+        tau = np.linspace(a, b, max(int((b - a) * n_per_piece), 2) + 1)
+        p = self.evaluate(tau)
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+        return np.interp(np.asarray(s_fraction) * s[-1], s, tau)
+
+
+@dataclasses.dataclass(frozen=True)
+class ProfileSamples(Record):
+    """Sample points of a cut section, grouped in pieces: lists of (m, 2) arrays (r_m, z_m)."""
+
+    outer: tuple[np.ndarray, ...]
+    inner: tuple[np.ndarray, ...]
+    synthetic: bool = False
+    source: str = ""
+
+
+@dataclasses.dataclass(frozen=True)
+class Profile(Record):
+    """Outer and inner profile of the half section, fitted to sample points (section 4.2)."""
+
+    outer: LagrangeCurve
+    inner: LagrangeCurve
+    rms_residual_m: float
+    max_residual_m: float
+    provenance: Provenance = dataclasses.field(default_factory=Provenance)
+
+
+def read_profile_csv(path: str | Path) -> ProfileSamples:
+    """Read ``profile,piece,r_<unit>,z_<unit>`` rows (see the module docstring)."""
+    from ..io.columns import split_unit
+    from ..units import to_si
+
+    path = Path(path)
+    try:
+        lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    except FileNotFoundError:
+        raise InputError("profile file not found", path=path) from None
+    if len(lines) < 2:
+        raise InputError("no sample points (expected a header line and rows)", path=path)
+    header = [h.strip() for h in lines[0].split(",")]
+    cols = {split_unit(h)[0]: (i, split_unit(h)[1]) for i, h in enumerate(header)}
+    for need in ("profile", "piece", "r", "z"):
+        if need not in cols:
+            raise InputError(f"missing column '{need}' (have {', '.join(header)}; expected "
+                             "profile,piece,r_mm,z_mm)", path=path, line=1)
+    for q in ("r", "z"):
+        if cols[q][1] is None:
+            raise InputError(f"column '{q}' needs a length unit suffix, e.g. {q}_mm", path=path, line=1)
+    groups: dict[tuple[str, int], list] = {}
+    for n, ln in enumerate(lines[1:], start=2):
+        cells = [c.strip() for c in ln.split(",")]
+        if len(cells) < len(header):
+            raise InputError(f"expected {len(header)} fields, found {len(cells)}", path=path, line=n)
+        which = cells[cols["profile"][0]]
+        if which not in ("outer", "inner"):
+            raise InputError(f"profile must be 'outer' or 'inner', found '{which}'", path=path, line=n)
+        try:
+            piece = int(cells[cols["piece"][0]])
+            r = to_si(float(cells[cols["r"][0]]), cols["r"][1], "length")
+            z = to_si(float(cells[cols["z"][0]]), cols["z"][1], "length")
+        except ValueError:
+            raise InputError("piece must be an integer and r, z numbers", path=path, line=n) from None
+        groups.setdefault((which, piece), []).append((r, z))
+    out = {}
+    for which in ("outer", "inner"):
+        pieces = sorted(p for w, p in groups if w == which)
+        if pieces != list(range(1, len(pieces) + 1)) or not pieces:
+            raise InputError(f"{which} pieces must be numbered 1..n, found {pieces}", path=path)
+        out[which] = tuple(np.asarray(groups[(which, p)]) for p in pieces)
+    return ProfileSamples(outer=out["outer"], inner=out["inner"], source=str(path))
+
+
+def write_profile_csv(samples: ProfileSamples, path: str | Path) -> Path:
+    from ..records import write_atomic
+
+    rows = ["profile,piece,r_mm,z_mm"]
+    for which in ("outer", "inner"):
+        for k, pts in enumerate(getattr(samples, which), start=1):
+            rows += [f"{which},{k},{r * 1e3:.5f},{z * 1e3:.5f}" for r, z in pts]
+    head = "# synthetic: generated from the tire's dimensions\n" if samples.synthetic else ""
+    return write_atomic(path, head + "\n".join(rows) + "\n")
+
+
+def _chord_parameters(pts: np.ndarray) -> np.ndarray:
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    if s[-1] <= 0:
+        raise InputError("a profile piece has coincident sample points only")
+    return 2.0 * s / s[-1] - 1.0
+
+
+def fit_profile(samples: ProfileSamples, iterations: int = 30, tol_m: float = 1e-12) -> Profile:
+    """Least-squares control points of the outer and inner chains (section 4.2).
+
+    Unknowns are the control points; the constraints are built into the unknowns, so they hold
+    exactly: the first control point of each chain has z = 0 (centre plane), and the last
+    control point is one shared unknown (the bead tip). Each sample's xi starts at its
+    normalised chord length in its piece and is then corrected by projecting the sample onto
+    the current curve (Newton on (C(xi) - p) . C'(xi) = 0), alternating with the linear
+    least squares (``iterations`` rounds, until the largest xi change is below 1e-12).
+    """
+    chains = (samples.outer, samples.inner)
+    for name, chain in zip(("outer", "inner"), chains):
+        for k, pts in enumerate(chain):
+            if len(pts) < 4:
+                raise InputError(f"{name} piece {k + 1} has {len(pts)} sample points, needs >= 4")
+    n_out = 3 * len(samples.outer) + 1
+    n_in = 3 * len(samples.inner) + 1
+    # global unknown index of each chain's control points; the inner tip is the outer tip
+    index = (np.arange(n_out), np.concatenate([n_out + np.arange(n_in - 1), [n_out - 1]]))
+    n_unknown = n_out + n_in - 1
+    xis = [[_chord_parameters(p) for p in chain] for chain in chains]
+    for _ in range(iterations):
+        rows, rhs = [], []
+        for chain, idx, xi_chain in zip(chains, index, xis):
+            for k, (pts, xi) in enumerate(zip(chain, xi_chain)):
+                a = np.zeros((len(pts), n_unknown))
+                a[:, idx[3 * k:3 * k + 4]] = lagrange_shape(xi)
+                rows.append(a)
+                rhs.append(pts)
+        a, b = np.vstack(rows), np.vstack(rhs)
+        cp = np.empty((n_unknown, 2))
+        cp[:, 0] = np.linalg.lstsq(a, b[:, 0], rcond=None)[0]
+        free = np.setdiff1d(np.arange(n_unknown), [index[0][0], index[1][0]])   # z = 0 on centre
+        cp[:, 1] = 0.0
+        cp[free, 1] = np.linalg.lstsq(a[:, free], b[:, 1], rcond=None)[0]
+        change = 0.0
+        for c, (chain, idx, xi_chain) in enumerate(zip(chains, index, xis)):
+            for k, pts in enumerate(chain):
+                new = _project(cp[idx[3 * k:3 * k + 4]], pts, xi_chain[k])
+                change = max(change, float(np.max(np.abs(new - xi_chain[k]))))
+                xi_chain[k] = new
+        if change < tol_m:
+            break
+    res = np.concatenate([np.linalg.norm(
+        lagrange_shape(xi) @ cp[idx[3 * k:3 * k + 4]] - pts, axis=1)
+        for chain, idx, xi_chain in zip(chains, index, xis) for k, (pts, xi) in enumerate(zip(chain, xi_chain))])
+    return Profile(outer=LagrangeCurve(cp[index[0]]), inner=LagrangeCurve(cp[index[1]]),
+                   rms_residual_m=float(np.sqrt(np.mean(res**2))), max_residual_m=float(res.max()),
+                   provenance=Provenance(parameters={"source": samples.source,
+                                                     "pieces_outer": len(samples.outer),
+                                                     "pieces_inner": len(samples.inner)},
+                                         synthetic=samples.synthetic))
+
+
+def _project(cp4: np.ndarray, pts: np.ndarray, xi: np.ndarray, steps: int = 4) -> np.ndarray:
+    """Foot points of ``pts`` on one Lagrange piece, by Newton steps from ``xi`` (clipped)."""
+    for _ in range(steps):
+        c = lagrange_shape(xi) @ cp4
+        d1 = lagrange_shape_derivative(xi) @ cp4
+        d2 = _second_derivative(xi) @ cp4
+        g = np.einsum("nc,nc->n", c - pts, d1)
+        h = np.einsum("nc,nc->n", d1, d1) + np.einsum("nc,nc->n", c - pts, d2)
+        xi = np.clip(xi - g / np.where(np.abs(h) > 1e-300, h, 1e-300), -1.0, 1.0)
+    return xi
+
+
+def _second_derivative(xi) -> np.ndarray:
+    """d2N_i/dxi2 (each N_i is a cubic: N_i'' = 2 (3 xi - sum of its other roots) / denom)."""
+    xi = np.atleast_1d(np.asarray(xi, dtype=float))
+    d2 = np.empty((len(xi), 4))
+    for i, a in enumerate(XI_NODES):
+        others = [b for b in XI_NODES if b != a]
+        d2[:, i] = 2.0 * (3.0 * xi - sum(others)) / np.prod([a - b for b in others])
+    return d2
+
+
+# ----------------------------------------------------------------------------- PHB contour
+
+def cord_angle(r_m, r_c_m: float, beta_c_rad: float) -> np.ndarray:
+    """Bias cord angle from the meridian at radius r: sin(beta)/r = sin(beta_c)/r_c (section 5.1)."""
+    s = np.asarray(r_m) * np.sin(beta_c_rad) / r_c_m
+    if np.any(np.abs(s) > 1):
+        raise InputError("cord angle law sin(beta)/r = sin(beta_c)/r_c has no solution beyond "
+                         f"r = {r_c_m / np.sin(beta_c_rad):.4g} m")
+    return np.arcsin(s)
+
+
+def phb_cos_theta(r_m, r_c_m: float, r_w_m: float, beta_c_rad: float) -> np.ndarray:
+    """First integral of eq. 5.1: cos(theta) = (r^2 - r_w^2) cos(beta) / ((r_c^2 - r_w^2) cos(beta_c))."""
+    r = np.asarray(r_m, dtype=float)
+    s2 = np.sin(beta_c_rad) ** 2
+    return ((r**2 - r_w_m**2) * np.sqrt(r_c_m**2 - r**2 * s2)
+            / (r_c_m * (r_c_m**2 - r_w_m**2) * np.cos(beta_c_rad)))
+
+
+def phb_curvature(r_m, r_c_m: float, r_w_m: float, beta_c_rad: float) -> np.ndarray:
+    """d(cos theta)/dr = dtheta/ds: the meridian curvature of the PHB contour."""
+    r = np.asarray(r_m, dtype=float)
+    s2 = np.sin(beta_c_rad) ** 2
+    q = np.sqrt(r_c_m**2 - r**2 * s2)
+    return (2 * r * q - (r**2 - r_w_m**2) * r * s2 / q) / (r_c_m * (r_c_m**2 - r_w_m**2) * np.cos(beta_c_rad))
+
+
+def phb_ode_residual(r_m, dz_dr, d2z_dr2, r_c_m: float, r_w_m: float, beta_c_rad: float):
+    """Residual of eq. 5.1: z'' + z' (1 + z'^2) [r sin^2 b_c / (r_c^2 - r^2 sin^2 b_c) - 2 r / (r^2 - r_w^2)]."""
+    r = np.asarray(r_m, dtype=float)
+    s2 = np.sin(beta_c_rad) ** 2
+    return d2z_dr2 + dz_dr * (1 + dz_dr**2) * (r * s2 / (r_c_m**2 - r**2 * s2) - 2 * r / (r**2 - r_w_m**2))
+
+
+@dataclasses.dataclass(frozen=True)
+class PHBContour(Record):
+    """The PHB equilibrium contour from the crown to the bead radius, by arc length s."""
+
+    r_c_m: float
+    r_w_m: float
+    beta_c_rad: float
+    s_m: np.ndarray
+    r_m: np.ndarray
+    z_m: np.ndarray
+    theta_rad: np.ndarray          # meridian tangent angle to the axle (0 at the crown)
+
+    @property
+    def max_half_width_m(self) -> float:
+        return float(self.z_m.max())
+
+    @property
+    def cord_length_m(self) -> float:
+        """Length of a cord from the crown to the end: integral of ds / cos(beta)."""
+        beta = cord_angle(self.r_m, self.r_c_m, self.beta_c_rad)
+        return float(np.trapezoid(1.0 / np.cos(beta), self.s_m))
+
+    def z_at(self, r_m, branch: str = "upper") -> np.ndarray:
+        """z(r) on the branch above (``upper``) or below (``lower``) r_w."""
+        i = int(np.argmax(self.z_m))
+        r, z = (self.r_m[:i + 1], self.z_m[:i + 1]) if branch == "upper" else (self.r_m[i:], self.z_m[i:])
+        order = np.argsort(r)
+        return np.interp(r_m, r[order], z[order])
+
+
+def phb_contour(r_c_m: float, r_w_m: float, beta_c_rad: float, r_end_m: float,
+                n_points: int = 400) -> PHBContour:
+    """Integrate the PHB contour in arc length from the crown (r_c, 0) down to radius ``r_end``.
+
+    Raises InputError when the contour turns back (cos(theta) reaches -1) before r_end: no PHB
+    shape with these r_c, r_w, beta_c reaches the bead.
+    """
+    from scipy.integrate import solve_ivp
+
+    if not 0 < r_end_m < r_w_m < r_c_m:
+        raise InputError(f"PHB needs 0 < r_end < r_w < r_c, got {r_end_m:.4g}, {r_w_m:.4g}, {r_c_m:.4g} m")
+
+    def rhs(_s, y):
+        return [-np.sin(y[2]), np.cos(y[2]), phb_curvature(y[0], r_c_m, r_w_m, beta_c_rad)]
+
+    def reached(_s, y):
+        return y[0] - r_end_m
+    reached.terminal, reached.direction = True, -1
+
+    def turned(_s, y):
+        return y[2] - np.pi
+    turned.terminal = True
+
+    s_max = 4.0 * (r_c_m - r_end_m) + 4.0 * r_c_m
+    sol = solve_ivp(rhs, (0.0, s_max), [r_c_m, 0.0, 0.0], events=(reached, turned), rtol=1e-11,
+                    atol=1e-13, dense_output=True, method="DOP853")
+    if not sol.t_events[0].size:
+        raise InputError(f"PHB contour with r_w = {r_w_m * 1e3:.2f} mm turns back before "
+                         f"r = {r_end_m * 1e3:.1f} mm: no netting shape reaches the bead")
+    s = np.linspace(0.0, sol.t_events[0][0], n_points)
+    r, z, th = sol.sol(s)
+    r[-1] = r_end_m
+    return PHBContour(r_c_m=r_c_m, r_w_m=r_w_m, beta_c_rad=beta_c_rad, s_m=s, r_m=r, z_m=z, theta_rad=th)
+
+
+def solve_r_w(r_c_m: float, beta_c_rad: float, r_end_m: float, *, z_end_m: float | None = None,
+              cord_length_m: float | None = None, half_width_m: float | None = None) -> float:
+    """r_w of the PHB contour from one condition: the bead point (r_end, z_end), the cord length
+    from crown to r_end, or the maximum half width of the carcass line."""
+    from scipy.optimize import brentq
+
+    given = [(n, v) for n, v in (("z_end", z_end_m), ("cord_length", cord_length_m),
+                                 ("half_width", half_width_m)) if v is not None]
+    if len(given) != 1:
+        raise InputError("solve_r_w needs exactly one of z_end, cord_length, half_width")
+    name, target = given[0]
+
+    def value(r_w):
+        c = phb_contour(r_c_m, r_w, beta_c_rad, r_end_m, n_points=800)
+        return {"z_end": c.z_m[-1], "cord_length": c.cord_length_m,
+                "half_width": c.max_half_width_m}[name] - target
+
+    lo = r_end_m + 1e-6 * r_c_m
+    grid = np.linspace(lo, r_c_m * (1 - 1e-6), 80)
+    values = []
+    for g in grid:
+        try:
+            values.append(value(g))
+        except InputError:
+            values.append(np.nan)
+    values = np.asarray(values)
+    for i in range(len(grid) - 1):
+        if np.isfinite(values[i]) and np.isfinite(values[i + 1]) and values[i] * values[i + 1] <= 0:
+            return float(brentq(value, grid[i], grid[i + 1], xtol=1e-12))
+    raise InputError(f"no PHB contour (r_c = {r_c_m * 1e3:.1f} mm, beta_c = "
+                     f"{np.degrees(beta_c_rad):.1f} deg) reaches {name} = {target:.4g} m")
+
+
+# ------------------------------------------------------------ profile from the tire's dimensions
+
+@dataclasses.dataclass(frozen=True)
+class SectionEstimates(Record):
+    """Dimensions and thickness estimates that define a generated profile (all SI)."""
+
+    overall_diameter_m: float
+    section_width_m: float
+    tread_width_m: float
+    rim_diameter_m: float
+    rim_width_m: float
+    crown_angle_rad: float           # cords to the circumference at the crown (alpha_c)
+    carcass_thickness_m: float       # both plies
+    turnup_thickness_m: float        # both turn-up layers
+    turnup_end_fraction: float       # of the section height above the rim seat
+    crown_thickness_m: float         # tread + carcass at the crown
+    shoulder_thickness_m: float      # tread + carcass at the tread edge (thicker than the crown)
+    sidewall_thickness_m: float      # cover + carcass where there is no turn-up
+    shoulder_length_m: float         # meridian length over which the tread thins to the sidewall
+    bead_cover_m: float              # rubber outside the turn-up in the bead and root
+    coil_width_m: float
+    coil_height_m: float
+    filler_apex_height_m: float      # bead filler apex above the coil top
+    blend_radius_m: float            # below it the carcass line leaves PHB and runs to the bead
+
+    @property
+    def beta_c_rad(self) -> float:
+        return np.pi / 2 - self.crown_angle_rad
+
+    @property
+    def section_height_m(self) -> float:
+        return (self.overall_diameter_m - self.rim_diameter_m) / 2
+
+    @property
+    def turnup_end_radius_m(self) -> float:
+        return self.rim_diameter_m / 2 + self.turnup_end_fraction * self.section_height_m
+
+    @property
+    def coil_top_radius_m(self) -> float:
+        return self.rim_diameter_m / 2 + self.coil_height_m
+
+    @property
+    def apex_radius_m(self) -> float:
+        return self.coil_top_radius_m + self.filler_apex_height_m
+
+
+def _smoothstep(x):
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3 - 2 * x)
+
+
+def total_thickness(s_m, r_m, est: SectionEstimates, s_tread_edge_m: float) -> np.ndarray:
+    """Estimated wall thickness along the carcass line (arc length s from the crown, radius r):
+    crown to shoulder thickness (quadratic in s) over the tread, tapering to the sidewall over
+    ``shoulder_length``, plus the turn-up below its end and the filler wedge below its apex."""
+    crown, shoulder, side = est.crown_thickness_m, est.shoulder_thickness_m, est.sidewall_thickness_m
+    s = np.asarray(s_m)
+    tread = crown + (shoulder - crown) * np.clip(s / s_tread_edge_m, 0.0, 1.0) ** 2
+    h = np.where(s <= s_tread_edge_m, tread,
+                 shoulder + (side - shoulder) * _smoothstep((s - s_tread_edge_m) / est.shoulder_length_m))
+    ramp = 3e-3   # turn-up and filler ends taper over 3 mm
+    h = h + est.turnup_thickness_m * _smoothstep((est.turnup_end_radius_m - r_m) / ramp)
+    filler_width = est.bead_cover_m + est.coil_width_m + est.carcass_thickness_m - side
+    frac = np.clip((est.apex_radius_m - r_m) / est.filler_apex_height_m, 0.0, 1.0)
+    return h + max(filler_width, 0.0) * frac
+
+
+def carcass_line(est: SectionEstimates, n_points: int = 400) -> tuple[np.ndarray, PHBContour]:
+    """Carcass mid-line (n, 2) from the crown to the bead seat, and the PHB contour it follows.
+
+    PHB (beta_c from the crown angle) from the crown down to ``blend_radius``, r_w chosen so the
+    outer surface has the section width; below, a cubic Hermite blend into a straight radial run
+    (coil height + half the apex height) down to the seat, with the outer surface at the rim
+    flange (half the rim width): the generated profile is the mounted shape.
+    """
+    r_seat = est.rim_diameter_m / 2
+    r_c = est.overall_diameter_m / 2 - est.crown_thickness_m + est.carcass_thickness_m / 2
+    bead_h = est.carcass_thickness_m + est.coil_width_m + est.turnup_thickness_m + est.bead_cover_m
+    z_bead = est.rim_width_m / 2 - bead_h + est.carcass_thickness_m / 2
+
+    def build(r_w):
+        phb = phb_contour(r_c, r_w, est.beta_c_rad, min(est.blend_radius_m, r_w * 0.999), n_points)
+        p0 = np.array([phb.r_m[-1], phb.z_m[-1]])
+        t0 = np.array([-np.sin(phb.theta_rad[-1]), np.cos(phb.theta_rad[-1])])
+        straight = est.coil_height_m + est.filler_apex_height_m / 2
+        p1 = np.array([r_seat + straight, z_bead])
+        t1 = np.array([-1.0, 0.0])
+        chord = np.linalg.norm(p1 - p0)
+        u = np.linspace(0, 1, n_points // 4)[1:, None]
+        h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
+        blend = h00 * p0 + h10 * chord * t0 + h01 * p1 + h11 * chord * t1
+        seat = np.column_stack([np.linspace(p1[0], r_seat, n_points // 8)[1:], np.full(n_points // 8 - 1, z_bead)])
+        return np.vstack([np.column_stack([phb.r_m, phb.z_m]), blend, seat]), phb
+
+    def outer_half_width(r_w):
+        line, _ = build(r_w)
+        s, n, h = _offset_frame(line, est)
+        return float(np.max(line[:, 1] + (h - est.carcass_thickness_m / 2) * n[:, 1]))
+
+    from scipy.optimize import brentq
+
+    target = est.section_width_m / 2
+    grid = np.linspace(est.blend_radius_m * 1.001, r_c * 0.999, 60)
+    vals = []
+    for g in grid:
+        try:
+            vals.append(outer_half_width(g) - target)
+        except InputError:
+            vals.append(np.nan)
+    vals = np.asarray(vals)
+    for i in range(len(grid) - 1):
+        if np.isfinite(vals[i] * vals[i + 1]) and vals[i] * vals[i + 1] <= 0:
+            r_w = brentq(lambda g: outer_half_width(g) - target, grid[i], grid[i + 1], xtol=1e-9)
+            return build(r_w)
+    raise InputError(f"no PHB carcass line gives a section width of {est.section_width_m * 1e3:.1f} mm "
+                     f"with the blend below {est.blend_radius_m * 1e3:.1f} mm")
+
+
+def _offset_frame(line: np.ndarray, est: SectionEstimates):
+    """Arc length, outward unit normal and total thickness along a carcass line."""
+    d = np.gradient(line, axis=0)
+    t = d / np.linalg.norm(d, axis=1)[:, None]
+    n = np.column_stack([t[:, 1], -t[:, 0]])        # right of the direction crown -> bead: outward
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+    # tread edge on the outer surface at half the tread width: first pass with the crown thickness
+    z_out = line[:, 1] + (est.crown_thickness_m - est.carcass_thickness_m / 2) * n[:, 1]
+    s_edge = float(np.interp(est.tread_width_m / 2, z_out[:np.argmax(z_out) + 1],
+                             s[:np.argmax(z_out) + 1]))
+    return s, n, total_thickness(s, line[:, 0], est, s_edge)
+
+
+def generate_profile_samples(est: SectionEstimates, pieces_outer: int = 6, pieces_inner: int = 3,
+                             points_per_piece: int = 25) -> ProfileSamples:
+    """Outer and inner sample points through the PHB carcass line and the thickness estimates.
+
+    Inner surface = carcass line - t_c / 2 along the outward normal; outer = carcass line +
+    (h - t_c / 2), h the estimated total thickness; the outer chain ends with the bead base (a
+    straight piece from the heel to the toe, the shared bead tip). Labelled synthetic.
+    """
+    line, _ = carcass_line(est)
+    s, n, h = _offset_frame(line, est)
+    inner = line - est.carcass_thickness_m / 2 * n
+    outer = line + (h - est.carcass_thickness_m / 2)[:, None] * n
+    inner[0, 1] = outer[0, 1] = 0.0
+
+    def split(curve, k):
+        cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(curve, axis=0), axis=1))])
+        edges = np.linspace(0, cum[-1], k + 1)
+        return tuple(np.column_stack([np.interp(np.linspace(a, b, points_per_piece), cum, curve[:, 0]),
+                                      np.interp(np.linspace(a, b, points_per_piece), cum, curve[:, 1])])
+                     for a, b in zip(edges[:-1], edges[1:]))
+
+    base = np.linspace(outer[-1], inner[-1], points_per_piece)
+    return ProfileSamples(outer=split(outer, pieces_outer - 1) + (base,), inner=split(inner, pieces_inner),
+                          synthetic=True, source="generated from dimensions and thickness estimates")
