@@ -194,3 +194,20 @@ def test_malformed_file_through_the_cli(capsys, name, fault, line):
 
 def test_every_corpus_file_is_tested():
     assert sorted(p.name for p in MALFORMED.glob("*.csv")) == sorted(c[0] for c in CORPUS)
+
+
+def test_force_is_used_over_a_software_stress_column(tmp_path):
+    p = tmp_path / "both.csv"
+    rows = "".join(f"{e:.12g},{f:.12g},{f / 99:.12g}\n" for e, f in zip(EXT_MM, LOAD_N))
+    p.write_text(HEADER.format(mode="uniaxial", gauge="33 mm", width="6 mm", thickness="2 mm",
+                               rate="0.2 mm/min") + "Extension (mm),Load (N),Tensile stress (MPa)\n" + rows)
+    t = read_tensile(p)
+    np.testing.assert_allclose(t.nominal_stress_Pa, LOAD_N / 12e-6, rtol=1e-12)
+    np.testing.assert_allclose(t.stress_Pa, LOAD_N / 99 * 1e6, rtol=1e-10)
+
+
+def test_data_without_column_names(tmp_path):
+    p = tmp_path / "bare.csv"
+    p.write_text("1.0,0.0\n1.1,0.3\n")
+    with pytest.raises(InputError, match=r"bare.csv:1: no line of column names"):
+        read_tensile(p, mode="uniaxial")

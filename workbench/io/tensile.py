@@ -108,8 +108,9 @@ class StressStretch(Record):
 class TensileTest(Record):
     """One tensile-frame run in SI, as recorded (time order), with its specimen geometry.
 
-    Files that carry force carry ``force_N`` (stress from geometry); files that carry nominal
-    stress directly (Treloar's tables) carry ``stress_Pa`` and may lack geometry (NaN).
+    Files that carry force carry ``force_N``, and the stress is made from it and the geometry
+    (a stress column the frame software computed is kept in ``stress_Pa`` but not used); files
+    that carry only nominal stress (Treloar's tables) may lack geometry (NaN).
     ``strain`` is the nominal strain of an extensometer, or stretch - 1 of a stretch column.
     """
 
@@ -138,8 +139,9 @@ class TensileTest(Record):
 
     @property
     def nominal_stress_Pa(self) -> np.ndarray:
-        """T = F / (w t), force over the undeformed cross-section (or the stress column)."""
-        if self.stress_Pa is not None:
+        """T = F / (w t), force over the undeformed cross-section (or the stress column of a
+        file without force)."""
+        if self.force_N is None:
             return np.asarray(self.stress_Pa)
         return np.asarray(self.force_N) / (self.width_m * self.thickness_m)
 
@@ -253,12 +255,10 @@ def _role_of(name: str) -> tuple[str | None, str | None]:
 
 def _columns(lines: list[str], at: int, path: Path, dataset) -> tuple[list[_Column], int, str]:
     """Recognised columns with their units, and the index of the first data line."""
-    while at < len(lines) and not lines[at].strip():
-        at += 1
-    if at >= len(lines):
-        raise InputError("no column names after the header block", path=path)
     delim = _delimiter(lines[at])
     names = _cells(lines[at], delim)
+    if _is_number(names[0]):
+        raise InputError("no line of column names before the data", path=path, line=at + 1)
     name_line = at + 1
     units_line = None
     if at + 1 < len(lines) and lines[at + 1].strip():
@@ -276,7 +276,7 @@ def _columns(lines: list[str], at: int, path: Path, dataset) -> tuple[list[_Colu
         if unit is None:
             unit = ds_units.get(_norm(name), ds_units.get(role))
         dim = COLUMN_DIMENSIONS[role]
-        if unit is None and dim == "dimensionless" and role == "stretch":
+        if unit is None and role == "stretch":
             unit = "1"
         if unit is None:
             raise InputError(f"column '{name}' has no unit (give a units line such as (mm), a "
@@ -413,7 +413,7 @@ def read_tensile(path: str | Path, dataset=None, mode: str | None = None) -> Ten
                              line=meta.get(key, (None, None))[1])
         geometry[key] = math.nan if size is None else size
     needs = []
-    if "force" in data and "stress" not in data:
+    if "force" in data:
         needs += [k for k in ("width", "thickness") if math.isnan(geometry[k])]
     if "strain" not in data and "stretch" not in data and math.isnan(geometry["gauge_length"]):
         needs.append("gauge_length")

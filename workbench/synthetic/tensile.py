@@ -81,7 +81,8 @@ class Run:
     specimen: str
     session: str
     max_strain: float
-    scale: float
+    specimen_scale: float
+    scale: float                   # specimen scale x session factor
     width_m: float
     thickness_m: float
     first_excess: float
@@ -126,8 +127,9 @@ def plan(seed: int = SEED) -> list[Run]:
     seen: set[str] = set()
     runs = []
     for (spec, session, e_max), f in zip(RUNS, session_scale):
-        runs.append(Run(spec, session, e_max, float(spec_scale[spec] * f), float(width[spec]),
-                        float(thick[spec]), REPEAT_EXCESS if spec in seen else VIRGIN_EXCESS))
+        runs.append(Run(spec, session, e_max, float(spec_scale[spec]), float(spec_scale[spec] * f),
+                        float(width[spec]), float(thick[spec]),
+                        REPEAT_EXCESS if spec in seen else VIRGIN_EXCESS))
         seen.add(spec)
     return runs
 
@@ -211,6 +213,7 @@ def dataset_meta(runs: list[Run], seed: int) -> dict:
             "ogden_roxburgh_r": OR_R, "ogden_roxburgh_m": OR_M,
             "first_stable_cycle": 4,
             "mean_scale_factor": float(np.mean([r.scale for r in runs])),
+            "specimen_scale_factors": {r.specimen: r.specimen_scale for r in runs},
             "note": ("stable set-free loading curve of a file = scale_factor x Yeoh(C10, C20, C30) x "
                      "f_n, f_6 - 1 = 3e-6; a joint Yeoh fit returns C_i x (a weighted mean of the "
                      "files' scale factors)"),
