@@ -211,3 +211,11 @@ def test_data_without_column_names(tmp_path):
     p.write_text("1.0,0.0\n1.1,0.3\n")
     with pytest.raises(InputError, match=r"bare.csv:1: no line of column names"):
         read_tensile(p, mode="uniaxial")
+
+
+def test_noisy_unloading_only_is_refused(tmp_path, rng):
+    ext = np.linspace(6.6, 0.0, 50) + 0.003 * rng.standard_normal(50)
+    p = tmp_path / "down.csv"
+    p.write_text(raw_text(ext, 3.0 * ext))
+    with pytest.raises(InputError, match="unloading-only"):
+        read_tensile(p)

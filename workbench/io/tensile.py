@@ -442,9 +442,12 @@ def read_tensile(path: str | Path, dataset=None, mode: str | None = None) -> Ten
 
 
 def _check_physical(test: TensileTest, path: Path) -> None:
+    """Stretch positive; some loading: the largest rise of the stretch above its running
+    minimum must exceed 5 % of its range (noise on an unloading-only record does not count)."""
     lam = test.stretch
     if np.any(lam <= 0):
         raise InputError(f"stretch {lam.min():.4g} <= 0 at data row {int(np.argmin(lam)) + 1}", path=path)
-    if not lam.max() > lam[0]:
-        raise InputError("unloading-only data: extension never rises above its first value "
-                         "(expected a loading branch)", path=path)
+    rise = float(np.max(lam - np.minimum.accumulate(lam)))
+    if not rise > 0.05 * float(np.ptp(lam)):
+        raise InputError("unloading-only data: the extension only falls (no rise beyond 5 % of "
+                         "its range; expected a loading branch)", path=path)
