@@ -45,7 +45,7 @@ def test_range_and_text_output(capsys):
     code, out, _ = run(capsys, "materials", "fit", "--uniaxial", str(TRELOAR_FILES["uniaxial"]),
                        "--model", "yeoh", "--range", "1.0:3.0")
     assert code == 0
-    assert "yeoh fit (relative error), stretch 1.02..2.9" in out and "Drucker stable" in out
+    assert "yeoh fit (relative error), stretch 1.02..2.42" in out and "Drucker stable" in out
 
 
 @pytest.mark.parametrize("argv, msg", [

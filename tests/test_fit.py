@@ -74,17 +74,32 @@ def test_treloar_mooney_rivlin_uniaxial_is_unstable(treloar_curves):
 
 
 def test_small_range_mooney_rivlin_flagged_beyond_range():
-    """Fig. 4.11: MR fitted to stretch below 1.09 is non-physical beyond its range."""
+    """Fig. 4.11: MR fitted to stretch below 1.09 is non-physical beyond its range.
+
+    Filled rubber is stiffer at small strain than its large-strain law says (Payne effect): the
+    reduced stress T / 2(lambda - lambda^-2) falls steeply over the first few percent. Once it falls
+    by more than 1 - 1/1.09 = 8 % between lambda = 1 and 1.09, the MR line of the Mooney-Rivlin plot
+    has C10 < 0 and the fitted law loses stability beyond the data. The data here: the study's Yeoh
+    curve with a small-strain excess decaying over 3 % strain.
+    """
     lam = np.linspace(1.005, 1.7, 140)
-    T = get_model("yeoh").nominal_stress("uniaxial", lam, **HOOSIER_YEOH)
+    T = get_model("yeoh").nominal_stress("uniaxial", lam, **HOOSIER_YEOH) * (1 + 0.3 * np.exp(-(lam - 1) / 0.03))
     data = StressStretch("uniaxial", lam, T)
     small = fit_hyperelastic("mooney_rivlin", [data], stretch_range=(1.0, 1.09))
     assert small.stretch_range[1] <= 1.09
     assert small.values["C10"] < 0 < small.values["C01"]
     assert not small.stable
-    assert any("beyond the fitted data" in w for w in small.warnings())
-    full = fit_hyperelastic("mooney_rivlin", [data])
-    assert full.stable
+    assert small.stability.stability_range[1] < 2.0
+    assert any("uniaxial tension" in w and "beyond the fitted data" in w for w in small.warnings())
+
+
+def test_small_range_mooney_rivlin_on_yeoh_like_data_is_stable():
+    """Without the small-strain excess (data that follow the Yeoh law exactly, as the synthetic
+    Hoosier sessions do) the small-range MR fit stays stable: the verdict follows the data."""
+    lam = np.linspace(1.005, 1.09, 40)
+    data = StressStretch("uniaxial", lam, get_model("yeoh").nominal_stress("uniaxial", lam, **HOOSIER_YEOH))
+    fit = fit_hyperelastic("mooney_rivlin", [data])
+    assert fit.stable and fit.values["C10"] > 0
 
 
 def test_absolute_error_and_summary_shape(rng):
