@@ -169,6 +169,13 @@ class FEModel:
         self._ev = self.problem.get_evaluator()
         self.n_u = 3 * mesh.n_nodes
         self.n_dofs = self.n_u + len(self.pressure_cells)
+        # SfePy orders its variables by set iteration (varies between runs): map to ours
+        indx = self.problem.equations.variables.adi.indx
+        parts = [np.arange(indx["u"].start, indx["u"].stop)]
+        if "p" in indx:
+            parts.append(np.arange(indx["p"].start, indx["p"].stop))
+        perm = np.concatenate(parts)
+        self._perm = None if np.array_equal(perm, np.arange(self.n_dofs)) else perm
         self.n_hyper_cells = len(self.pressure_cells)
 
     def dof(self, nodes: np.ndarray, component: int) -> np.ndarray:
@@ -177,11 +184,21 @@ class FEModel:
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         """Internal minus external nodal forces (N) and the volume constraint (m^3)."""
-        return np.asarray(self._ev.eval_residual(np.array(x, float)))
+        r = np.asarray(self._ev.eval_residual(self._to_sfepy(x)))
+        return r if self._perm is None else r[self._perm]
 
     def tangent(self, x: np.ndarray):
         """dr/dx (CSR); call :meth:`residual` at the same x first (its stresses are reused)."""
-        return self._ev.eval_tangent_matrix(np.array(x, float)).tocsr()
+        K = self._ev.eval_tangent_matrix(self._to_sfepy(x)).tocsr()
+        return K if self._perm is None else K[self._perm][:, self._perm]
+
+    def _to_sfepy(self, x):
+        x = np.array(x, float)
+        if self._perm is None:
+            return x
+        out = np.empty_like(x)
+        out[self._perm] = x
+        return out
 
     def displacement_m(self, x: np.ndarray) -> np.ndarray:
         return np.asarray(x[: self.n_u]).reshape(-1, 3)

@@ -17,7 +17,9 @@ to a requested load factor
    step, the load factor and the residual.
 
 Convergence: ||r_u,free|| <= rtol * max(||r_u,fixed||, force_floor_N) and, for the pressure
-equations, ||r_p|| <= rtol * V (V: the model volume), plus ||r|| not growing.
+equations, ||r_p|| <= rtol * V (V: the model volume); or, below 100 rtol, when an iteration no
+longer halves the residual (the round-off floor of stiff cords in soft rubber).
+Linear multi-point constraints (:class:`Tie`) are eliminated: x_free = T z.
 Linear solves: MKL pardiso (real non-symmetric, so follower and friction tangents are fine),
 symbolic analysis done once per sparsity pattern and reused over all iterations and steps.
 """
@@ -41,6 +43,16 @@ class Dirichlet:
     nodes: np.ndarray
     component: int
     value_m: float | np.ndarray = 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Tie:
+    """Linear multi-point constraint ``x[dofs] = coefficients * x[master]`` (full-vector dof
+    indices; the master must be free): homogeneous-strain patches, symmetry and cyclic faces."""
+
+    dofs: np.ndarray
+    master: int
+    coefficients: np.ndarray
 
 
 @dataclasses.dataclass(frozen=True)
@@ -140,7 +152,7 @@ class LoadPath:
 
     def __init__(self, system, bcs: Sequence[Dirichlet], extra: Extra | None = None,
                  options: NewtonOptions = NewtonOptions(), volume_m3: float = 1.0,
-                 n_u: int | None = None):
+                 n_u: int | None = None, ties: Sequence[Tie] = ()):
         self.system = system
         self.extra = extra
         self.options = options
@@ -159,8 +171,10 @@ class LoadPath:
         mask = np.ones(n, bool)
         mask[self.fixed] = False
         self.free = np.flatnonzero(mask)
-        self.free_u = self.free[self.free < self.n_u]
-        self.free_p = self.free[self.free >= self.n_u]
+        self.T = self._tie_operator(ties)
+        kept = self.free if self.T is None else self.free[self._kept]
+        self.z_u = np.flatnonzero(kept < self.n_u)
+        self.z_p = np.flatnonzero(kept >= self.n_u)
         self.linear = PardisoSolver()
         self.x = np.zeros(n)
         self.load_factor = 0.0
@@ -168,6 +182,37 @@ class LoadPath:
         self.log: list[IterationLog] = []
         self.cutbacks = 0
         self.step = 0
+
+    def _tie_operator(self, ties):
+        """T (n_free x n_kept): x_free = T z, identity on kept DOFs, ties on dependent ones."""
+        if not ties:
+            return None
+        import scipy.sparse as sp
+
+        pos = -np.ones(self.system.n_dofs, int)
+        pos[self.free] = np.arange(len(self.free))
+        dependent = np.concatenate([np.asarray(t.dofs, int) for t in ties])
+        if (pos[dependent] < 0).any() or (pos[[t.master for t in ties]] < 0).any():
+            raise ValueError("tied DOFs and their masters must not be fixed")
+        self._kept = np.setdiff1d(np.arange(len(self.free)), pos[dependent])
+        col = -np.ones(len(self.free), int)
+        col[self._kept] = np.arange(len(self._kept))
+        rows, cols, vals = list(self._kept), list(col[self._kept]), [1.0] * len(self._kept)
+        for t in ties:
+            d = pos[np.asarray(t.dofs, int)]
+            rows += list(d)
+            cols += [col[pos[t.master]]] * len(d)
+            vals += list(np.broadcast_to(np.asarray(t.coefficients, float), d.shape))
+        return sp.csr_matrix((vals, (rows, cols)), shape=(len(self.free), len(self._kept)))
+
+    def _reduce(self, r_free):
+        return r_free if self.T is None else self.T.T @ r_free
+
+    def _reduce_matrix(self, K_ff):
+        return K_ff if self.T is None else (self.T.T @ K_ff @ self.T).tocsr()
+
+    def _expand(self, dz):
+        return dz if self.T is None else self.T @ dz
 
     # -- assembled quantities ------------------------------------------------------------
     def _residual(self, x, lam):
@@ -186,11 +231,11 @@ class LoadPath:
         return K
 
     def _error(self, r) -> float:
-        ru = np.linalg.norm(r[self.free_u])
+        rz = self._reduce(r[self.free])
         scale = max(np.linalg.norm(r[self.fixed]), self.options.force_floor_N)
-        err = ru / scale
-        if len(self.free_p):
-            err = max(err, np.linalg.norm(r[self.free_p]) / self.volume_m3)
+        err = np.linalg.norm(rz[self.z_u]) / scale
+        if len(self.z_p):
+            err = max(err, np.linalg.norm(rz[self.z_p]) / self.volume_m3)
         return float(err)
 
     def reactions_N(self, r: np.ndarray | None = None) -> np.ndarray:
@@ -223,9 +268,13 @@ class LoadPath:
         o = self.options
         x = self.x.copy()
         du_c = (lam - self.load_factor) * self.final
-        if self._K is not None and len(self.fixed):
+        if self._K is None:            # the reference state is the first converged state
+            self._residual(x, self.load_factor)
+            self._K = self._tangent(x, self.load_factor)
+            self.linear.factor(self._reduce_matrix(self._K[self.free][:, self.free]))
+        if len(self.fixed):
             Kfc_du = self._K[:, self.fixed] @ du_c
-            x[self.free] -= self.linear.solve(Kfc_du[self.free])
+            x[self.free] -= self._expand(self.linear.solve(self._reduce(Kfc_du[self.free])))
         x[self.fixed] = lam * self.final
         self._last_err = np.inf
         try:
@@ -245,19 +294,19 @@ class LoadPath:
         for it in range(o.max_iterations):
             t0 = time.perf_counter()
             K = self._tangent(x, lam)
-            Kff = K[self.free][:, self.free]
+            Kzz = self._reduce_matrix(K[self.free][:, self.free])
             t1 = time.perf_counter()
-            self.linear.factor(Kff)
-            dx = self.linear.solve(-r[self.free])
+            self.linear.factor(Kzz)
+            dx = self._expand(self.linear.solve(-self._reduce(r[self.free])))
             t2 = time.perf_counter()
             self._K = K
-            alpha, norm0 = 1.0, np.linalg.norm(r[self.free])
+            alpha, norm0 = 1.0, np.linalg.norm(self._reduce(r[self.free]))
             for _ in range(o.line_search_steps):
                 trial = x.copy()
                 trial[self.free] += alpha * dx
                 try:
                     r_trial = self._residual(trial, lam)
-                    if np.linalg.norm(r_trial[self.free]) <= norm0 or alpha < 0.1:
+                    if np.linalg.norm(self._reduce(r_trial[self.free])) <= norm0 or alpha < 0.1:
                         break
                 except ValueError as exc:
                     if not _is_inverted(exc):
@@ -269,12 +318,13 @@ class LoadPath:
                 return False
             t3 = time.perf_counter()
             x, r = trial, r_trial
-            err = self._error(r)
+            err_before, err = err, self._error(r)
             self._last_err = err
             self.log.append(IterationLog(step=self.step + 1, load_factor=lam, iteration=it + 1,
                                          residual_rel=err, line_search=alpha,
                                          assembly_s=(t1 - t0) + (t3 - t2), solve_s=t2 - t1))
-            if err <= o.rtol:
+            stalled = err <= 100 * o.rtol and err > 0.5 * err_before    # round-off floor
+            if err <= o.rtol or stalled:
                 self.x, self.load_factor = x, lam
                 self._r = r
                 return True

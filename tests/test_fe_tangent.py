@@ -1,0 +1,71 @@
+"""Analytic tangents of every term combination against central finite differences of the
+residual, and the solver's failure report."""
+
+import numpy as np
+import pytest
+
+from workbench.errors import SolverError
+from workbench.fe.mesh import Layer, layered_box
+from workbench.fe.model import Body, FEModel, RebarPly
+from workbench.fe.solver import Dirichlet, LoadPath, NewtonOptions
+from workbench.materials.card import MaterialCard
+
+YEOH = MaterialCard(name="tread", model="yeoh",
+                    parameters=dict(C10=0.566e6, C20=-0.422e6, C30=0.229e6))
+SVK = MaterialCard(name="filler", model="linear_elastic", parameters={"E": 15e6, "nu": 0.45})
+CORD = MaterialCard(name="cord", model="rebar",
+                    parameters={"E": 3.415e9, "area_m2": 0.2826e-6, "spacing_m": 0.838e-3})
+
+
+def _mesh():
+    return layered_box(0.01, 0.01, [Layer("ply", 0.002, 1), Layer("top", 0.003, 2)], 2, 2)
+
+
+def _fd_error(model, seed=0):
+    rng = np.random.default_rng(seed)
+    x = np.zeros(model.n_dofs)
+    x[: model.n_u] = rng.normal(size=model.n_u) * 2e-5
+    x[model.n_u:] = rng.normal(size=model.n_dofs - model.n_u) * 1e4
+    direction = rng.normal(size=model.n_dofs)
+    direction[model.n_u:] *= 1e9
+    model.residual(x)
+    K = model.tangent(x)
+    h = 1e-7
+    fd = (model.residual(x + h * direction) - model.residual(x - h * direction)) / (2 * h)
+    return np.linalg.norm(fd - K @ direction) / np.linalg.norm(fd)
+
+
+@pytest.mark.parametrize("tension_only", [False, True])
+def test_mixed_yeoh_svk_and_off_axis_rebar_tangent_matches_fd(tension_only):
+    ply = RebarPly("ply", CORD, 0.002, np.array([np.cos(0.5), np.sin(0.5), 0.1]), tension_only)
+    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": SVK}, (ply,)))
+    assert _fd_error(model) < 1e-6
+
+
+def test_yeoh_only_tangent_matches_fd():
+    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": YEOH}))
+    assert _fd_error(model, seed=3) < 1e-6
+
+
+def test_rebar_tension_only_carries_no_compression():
+    directions = np.array([1.0, 0.0, 0.0])
+    body = lambda t: Body(_mesh(), {"ply": SVK, "top": SVK},  # noqa: E731
+                          (RebarPly("ply", CORD, 0.002, directions, t),))
+    x = np.zeros(FEModel(body(False)).n_dofs)
+    x[0::3][: len(x) // 3] = -1e-3 * _mesh().nodes_m[:, 0]   # 0.1 % compression along x
+    r_both = FEModel(body(False)).residual(x)
+    r_tension = FEModel(body(True)).residual(x)
+    r_matrix = FEModel(Body(_mesh(), {"ply": SVK, "top": SVK})).residual(x)
+    assert np.allclose(r_tension, r_matrix)
+    assert np.linalg.norm(r_both - r_matrix) > np.linalg.norm(r_matrix)
+
+
+def test_solver_failure_names_step_and_load():
+    mesh = _mesh()
+    model = FEModel(Body(mesh, {"ply": YEOH, "top": YEOH}))
+    bcs = [Dirichlet(mesh.nodes("xmin"), c) for c in range(3)]
+    bcs.append(Dirichlet(mesh.nodes("xmax"), 0, 0.05))             # 500 % stretch
+    path = LoadPath(model, bcs, n_u=model.n_u, volume_m3=5e-7,
+                    options=NewtonOptions(max_iterations=2, min_increment=0.25))
+    with pytest.raises(SolverError, match=r"step 1, load factor"):
+        path.advance(1.0)
