@@ -9,8 +9,9 @@ strain when the file carries one.
 Two file forms are read, both CSV (comma, semicolon or tab):
 
 * raw frame export (Instron Bluehill style): a metadata block of ``key,value[,unit]`` lines
-  (specimen, test mode, session, gauge length, width, thickness, rate, date, ...), a blank line,
-  the column names, optionally a line of units in parentheses ``(s),(mm),(N)``, then the data;
+  (specimen, test mode, session, gauge length, width, thickness, rate, date, ...), usually a
+  blank line, the column names (the first line naming two known columns), optionally a line of
+  units in parentheses ``(s),(mm),(N)``, then the data;
 * plain: one line of column names carrying their units (``stretch,nominal_stress_MPa``,
   ``extension_mm,force_N``, ``Load (N)``), then the data.
 
@@ -33,7 +34,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record
-from ..units import canonical_unit, dimension_of, parse_quantity, to_si
+from ..units import dimension_of, parse_quantity, to_si
 from .columns import split_unit
 
 MODES = ("uniaxial", "planar", "equibiaxial")
