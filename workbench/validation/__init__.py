@@ -1,1 +1,7 @@
-"""validation"""
+"""Validation: flat-track curves, the study's metrics, the Magic Formula, its fit and ``.tir``.
+
+Flow: :func:`workbench.io.ttc.read_ttc` -> :func:`segment.segment_run` -> :func:`segment.all_curves`
+(:class:`curves.SlipSweep` records, also what simulations produce) -> :mod:`metrics` and
+:func:`compare.compare` (table 6.4) -> :func:`mf_fit.fit_magic_formula` -> :func:`tir.write_tir`.
+Modules are imported where used (``from workbench.validation.segment import segment_run``).
+"""

@@ -267,3 +267,18 @@ def _curve_error(params: MFParameters, force: str, c: SlipSweep) -> CurveError:
 def rms_relative(params: MFParameters, force: str, curve: SlipSweep) -> float:
     """RMS of (MF - curve) over the curve's points, relative to the curve's peak |value|."""
     return _curve_error(params, force, curve).rms_relative
+
+
+def model_curve(params: MFParameters, like: SlipSweep, slip: np.ndarray | None = None) -> SlipSweep:
+    """The MF's curve on ``like``'s condition (at its slip points, or ``slip``): a steady curve
+    comparable with measured ones. Drive/brake needs ``like`` on ``sx_sae``."""
+    if like.test == "drive-brake" and like.slip_quantity != "sx_sae":
+        raise InputError("the Magic Formula's slip ratio is sx_sae; the curve uses sr_loaded")
+    x = like.slip if slip is None else np.asarray(slip, float)
+    c = dataclasses.replace(like, slip=x, force_N=np.zeros_like(x), mz_Nm=np.zeros(0))
+    force = "fy" if like.test == "cornering" else "fx"
+    v = params.values()
+    mz = _model("mz")(v, params.fittyp, c) if force == "fy" else np.zeros(0)
+    return dataclasses.replace(c, direction="steady", force_N=_model(force)(v, params.fittyp, c),
+                               mz_Nm=mz, source="magic-formula", label=f"MF {params.fittyp}",
+                               provenance=params.provenance)

@@ -1,0 +1,250 @@
+"""``workbench ttc inspect|curves|fit|compare|plot``: flat-track (TTC/Calspan) run files.
+
+    workbench ttc inspect RUN.dat --json
+    workbench ttc curves RUN.dat --pressure 10psi --load 150lbf --ia 0 --json
+    workbench ttc fit RUN1.dat RUN2.mat --tir OUT.tir --json
+    workbench ttc compare A.dat B.dat --json
+    workbench ttc plot RUN.dat --out DIR [--tir FIT.tir] --json
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..units import parse_quantity
+from . import add_json_flag, emit, table
+
+
+def register(sub) -> None:
+    p = sub.add_parser("ttc", help="flat-track (TTC/Calspan) runs: conditions, curves, MF fit, .tir")
+    s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+
+    a = s.add_parser("inspect", help="channels, units and the conditions found")
+    _file_args(a)
+    a.set_defaults(func=_inspect)
+
+    a = s.add_parser("curves", help="force-slip curves per condition (SAE J670)")
+    _file_args(a)
+    _filter_args(a)
+    a.add_argument("--direction", choices=("up", "down", "mean", "all"), default="all")
+    a.add_argument("--slip", choices=("sr_loaded", "sx_sae"), default="sr_loaded",
+                   help="slip ratio of drive/brake curves (default SR, the machine's)")
+    a.set_defaults(func=_curves)
+
+    a = s.add_parser("fit", help="fit the Magic Formula to the direction-averaged curves")
+    a.add_argument("files", nargs="+", metavar="FILE")
+    a.add_argument("--axes", choices=("sae", "iso-w"), default="sae", help=argparse_axes_help())
+    a.add_argument("--tir", required=True, help="write the fitted parameters to this .tir file")
+    a.add_argument("--fittyp", type=int, choices=(61, 52), default=61)
+    a.add_argument("--fnomin", help="nominal load, e.g. '200 lbf' (default: median load)")
+    a.add_argument("--nompres", help="nominal pressure, e.g. '10 psi' (default: median)")
+    a.add_argument("--unloaded-radius", default="9 in", help="UNLOADED_RADIUS (default 9 in)")
+    add_json_flag(a)
+    a.set_defaults(func=_fit)
+
+    a = s.add_parser("compare", help="table 6.4 metrics of FILE against REFERENCE, per condition")
+    a.add_argument("file", metavar="FILE")
+    a.add_argument("reference", metavar="REFERENCE")
+    a.add_argument("--axes", choices=("sae", "iso-w"), default="sae", help=argparse_axes_help())
+    a.add_argument("--direction", choices=("up", "down", "mean", "study"), default="study",
+                   help="curve compared (default: the study's single curve)")
+    add_json_flag(a)
+    a.set_defaults(func=_compare)
+
+    a = s.add_parser("plot", help="figures 6.8-6.11 style PNGs of a run (and an MF fit)")
+    _file_args(a)
+    a.add_argument("--out", required=True, help="folder for the PNG files")
+    a.add_argument("--tir", help="overlay this Magic Formula parameter set")
+    a.set_defaults(func=_plot)
+
+
+def argparse_axes_help() -> str:
+    return "tire axes of the file read: sae (Calspan, default) or iso-w"
+
+
+def _file_args(a) -> None:
+    a.add_argument("file", metavar="FILE", help="TTC run file (.dat or .mat)")
+    a.add_argument("--axes", choices=("sae", "iso-w"), default="sae", help=argparse_axes_help())
+    add_json_flag(a)
+
+
+def _filter_args(a) -> None:
+    a.add_argument("--pressure", help="only this pressure, e.g. '10 psi'")
+    a.add_argument("--load", help="only this load, e.g. '150 lbf'")
+    a.add_argument("--ia", help="only this inclination angle (deg if no unit)")
+
+
+def _read(path: str, axes: str = "sae"):
+    from ..io.ttc import read_ttc
+    from ..validation.segment import segment_run
+
+    run = read_ttc(path, axes=axes)
+    return run, segment_run(run)
+
+
+def _inspect(args) -> int:
+    run, seg = _read(args.file, args.axes)
+    from ..io.ttc import CHANNELS
+
+    result = {
+        "file": run.path, "title": run.title, "synthetic": run.provenance.synthetic,
+        "unit_system": run.unit_system, "axes": run.axes, "samples": run.n_samples,
+        "channels": [{"channel": ch, "unit": u, "field": CHANNELS[ch][0]} for ch, u in run.file_units.items()],
+        "test": seg.test, "slip_quantity": seg.slip_quantity, "warmup_end_s": seg.warmup_end_s,
+        "conditions": [c.to_dict() for c in seg.conditions]}
+
+    def text(r):
+        head = [f"{r['file']}: {r['title']}",
+                f"  {r['samples']} samples, {r['unit_system']} units, axes {r['axes']}, "
+                f"{'SYNTHETIC' if r['synthetic'] else 'measured'}",
+                "  channels: " + " ".join(f"{c['channel']}[{c['unit']}]" for c in r["channels"]),
+                f"  {r['test']} run, warm-up until {r['warmup_end_s']:.1f} s, "
+                f"{len(r['conditions'])} conditions:"]
+        rows = [[c["index"], c["pressure_Pa"] / 1e3, c["load_N"], c["ia_deg"], c["speed_m_per_s"],
+                 c["slip_angle_deg"], c["n_up"], c["n_down"], c["duration_s"]] for c in r["conditions"]]
+        return "\n".join(head) + "\n" + table(rows, ["#", "P kPa", "Fz N", "IA deg", "V m/s",
+                                                     "SA deg", "up", "down", "s"])
+
+    return emit(args, result, text)
+
+
+def _selected(args, seg):
+    from ..validation.segment import Tolerances
+
+    tol = Tolerances()
+    want = {}
+    if args.pressure:
+        want["pressure_Pa"] = (parse_quantity(args.pressure, "pressure"), tol.pressure_Pa)
+    if args.load:
+        want["load_N"] = (parse_quantity(args.load, "force"), tol.load_N)
+    if args.ia is not None:
+        want["ia_deg"] = (np.degrees(parse_quantity(args.ia, "angle", default_unit="deg")), tol.ia_deg)
+    chosen = [c for c in seg.conditions
+              if all(abs(getattr(c, k) - v) <= t for k, (v, t) in want.items())]
+    if not chosen:
+        raise InputError(f"no condition matches {', '.join(f'{k}={v:.4g}' for k, (v, _) in want.items())} "
+                         f"(found: {', '.join(f'P={c.pressure_Pa:.0f} Pa Fz={c.load_N:.0f} N IA={c.ia_deg:.1f}' for c in seg.conditions)})",
+                         path=args.file)
+    return chosen
+
+
+def curve_json(curve) -> dict:
+    """A curve as the ``ttc curves`` JSON: SAE J670 signs, stiffness a positive magnitude."""
+    from ..validation.compare import stiffness
+    from ..validation.metrics import peak_mu
+
+    try:
+        k = stiffness(curve)[0]
+    except ValueError:            # the curve does not reach both sides of zero slip
+        k = None
+    out = {"pressure_Pa": curve.pressure_Pa, "load_N": curve.load_N, "ia_deg": curve.ia_deg,
+           "direction": curve.direction}
+    if curve.test == "cornering":
+        out.update(slip_angle_deg=curve.slip, fy_N=curve.force_N, cornering_stiffness_N_per_deg=k)
+    else:
+        out.update(slip_ratio=curve.slip, fx_N=curve.force_N, longitudinal_stiffness_N=k)
+    out["peak_mu"] = peak_mu(curve)
+    return out
+
+
+def _curves(args) -> int:
+    from ..validation.segment import condition_curves
+
+    run, seg = _read(args.file, args.axes)
+    dirs = ("up", "down", "mean") if args.direction == "all" else (args.direction,)
+    slip = args.slip if seg.test == "drive-brake" else None
+    curves = []
+    for c in _selected(args, seg):
+        got = condition_curves(run, seg, c, slip=slip)
+        curves += [curve_json(got[d]) for d in dirs if d in got]
+    result = {"curves": curves}
+
+    def text(r):
+        rows = []
+        for c in r["curves"]:
+            k = c.get("cornering_stiffness_N_per_deg", c.get("longitudinal_stiffness_N"))
+            rows.append([c["pressure_Pa"] / 1e3, c["load_N"], c["ia_deg"], c["direction"],
+                         len(c.get("fy_N", c.get("fx_N"))), "-" if k is None else k, c["peak_mu"]])
+        unit = "N/deg" if seg.test == "cornering" else "N"
+        return table(rows, ["P kPa", "Fz N", "IA deg", "direction", "points", f"stiffness {unit}", "peak mu"])
+
+    return emit(args, result, text)
+
+
+def _mean_curves(path: str, axes: str):
+    from ..validation.segment import all_curves
+
+    run, seg = _read(path, axes)
+    slip = "sx_sae" if seg.test == "drive-brake" else None
+    out = [d["mean"] for _, d in all_curves(run, seg, slip=slip) if "mean" in d]
+    if not out:
+        raise InputError("no condition has both sweep directions for a direction-averaged curve",
+                         path=path)
+    return out
+
+
+def _fit(args) -> int:
+    from ..validation.mf_fit import fit_magic_formula
+    from ..validation.tir import write_tir
+
+    curves = [c for f in args.files for c in _mean_curves(f, args.axes)]
+    kw = {"unloaded_radius_m": parse_quantity(args.unloaded_radius, "length")}
+    if args.fnomin:
+        kw["fnomin_N"] = parse_quantity(args.fnomin, "force")
+    if args.nompres:
+        kw["nompres_Pa"] = parse_quantity(args.nompres, "pressure")
+    fit = fit_magic_formula(curves, fittyp=args.fittyp, **kw)
+    comments = tuple(f"fitted by workbench ttc fit to {Path(f).name}" for f in args.files)
+    write_tir(fit.parameters, args.tir, comments)
+    result = {"tir": str(args.tir), "fittyp": fit.parameters.fittyp,
+              "synthetic": fit.parameters.provenance.synthetic, "admissible": fit.admissible,
+              "constraints": fit.constraints, "curve_errors": [e.to_dict() for e in fit.curve_errors],
+              "stages": [{k: v for k, v in s.to_dict().items() if k != "message"} for s in fit.stages],
+              "coefficients": fit.parameters.coefficients}
+
+    def text(r):
+        rows = [[e["force"], e["pressure_Pa"] / 1e3, e["load_N"], e["ia_deg"], e["rms_N"],
+                 100 * e["rms_relative"]] for e in r["curve_errors"]]
+        bad = [k for k, v in r["constraints"].items() if v > 1e-9]
+        return (table(rows, ["force", "P kPa", "Fz N", "IA deg", "RMS N", "RMS % of peak"])
+                + f"\nadmissible: {'yes' if r['admissible'] else 'NO: ' + ', '.join(bad)}"
+                + f"\nwrote {r['tir']}")
+
+    return emit(args, result, text)
+
+
+def _compare(args) -> int:
+    from ..validation.compare import compare, pair_curves, summary_row
+    from ..validation.segment import all_curves
+
+    def curves(path):
+        run, seg = _read(path, args.axes)
+        return [d[args.direction] for _, d in all_curves(run, seg) if args.direction in d]
+
+    pairs = pair_curves(curves(args.file), curves(args.reference))
+    if not pairs:
+        raise InputError(f"no condition of {args.reference} is in {args.file}")
+    rows = [summary_row(compare(o, r)) for o, r in pairs]
+    result = {"comparisons": rows}
+    return emit(args, result, lambda r: table(
+        [[x["test"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"], x["area_error_percent"],
+          x["residual_mean_N"], x["residual_sd_N"], x["stiffness_other"], x["stiffness_reference"]]
+         for x in r["comparisons"]],
+        ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", "stiffness",
+         "stiffness ref"]))
+
+
+def _plot(args) -> int:
+    from ..report.ttc import run_figures
+    from ..validation.segment import all_curves
+    from ..validation.tir import read_tir
+
+    run, seg = _read(args.file, args.axes)
+    params = read_tir(args.tir) if args.tir else None
+    slip = "sx_sae" if seg.test == "drive-brake" and params is not None else None
+    figures = run_figures(run, seg, all_curves(run, seg, slip=slip), args.out, params=params)
+    result = {"figures": [{"path": f.path, "caption": f.caption} for f in figures], "out": args.out}
+    return emit(args, result, lambda r: "\n".join(f"wrote {Path(r['out']) / f['path']}" for f in r["figures"]))

@@ -1,0 +1,185 @@
+"""Report section for flat-track validation: table 6.4, figures in the style of figs. 6.8-6.11.
+
+Renders records only (runs, segmentations, curves, comparisons, MF fits); computes nothing the
+records do not hold, except evaluating a given Magic Formula on a curve's own condition for an
+overlay. Synthetic inputs are labelled in the section heading and in every figure title.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from . import Figure, Section, escape, html_table
+
+_LBF = 4.4482216152605
+_LABEL = {"slip_angle_deg": "slip angle SA [deg]", "sr_loaded": "slip ratio SR (R_loaded)",
+          "sx_sae": "slip ratio S_X (R_e, SAE)"}
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _tag(synthetic: bool) -> str:
+    return "SYNTHETIC data: " if synthetic else ""
+
+
+def _cond_title(c) -> str:
+    return f"P = {c.pressure_Pa / 6894.757:.1f} psi, L = {c.load_N / _LBF:.0f} lbf, IA = {c.ia_deg:.1f} deg"
+
+
+def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | None = None) -> list[Figure]:
+    """Figures of one run: the raw sweeps of every condition with the study's single curve
+    (figs. 6.8(a) / 6.10), and per condition the chosen curve with its stiffness line at zero
+    slip and, with ``params``, the Magic Formula and the residual plot (figs. 6.9 / 6.11).
+
+    ``curves`` is :func:`workbench.validation.segment.all_curves` output; drive/brake raw samples
+    are drawn on the slip axis of the curves (SR or S_X).
+    """
+    from ..validation.compare import compare
+    from ..validation.mf_fit import model_curve
+
+    plt = _plt()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = stem or Path(run.path).stem
+    synthetic = run.provenance.synthetic
+    slip_q = next((d[k].slip_quantity for _, d in curves for k in d), seg.slip_quantity)
+    force_ch = "fy_N" if seg.test == "cornering" else "fx_N"
+    sign = -1.0 if (run.axes == "iso-w" and seg.test == "cornering") else 1.0
+    n = len(curves)
+    cols = min(n, 2)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(6 * cols, 4 * rows), squeeze=False)
+    for ax, (cond, d) in zip(axes.flat, curves):
+        ids = [i for i, s in enumerate(seg.sweeps) if s.condition == cond.index]
+        for direction, colour in (("up", "tab:blue"), ("down", "tab:red")):
+            sel = np.isin(seg.sample_sweep, [i for i in ids if seg.sweeps[i].direction == direction])
+            ax.plot(run[slip_q][sel] * sign, run[force_ch][sel] * sign, ".", ms=1.5, color=colour,
+                    alpha=0.4, label=f"raw, SAE {direction if sign > 0 else {'up': 'down', 'down': 'up'}[direction]}")
+        if "study" in d:
+            ax.plot(d["study"].slip, d["study"].force_N, "k-", lw=1.5, label="study's single curve")
+        if "mean" in d:
+            ax.plot(d["mean"].slip, d["mean"].force_N, "g--", lw=1.0, label="direction-averaged")
+        if params is not None and "mean" in d:
+            m = model_curve(params, d["mean"])
+            ax.plot(m.slip, m.force_N, "m-", lw=1.0, label=f"Magic Formula {params.fittyp}")
+        ax.set_title(_cond_title(cond), fontsize=9)
+        ax.set_xlabel(_LABEL[slip_q])
+        ax.set_ylabel(f"{force_ch[:2].upper()} [N] (SAE J670)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    fig.suptitle(f"{_tag(synthetic)}{Path(run.path).name}: raw sweeps by direction", fontsize=10)
+    fig.tight_layout()
+    figures = [_save(fig, out, f"{stem}_raw_sweeps.png",
+                     f"{_tag(synthetic)}Raw {seg.test} sweeps of {Path(run.path).name} by sweep "
+                     "direction, with the study's single curve (figs. 6.8(a), 6.10 style).")]
+    plt.close(fig)
+    if params is not None:
+        comps = [compare(model_curve(params, d["study"]), d["study"]) for _, d in curves
+                 if "study" in d and (d["study"].test == "cornering" or d["study"].slip_quantity == "sx_sae")]
+        figures += comparison_figures(comps, out, stem, synthetic)
+    return figures
+
+
+def comparison_figures(comparisons: Sequence, out_dir: str | Path, stem: str,
+                       synthetic: bool = False) -> list[Figure]:
+    """Per comparison: (a) both curves with the reference's stiffness line at zero slip, (c) the
+    residuals (figs. 6.9 / 6.11 style)."""
+    from ..validation.metrics import slope_at_zero
+
+    plt = _plt()
+    out = Path(out_dir)
+    figures = []
+    for i, c in enumerate(comparisons):
+        ref, other = c.reference, c.other
+        fig, (ax, axr) = plt.subplots(2, 1, figsize=(6, 6), sharex=True,
+                                      gridspec_kw={"height_ratios": [2, 1]})
+        ax.plot(ref.slip, ref.force_N, "k.-", ms=3, lw=1, label=f"{ref.source} ({ref.direction})")
+        ax.plot(other.slip, other.force_N, "m-", lw=1.2, label=f"{other.source} ({other.direction})")
+        window = 2.0 if ref.test == "cornering" else 0.03
+        slope, f0 = slope_at_zero(ref.slip, ref.force_N, window)
+        xs = np.array([-2.5 * window, 2.5 * window])
+        ax.plot(xs, f0 + slope * xs, "r-", lw=1, label=f"stiffness at 0: {abs(c.stiffness_reference):.4g} {c.stiffness_unit}")
+        ax.set_ylabel(f"{ref.force_quantity[:2].upper()} [N] (SAE J670)")
+        ax.set_title(f"{_tag(synthetic or ref.provenance.synthetic)}{_cond_title(ref)}: "
+                     f"error {c.area_error_percent:.2f} % (eq. 6.1)", fontsize=9)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        axr.plot(c.residual_slip, c.residual_N, "b.", ms=3)
+        axr.axhline(c.residual_mean_N, color="r", lw=1, label=f"mean {c.residual_mean_N:.3g} N, SD {c.residual_sd_N:.3g} N")
+        axr.set_xlabel(_LABEL[ref.slip_quantity])
+        axr.set_ylabel("residual [N]")
+        axr.legend(fontsize=7)
+        axr.grid(alpha=0.3)
+        fig.tight_layout()
+        figures.append(_save(fig, out, f"{stem}_comparison_{i}.png",
+                             f"{_tag(synthetic)}{ref.test.capitalize()} {_cond_title(ref)}: {other.source} "
+                             f"against {ref.source} with the stiffness at zero slip and the residuals "
+                             "(figs. 6.9 / 6.11 style)."))
+        plt.close(fig)
+    return figures
+
+
+def _save(fig, out: Path, name: str, caption: str) -> Figure:
+    fig.savefig(out / name, dpi=110)
+    return Figure(path=name, caption=caption)
+
+
+def table_6_4(comparisons: Sequence) -> str:
+    """Table 6.4 layout: one column per comparison (test, load), rows error %, residual mean, SD."""
+    header = ["statistic"] + [f"{c.reference.test} L = {c.reference.load_N / _LBF:.0f} lbf" for c in comparisons]
+    rows = [["error % (eq. 6.1)"] + [c.area_error_percent for c in comparisons],
+            ["mean of residual [N]"] + [c.residual_mean_N for c in comparisons],
+            ["standard deviation of residual [N]"] + [c.residual_sd_N for c in comparisons],
+            ["stiffness at zero slip, other"] + [f"{c.stiffness_other:.4g} {c.stiffness_unit}" for c in comparisons],
+            ["stiffness at zero slip, reference"] + [f"{c.stiffness_reference:.4g} {c.stiffness_unit}" for c in comparisons],
+            ["peak mu, other / reference"] + [f"{c.peak_mu_other:.3f} / {c.peak_mu_reference:.3f}" for c in comparisons],
+            ["pull force at zero slip, reference [N]"] + [c.pull_reference["force_at_zero_slip_N"] for c in comparisons]]
+    return html_table(rows, header, caption="Statistics of the steady-state response (table 6.4 layout)")
+
+
+def fit_table(fit) -> str:
+    """MF fit: RMS per curve and the admissibility constraints (c <= 0), pass/fail."""
+    rows = [[e.force, e.pressure_Pa / 1e3, e.load_N, e.ia_deg, e.rms_N, 100 * e.rms_relative]
+            for e in fit.curve_errors]
+    t1 = html_table(rows, ["force", "P [kPa]", "Fz [N]", "IA [deg]", "RMS [N]", "RMS [% of peak]"],
+                    caption=f"Magic Formula {fit.parameters.fittyp} fit")
+    t2 = html_table([[k, v, "ok" if v <= 1e-9 else "VIOLATED"] for k, v in fit.constraints.items()],
+                    ["constraint c <= 0", "c", "status"], caption="Physical admissibility")
+    return t1 + t2
+
+
+def ttc_section(out_dir: str | Path, runs: Sequence = (), comparisons: Sequence = (), fit=None,
+                params=None, title: str = "Flat-track validation (TTC / Calspan)") -> Section:
+    """A :class:`Section` from ``runs`` [(TTCRun, Segmentation, all_curves output)], comparisons
+    (table 6.4 and figs. 6.9/6.11) and an optional MF fit (its table; its parameters overlaid)."""
+    params = params if params is not None else (fit.parameters if fit is not None else None)
+    synthetic = (any(r.provenance.synthetic for r, _, _ in runs)
+                 or any(c.reference.provenance.synthetic or c.other.provenance.synthetic for c in comparisons)
+                 or bool(fit is not None and fit.parameters.provenance.synthetic))
+    parts, figures = [], []
+    for run, seg, curves in runs:
+        rows = [[c.index, c.pressure_Pa / 1e3, c.load_N, c.ia_deg, c.slip_angle_deg, c.n_up, c.n_down,
+                 c.duration_s] for c in seg.conditions]
+        parts.append(f"<p>{escape(Path(run.path).name)}: {escape(run.title)}; {seg.test} run, "
+                     f"{run.unit_system} file units, warm-up until {seg.warmup_end_s:.1f} s.</p>")
+        parts.append(html_table(rows, ["#", "P [kPa]", "Fz [N]", "IA [deg]", "SA [deg]", "up", "down", "held [s]"],
+                                caption="Steady conditions found"))
+        figures += run_figures(run, seg, curves, out_dir, params=params)
+    if comparisons:
+        parts.append(table_6_4(comparisons))
+        figures += comparison_figures(comparisons, out_dir, "comparison", synthetic)
+    if fit is not None:
+        parts.append(fit_table(fit))
+    prov = {"inputs": sorted({k for r, _, _ in runs for k in r.provenance.inputs})}
+    return Section(title=("SYNTHETIC DATA: " if synthetic else "") + title, body_html="\n".join(parts),
+                   figures=tuple(figures), synthetic=synthetic, provenance=prov)
