@@ -59,3 +59,14 @@ def analyse_pair(reference: np.ndarray, deformed: np.ndarray,
     corr = correlate(reference, deformed, grid, settings, seeds_px=seeds_px, provenance=prov,
                      progress=progress)
     return corr, field_from_correlation(corr, strain_window, scale_m_per_px)
+
+
+def field_from_truth(motion, width_px: int, height_px: int, step_px: int = 8) -> DICField:
+    """The exact field of a synthetic affine motion on a grid (for ``truth.csv``)."""
+    ys, xs = np.arange(0, height_px, step_px), np.arange(0, width_px, step_px)
+    yy, xx = np.meshgrid(ys.astype(float), xs.astype(float), indexing="ij")
+    u, v = motion.displacement(xx, yy)
+    exx, eyy, exy = (np.full(xx.size, e) for e in motion.green_lagrange())
+    return DICField(exx=exx, eyy=eyy, exy=exy, corr=np.full(xx.size, np.nan), x_px=xx.ravel(),
+                    y_px=yy.ravel(), u_px=u.ravel(), v_px=v.ravel(), grid_shape=xx.shape,
+                    label="synthetic truth", provenance=Provenance(synthetic=True))

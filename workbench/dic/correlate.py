@@ -325,6 +325,24 @@ def integer_guess(reference: np.ndarray, deformed: np.ndarray, cx: int, cy: int,
     return x0 + lx + half - cx, y0 + ly + half - cy, float(peak)
 
 
+def _subset_sd(image: np.ndarray, cx: np.ndarray, cy: np.ndarray, half: int) -> np.ndarray:
+    """Grey-level SD of each subset (integral images); subsets off the image count as flat."""
+    height, width = image.shape
+    inside = (cx - half >= 0) & (cx + half < width) & (cy - half >= 0) & (cy + half < height)
+    sd = np.full(cx.shape, np.inf)
+    im = np.asarray(image, dtype=np.float64)
+    n = (2 * half + 1) ** 2
+    x0, x1 = cx[inside] - half, cx[inside] + half + 1
+    y0, y1 = cy[inside] - half, cy[inside] + half + 1
+    sums = []
+    for values in (im, im * im):
+        integral = np.zeros((height + 1, width + 1))
+        integral[1:, 1:] = values.cumsum(0).cumsum(1)
+        sums.append(integral[y1, x1] - integral[y0, x1] - integral[y1, x0] + integral[y0, x0])
+    sd[inside] = np.sqrt(np.maximum(sums[1] / n - (sums[0] / n) ** 2, 0.0))
+    return sd
+
+
 def _seed_order(valid: np.ndarray, pending: np.ndarray) -> list[tuple[int, int]]:
     """Pending valid points, nearest the centre of the pending region first."""
     rows, cols = np.nonzero(valid & pending)
@@ -361,8 +379,10 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
     status = np.full(n, NOT_REACHED, dtype=np.int64)
     iters = np.zeros(n, dtype=np.int64)
     status[~valid.ravel()] = MASKED
-    pending = valid.ravel().copy()
     cxf, cyf = cx.ravel().astype(np.int64), cy.ravel().astype(np.int64)
+    flat = valid.ravel() & (_subset_sd(reference, cxf, cyf, settings.half) < settings.min_contrast)
+    status[flat], corr[flat] = TEXTURELESS, 0.0
+    pending = valid.ravel() & ~flat
     bar = tqdm(total=int(pending.sum()), desc="DIC subsets", unit="subset", disable=not progress,
                leave=False)
 

@@ -35,7 +35,7 @@ class Gradients:
 
 
 def plane_fit_gradients(u: np.ndarray, v: np.ndarray, step_px: float, window: int,
-                        min_fraction: float = 0.5) -> Gradients:
+                        min_fraction: float = 0.25) -> Gradients:
     """Gradients of u, v (grid arrays, NaN = missing) by least-squares planes over a window.
 
     ``window`` is the side of the square neighbourhood in grid points (odd); the grid spacing

@@ -1,0 +1,266 @@
+"""``workbench dic run|sequence|plot|synth``: digital image correlation from images to fields."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from . import add_json_flag, emit, table
+
+
+def register(sub) -> None:
+    p = sub.add_parser("dic", help="2D digital image correlation: displacement and strain fields")
+    s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+
+    a = s.add_parser("run", help="correlate a reference/deformed image pair -> FIELDS.csv")
+    a.add_argument("reference", help="reference image (PNG, TIFF, BMP, JPEG)")
+    a.add_argument("deformed", help="deformed image, same size")
+    _correlation_options(a)
+    a.add_argument("--out", required=True, help="FIELDS.csv to write")
+    add_json_flag(a)
+    a.set_defaults(func=_run)
+
+    a = s.add_parser("sequence", help="correlate every image of a folder with the first "
+                                      "(total) or the previous (incremental)")
+    a.add_argument("folder", help="folder of images; name order, the first is the reference")
+    a.add_argument("--reference", choices=("total", "incremental"), default="total",
+                   help="reference of each frame (default total)")
+    _correlation_options(a)
+    a.add_argument("--out", required=True, help="folder for FIELDS_<image>.csv, one per frame")
+    add_json_flag(a)
+    a.set_defaults(func=_sequence)
+
+    a = s.add_parser("plot", help="contour overlay of a FIELDS.csv on its image (PNG)")
+    a.add_argument("fields", help="FIELDS.csv (or a DIC export)")
+    a.add_argument("--quantity", default="exx", help="u, v, exx, eyy, exy, e1, e2, corr")
+    a.add_argument("--image", help="reference image underlay")
+    a.add_argument("--mm", action="store_true", help="axes and displacements in mm")
+    a.add_argument("--scale", type=float, help="mm per pixel, when the file has no _mm columns")
+    a.add_argument("--out", required=True, help="PNG to write")
+    add_json_flag(a)
+    a.set_defaults(func=_plot)
+
+    a = s.add_parser("synth", help="synthetic speckle images with a known motion (labelled "
+                                   "synthetic), to test DIC settings and a setup's noise floor")
+    a.add_argument("out", help="folder to write images, truth.csv and dataset.toml into")
+    a.add_argument("--size", default="256x256", help="WIDTHxHEIGHT in px (default 256x256)")
+    a.add_argument("--translate", default="0,0", help="rigid translation DX,DY in px")
+    a.add_argument("--gradient", default="0,0,0,0",
+                   help="displacement gradient du/dx,du/dy,dv/dx,dv/dy about the image centre")
+    a.add_argument("--frames", type=int, default=2,
+                   help="images, the motion growing linearly from none to the full (default 2)")
+    a.add_argument("--noise", type=float, default=1.0, help="noise SD in grey levels (default 1)")
+    a.add_argument("--seed", type=int, default=0, help="seed of the pattern and the noise")
+    add_json_flag(a)
+    a.set_defaults(func=_synth)
+
+
+def _correlation_options(a) -> None:
+    a.add_argument("--subset", type=int, default=31, help="subset size in px, odd (default 31)")
+    a.add_argument("--step", type=int, default=8, help="grid step in px (default 8)")
+    a.add_argument("--strain-window", type=int, default=15,
+                   help="plane-fit window in grid points, odd (default 15)")
+    a.add_argument("--roi", help="region of interest x0,y0,x1,y1 in px")
+    a.add_argument("--mask", help="mask image, non-zero where the specimen is")
+    a.add_argument("--seed-point", action="append", metavar="X,Y",
+                   help="seed position in px (repeatable; default the ROI centre)")
+    a.add_argument("--min-corr", type=float, default=0.9,
+                   help="ZNCC below which a point fails (default 0.9)")
+    a.add_argument("--scale", type=float, help="mm per pixel: adds x_mm, y_mm, u_mm, v_mm")
+
+
+def _numbers(text: str, count: int, what: str, kind=float) -> list:
+    parts = [t.strip() for t in str(text).replace("x", ",").split(",")]
+    try:
+        values = [kind(t) for t in parts]
+    except ValueError:
+        values = []
+    if len(values) != count:
+        raise InputError(f"{what} '{text}': expected {count} comma-separated numbers")
+    return values
+
+
+def _settings(args):
+    from ..dic.correlate import CorrelationSettings
+
+    return CorrelationSettings(subset_px=args.subset, step_px=args.step, min_corr=args.min_corr)
+
+
+def _scale_m(args) -> float | None:
+    from ..units import to_si
+
+    if args.scale is None:
+        return None
+    if not args.scale > 0:
+        raise InputError(f"--scale must be a positive number of mm per pixel, got {args.scale}")
+    return float(to_si(args.scale, "mm", "length"))
+
+
+def _common(args, shape, paths):
+    from ..dic.images import read_mask
+    from ..records import Provenance
+
+    roi = tuple(_numbers(args.roi, 4, "--roi", int)) if args.roi else None
+    mask = read_mask(args.mask, shape) if args.mask else None
+    seeds = [tuple(_numbers(s, 2, "--seed-point")) for s in args.seed_point or []]
+    prov = Provenance.of_files(paths, synthetic=_synthetic(paths[0]))
+    return roi, mask, seeds, prov
+
+
+def _synthetic(image: Path) -> bool:
+    """True when the image's folder is a dataset that says it is synthetic."""
+    from ..catalogue import load_dataset
+
+    toml_path = Path(image).resolve().parent / "dataset.toml"
+    return toml_path.is_file() and load_dataset(toml_path).synthetic
+
+
+def _summary(field) -> dict:
+    ok = ~field.failed
+    mean = {q: float(np.nanmean(getattr(field, q))) if np.isfinite(getattr(field, q)).any()
+            else None for q in ("exx", "eyy", "exy")}
+    corr = field.corr[ok]
+    return {"points": int(field.size), "failed": int((~ok).sum()),
+            "mean_strain": mean, "strain_measure": field.strain_measure,
+            "corr_min": float(corr.min()) if corr.size else None,
+            "corr_median": float(np.median(corr)) if corr.size else None}
+
+
+def _run(args) -> int:
+    from ..dic.analysis import analyse_pair
+    from ..dic.images import read_image
+    from ..io.dicexport import write_fields_csv
+
+    ref_path, def_path = Path(args.reference), Path(args.deformed)
+    ref, de = read_image(ref_path), read_image(def_path)
+    if ref.shape != de.shape:
+        raise InputError(f"is {de.shape[1]}x{de.shape[0]} px, reference {ref_path.name} is "
+                         f"{ref.shape[1]}x{ref.shape[0]}", path=def_path)
+    roi, mask, seeds, prov = _common(args, ref.shape, [ref_path, def_path])
+    start = time.perf_counter()
+    corr, field = analyse_pair(ref, de, _settings(args), args.strain_window, roi, mask,
+                               _scale_m(args), seeds or None, prov, progress=True)
+    seconds = time.perf_counter() - start
+    if field.failed.all():
+        raise InputError(f"no subset correlated ({_status_text(corr.status_counts())}): "
+                         "textureless or unrelated images?", path=def_path)
+    out = write_fields_csv(field, args.out)
+    valid = int(np.asarray(corr.status != 1).sum())
+    result = dict(_summary(field), out=str(out), status=corr.status_counts(),
+                  seconds=seconds, subsets_per_s=valid / seconds,
+                  scale_m_per_px=field.scale_m_per_px, synthetic=prov.synthetic)
+    return emit(args, result, lambda r: (
+        f"{r['points'] - r['failed']}/{r['points']} points correlated "
+        f"({_status_text(r['status'])}) in {r['seconds']:.2f} s\n"
+        f"mean Green-Lagrange strain exx {_fmt(r['mean_strain']['exx'])} "
+        f"eyy {_fmt(r['mean_strain']['eyy'])} exy {_fmt(r['mean_strain']['exy'])}\n"
+        f"wrote {r['out']}" + ("  [synthetic]" if r["synthetic"] else "")))
+
+
+def _sequence(args) -> int:
+    from ..dic.images import read_image, sequence_files
+    from ..dic.sequence import track_sequence
+    from ..io.dicexport import write_fields_csv
+
+    files = sequence_files(args.folder)
+    images = [read_image(f) for f in files]
+    for f, im in zip(files[1:], images[1:]):
+        if im.shape != images[0].shape:
+            raise InputError(f"is {im.shape[1]}x{im.shape[0]} px, {files[0].name} is "
+                             f"{images[0].shape[1]}x{images[0].shape[0]}", path=f)
+    roi, mask, _, prov = _common(args, images[0].shape, files)
+    if args.seed_point:
+        raise InputError("--seed-point is not used by sequences (seeds come from frame 0)")
+    start = time.perf_counter()
+    fields = track_sequence(images, _settings(args), args.reference, args.strain_window, roi,
+                            mask, _scale_m(args), prov, progress=True)
+    seconds = time.perf_counter() - start
+    out = Path(args.out)
+    frames = []
+    for f, field in zip(files[1:], fields):
+        path = write_fields_csv(field, out / f"FIELDS_{f.stem}.csv")
+        frames.append(dict(_summary(field), image=f.name, out=str(path)))
+    result = {"reference": args.reference, "reference_image": files[0].name, "frames": frames,
+              "seconds": seconds, "synthetic": prov.synthetic}
+    return emit(args, result, lambda r: table(
+        [[x["image"], x["points"] - x["failed"], x["points"], x["mean_strain"]["exx"],
+          x["mean_strain"]["eyy"], x["mean_strain"]["exy"], x["corr_min"]] for x in r["frames"]],
+        ["image", "ok", "points", "exx", "eyy", "exy", "min ZNCC"])
+        + f"\n{args.reference} reference, {r['seconds']:.1f} s; fields in {out}")
+
+
+def _plot(args) -> int:
+    from ..dic.images import read_image
+    from ..dic.plot import plot_field
+    from ..io.dicexport import read_dic_export
+
+    field = read_dic_export(args.fields)
+    scale = _scale_m(args)
+    if scale is not None:
+        field = field.with_scale(scale)
+    if args.mm and field.x_m is None:
+        raise InputError("--mm needs a scale: the file has no _mm columns; give --scale "
+                         "MM_PER_PX", path=args.fields)
+    image = read_image(args.image) if args.image else None
+    out = plot_field(field, args.quantity, args.out, image=image, in_mm=args.mm)
+    return emit(args, {"out": str(out), "quantity": args.quantity, "points": field.size,
+                       "failed": int(field.failed.sum())}, lambda r: f"wrote {r['out']}")
+
+
+def _synth(args) -> int:
+    import datetime
+
+    from ..catalogue import write_dataset_toml
+    from ..dic.analysis import field_from_truth
+    from ..dic.images import write_image
+    from ..dic.speckle import AffineMotion, SpecklePattern
+    from ..io.dicexport import write_fields_csv
+    from ..records import sha256_file
+
+    width, height = _numbers(args.size, 2, "--size", int)
+    if min(width, height) < 64 or max(width, height) > 8192:
+        raise InputError(f"--size {args.size}: each side must be 64..8192 px")
+    if args.frames < 2:
+        raise InputError(f"--frames must be >= 2, got {args.frames}")
+    translate = _numbers(args.translate, 2, "--translate")
+    ux, uy, vx, vy = _numbers(args.gradient, 4, "--gradient")
+    pattern = SpecklePattern(width, height, seed=args.seed)
+    out = Path(args.out)
+    names, motion = [], None
+    for k in range(args.frames):
+        f = k / (args.frames - 1)
+        motion = AffineMotion(translation_px=(f * translate[0], f * translate[1]),
+                              gradient=((f * ux, f * uy), (f * vx, f * vy)),
+                              centre_px=((width - 1) / 2, (height - 1) / 2))
+        name = ("ref.png", "def.png")[k] if args.frames == 2 else f"frame_{k:03d}.png"
+        write_image(out / name, pattern.render(None if k == 0 else motion, args.noise,
+                                               noise_seed=args.seed + 1 + k))
+        names.append(name)
+    write_fields_csv(field_from_truth(motion, width, height), out / "truth.csv")
+    meta = {"dataset": {"title": f"Synthetic speckle {width}x{height}, {args.frames} frames",
+                        "synthetic": True, "format": "dic-export",
+                        "source": "generated by `workbench dic synth` (analytic Gaussian dots "
+                                  "at inverse-mapped coordinates, seeded noise, 8-bit)",
+                        "date": datetime.date.today().isoformat()},
+            "test": {"translation_px": translate, "gradient": [ux, uy, vx, vy],
+                     "noise_sd_grey": args.noise, "seed": args.seed},
+            "files": [{"path": "truth.csv", "frame": names[-1]}],
+            "images": [{"path": n, "sha256": sha256_file(out / n)} for n in names]}
+    write_dataset_toml(out, meta)
+    exx, eyy, exy = motion.green_lagrange()
+    result = {"out": str(out), "images": names, "truth": str(out / "truth.csv"),
+              "final_green_lagrange": {"exx": exx, "eyy": eyy, "exy": exy}, "synthetic": True}
+    return emit(args, result, lambda r: f"wrote {len(names)} synthetic images and truth.csv to "
+                                        f"{r['out']} (final Exx {exx:.6g}, Eyy {eyy:.6g}, "
+                                        f"Exy {exy:.6g})")
+
+
+def _status_text(counts: dict) -> str:
+    return ", ".join(f"{v} {k}" for k, v in counts.items())
+
+
+def _fmt(v) -> str:
+    return "n/a" if v is None else f"{v:.6g}"
