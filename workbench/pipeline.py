@@ -66,9 +66,13 @@ def rubber_stage(ctx: Context) -> StageResult | None:
     lesson = fit_hyperelastic("mooney_rivlin", small or large, stretch_range=(1.0, 1.09))
     yeoh = fits[-1]
     figdir = ctx.outdir / "figures"
-    scatter = session_scatter(curves)
-    scatter_html = html_table(_scatter_rows(scatter), ["quantity", "value"],
-                              caption="Scatter between sessions and specimens")
+    scatter = {name: session_scatter(group) for name, group in (("large strain", large), ("small strain", small))
+               if len(group) > 1}
+    scatter_html = html_table(
+        [[name, ", ".join(s.labels), s.mean_relative_sd, s.within_specimen_relative_sd,
+          s.between_specimen_relative_sd] for name, s in scatter.items()],
+        ["sessions", "curves", "mean relative SD", "within specimen", "between specimens"],
+        caption="Scatter of the stabilised loading curves (relative SD of stress at common stretch)")
     section = materials_section(fits, figdir, ctx.outdir, lesson=lesson, scatter_html=scatter_html,
                                 notes=f"Fitted to {len(large)} stabilised loading curves "
                                       f"({', '.join(c.label for c in large)}) of dataset {ds.id}.")
@@ -80,13 +84,6 @@ def rubber_stage(ctx: Context) -> StageResult | None:
                "session_scatter": to_plain(scatter), "card": str(card_path.relative_to(ctx.outdir)),
                "dataset": ds.id, "synthetic": ds.synthetic}
     return StageResult("rubber", section, summary, tuple(fits))
-
-
-def _scatter_rows(scatter) -> list[list]:
-    plain = to_plain(scatter)
-    return [[k, v if not isinstance(v, list) else ", ".join(f"{x:.4g}" if isinstance(x, float) else str(x)
-                                                           for x in v[:8])]
-            for k, v in plain.items() if not isinstance(v, dict)]
 
 
 #: the stages, in the order of the workflow; later issues add theirs here
