@@ -1,0 +1,86 @@
+"""``workbench dic ...`` in-process: synth -> run -> plot, sequences, bad inputs (exit 2)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from workbench.cli import main
+from workbench.io.dicexport import read_dic_export
+
+
+def _json(capsys, argv):
+    code = main(argv + ["--json"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    return json.loads(out)
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("synth")
+    assert main(["dic", "synth", str(folder), "--size", "192x160", "--translate", "0.4,-0.3",
+                 "--gradient", "0.01,0,0,-0.004", "--seed", "5"]) == 0
+    return folder
+
+
+def test_synth_run_plot(pair, tmp_path, capsys):
+    assert "synthetic = true" in (pair / "dataset.toml").read_text()
+    out = tmp_path / "FIELDS.csv"
+    r = _json(capsys, ["dic", "run", str(pair / "ref.png"), str(pair / "def.png"), "--out",
+                       str(out), "--scale", "0.05", "--strain-window", "11"])
+    assert r["synthetic"] is True and r["scale_m_per_px"] == pytest.approx(5e-5)
+    assert r["points"] - r["failed"] > 250
+    truth = 0.01 + 0.5 * 0.01 ** 2
+    assert abs(r["mean_strain"]["exx"] - truth) < 150e-6
+    assert abs(r["mean_strain"]["eyy"] - (-0.004 + 0.5 * 0.004 ** 2)) < 150e-6
+    field = read_dic_export(out)
+    assert field.scale_m_per_px == pytest.approx(5e-5)
+    assert np.isnan(field.exx[field.failed]).all() and np.isfinite(field.corr[field.failed]).any()
+    png = tmp_path / "exx.png"
+    p = _json(capsys, ["dic", "plot", str(out), "--image", str(pair / "ref.png"), "--mm",
+                       "--quantity", "e1", "--out", str(png)])
+    assert p["out"] == str(png) and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_sequence_incremental(tmp_path, capsys):
+    folder = tmp_path / "seq"
+    assert main(["dic", "synth", str(folder), "--size", "160x160", "--gradient", "0.08,0,0,0",
+                 "--frames", "3"]) == 0
+    capsys.readouterr()
+    r = _json(capsys, ["dic", "sequence", str(folder), "--reference", "incremental",
+                       "--out", str(tmp_path / "fields"), "--strain-window", "9"])
+    assert [f["image"] for f in r["frames"]] == ["frame_001.png", "frame_002.png"]
+    for k, f in enumerate(r["frames"], start=1):
+        e = 0.04 * k
+        assert abs(f["mean_strain"]["exx"] - (e + e * e / 2)) < 300e-6
+        assert (tmp_path / "fields" / f"FIELDS_frame_00{k}.csv").is_file()
+
+
+def test_bad_inputs_exit_2_with_one_line(pair, tmp_path, capsys):
+    small = tmp_path / "small.png"
+    assert main(["dic", "synth", str(tmp_path / "s"), "--size", "100x100"]) == 0
+    (tmp_path / "s" / "ref.png").rename(small)
+    text = tmp_path / "not_an_image.png"
+    text.write_text("hello")
+    flat = tmp_path / "flat.png"
+    import cv2
+    cv2.imwrite(str(flat), np.full((160, 192), 90, np.uint8))
+    out = str(tmp_path / "F.csv")
+    cases = [
+        (["dic", "run", str(pair / "ref.png"), str(small), "--out", out], "is 100x100 px"),
+        (["dic", "run", str(pair / "ref.png"), str(text), "--out", out], "not a readable image"),
+        (["dic", "run", str(pair / "ref.png"), str(pair / "def.png"), "--roi", "0,0,500,50",
+          "--out", out], "not inside the 192x160 image"),
+        (["dic", "run", str(flat), str(flat), "--out", out], "no subset correlated (357 textureless)"),
+        (["dic", "plot", str(pair / "truth.csv"), "--mm", "--out", str(tmp_path / "a.png")],
+         "--mm needs a scale"),
+        (["dic", "run", str(pair / "ref.png"), str(pair / "def.png"), "--roi", "1,2,3",
+          "--out", out], "expected 4 comma-separated numbers"),
+    ]
+    for argv, message in cases:
+        capsys.readouterr()
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err.strip().splitlines()[-1]
+        assert err.startswith("workbench: error:") and message in err, err
+    assert not (tmp_path / "F.csv").exists()
