@@ -481,7 +481,7 @@ def carcass_line(est: SectionEstimates, n_points: int = 400) -> tuple[np.ndarray
 
     PHB (beta_c from the crown angle) from the crown down to ``blend_radius``, r_w chosen so the
     outer surface has the section width; below, a cubic Hermite blend into a straight radial run
-    (coil height + half the apex height) down to the seat, with the outer surface at the rim
+    (the coil height) down to the seat, with the outer surface at the rim
     flange (half the rim width): the generated profile is the mounted shape.
     """
     r_seat = est.rim_diameter_m / 2
@@ -493,7 +493,7 @@ def carcass_line(est: SectionEstimates, n_points: int = 400) -> tuple[np.ndarray
         phb = phb_contour(r_c, r_w, est.beta_c_rad, min(est.blend_radius_m, r_w * 0.999), n_points)
         p0 = np.array([phb.r_m[-1], phb.z_m[-1]])
         t0 = np.array([-np.sin(phb.theta_rad[-1]), np.cos(phb.theta_rad[-1])])
-        straight = est.coil_height_m + est.filler_apex_height_m / 2
+        straight = est.coil_height_m
         p1 = np.array([r_seat + straight, z_bead])
         t1 = np.array([-1.0, 0.0])
         chord = np.linalg.norm(p1 - p0)

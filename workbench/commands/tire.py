@@ -1,0 +1,99 @@
+"""``workbench tire mesh|mass|inflate|deflect MODEL_DIR``: the FE tire model of a model folder."""
+
+from __future__ import annotations
+
+from ..errors import NotBuiltError
+from . import add_json_flag, emit, table
+
+
+def register(sub) -> None:
+    p = sub.add_parser("tire", help="tire model: section mesh, 3D mesh, mass, virtual tests")
+    s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    a = s.add_parser("mesh", help="build the section, wedge and 3D meshes; quality and sizes")
+    a.add_argument("model", help="model folder with tire.toml (e.g. fe_models/hoosier_lc0)")
+    a.add_argument("--out", help="write the 3D mesh to this VTU file (the section and wedge beside it)")
+    add_json_flag(a)
+    a.set_defaults(func=_mesh)
+    a = s.add_parser("mass", help="mass by region from densities, against the weighed tire")
+    a.add_argument("model")
+    add_json_flag(a)
+    a.set_defaults(func=_mass)
+    a = s.add_parser("inflate", help="inflate the wedge (and 3D) and compare with the PHB contour")
+    a.add_argument("model")
+    a.add_argument("--pressure", default="10psi")
+    add_json_flag(a)
+    a.set_defaults(func=_needs_solver)
+    a = s.add_parser("deflect", help="static load-deflection on a rigid plate; spring rates")
+    a.add_argument("model")
+    a.add_argument("--pressure", default="8,10,12,14psi")
+    a.add_argument("--load", default="250lbf")
+    add_json_flag(a)
+    a.set_defaults(func=_needs_solver)
+
+
+def _build(model: str):
+    from ..tire.mesh import read_mesh_spec, section_mesh
+    from ..tire.section import load_section
+
+    section = load_section(model)
+    spec = read_mesh_spec(model)
+    return section, spec, section_mesh(section, spec)
+
+
+def _mesh(args) -> int:
+    from pathlib import Path
+
+    from ..tire.mesh import quality, tire_mesh_3d, wedge_mesh
+
+    section, spec, smesh = _build(args.model)
+    wedge = wedge_mesh(smesh, spec)
+    mesh3d = tire_mesh_3d(smesh, spec)
+    result = {"model": section.name, "section": quality(smesh), "wedge": quality(wedge),
+              "mesh3d": dict(quality(mesh3d), dofs=3 * mesh3d.n_nodes,
+                             ring_positions=len(mesh3d.theta_rad)),
+              "regions": {n: int((mesh3d.cell_region == i).sum()) for i, n in enumerate(mesh3d.region_names)},
+              "node_sets": {k: int(len(v)) for k, v in mesh3d.node_sets.items()},
+              "rebar_layers": {h.name: int(len(h.cells)) for h in mesh3d.rebar},
+              "profile_rms_residual_m": section.profile.rms_residual_m,
+              "synthetic_profile": section.provenance.synthetic, "files": []}
+    if args.out:
+        out = Path(args.out)
+        result["files"] = [str(mesh3d.write_vtu(out)),
+                           str(smesh.write_vtu(out.with_name(out.stem + "_section.vtu"))),
+                           str(wedge.write_vtu(out.with_name(out.stem + "_wedge.vtu")))]
+
+    def text(r):
+        rows = [[k, r[k]["nodes"], r[k]["cells"], f"{r[k]['min_relative_jacobian']:.3f}",
+                 "yes" if r[k]["positive"] else "NO"] for k in ("section", "wedge", "mesh3d")]
+        lines = [f"{r['model']}: profile fit rms {r['profile_rms_residual_m'] * 1e3:.3f} mm"
+                 + (" (generated profile, synthetic)" if r["synthetic_profile"] else ""),
+                 table(rows, ["mesh", "nodes", "cells", "min rel. Jacobian", "positive"]),
+                 f"3D: {r['mesh3d']['dofs']} displacement DOFs, {r['mesh3d']['ring_positions']} ring positions"]
+        lines += [f"wrote {f}" for f in r["files"]]
+        return "\n".join(lines)
+
+    return emit(args, result, text)
+
+
+def _mass(args) -> int:
+    from ..tire.mass import tire_mass
+
+    section, _spec, smesh = _build(args.model)
+    m = tire_mass(section, smesh)
+    result = {"mass_kg": m.mass_kg, "parts": m.parts, "rubber_kg": m.rubber_kg,
+              "bead_steel_kg": m.bead_steel_kg, "weighed_kg": m.weighed_kg,
+              "relative_difference": m.relative_difference, "volumes_m3": m.volumes_m3}
+
+    def text(r):
+        rows = [[k, f"{v:.4f}", f"{m.volumes_m3[k] * 1e6:.1f}"] for k, v in r["parts"].items()]
+        return "\n".join([table(rows, ["region", "kg", "cm^3"]),
+                          f"total {r['mass_kg']:.3f} kg (rubber {r['rubber_kg']:.3f}, bead steel "
+                          f"{r['bead_steel_kg']:.3f}); weighed {r['weighed_kg']:.3f} kg: "
+                          f"{r['relative_difference']:+.1%}"])
+
+    return emit(args, result, text)
+
+
+def _needs_solver(args) -> int:
+    raise NotBuiltError(f"tire {args.action} needs the FE solver (issue 4): the tire model, meshes "
+                        "and mass are built, the virtual tests are not yet")
