@@ -86,7 +86,8 @@ def pull_forces(curve: SlipSweep, window: float | None = None) -> dict[str, floa
 
     ``force_at_zero_slip_N``: F at slip = 0 (the pull force: for a direction-averaged cornering
     curve, ply steer plus conicity, which one rotation direction cannot separate);
-    ``slip_at_zero_force``: where F crosses 0 (linear interpolation near 0);
+    ``slip_at_zero_force``: where F crosses 0 (the crossing nearest zero slip, interpolated
+    linearly between the two points around it);
     ``peak_asymmetry``: (max F - |min F|) / (max F + |min F|);
     ``area_asymmetry``: (A+ - A-) / (A+ + A-) over the symmetric slip range |slip| <= min(|ends|).
     """
@@ -99,6 +100,15 @@ def pull_forces(curve: SlipSweep, window: float | None = None) -> dict[str, floa
     a_pos = enclosed_area(g, np.interp(g, x, y))
     a_neg = enclosed_area(-g, np.interp(-g, x, y))
     fmax, fmin = float(np.max(y)), float(np.min(y))
-    return {"force_at_zero_slip_N": f0, "slip_at_zero_force": -f0 / slope,
+    return {"force_at_zero_slip_N": f0, "slip_at_zero_force": _zero_crossing(x, y, -f0 / slope),
             "peak_asymmetry": (fmax - abs(fmin)) / (fmax + abs(fmin)),
             "area_asymmetry": (a_pos - a_neg) / (a_pos + a_neg)}
+
+
+def _zero_crossing(x: np.ndarray, y: np.ndarray, guess: float) -> float:
+    """The slip where y changes sign nearest to ``guess`` (linear between the two points)."""
+    i = np.flatnonzero(np.sign(y[:-1]) * np.sign(y[1:]) <= 0)
+    if i.size == 0:
+        return guess
+    x0 = x[i] - y[i] * (x[i + 1] - x[i]) / np.where(y[i + 1] != y[i], y[i + 1] - y[i], 1.0)
+    return float(x0[np.argmin(np.abs(x0 - guess))])

@@ -1,0 +1,59 @@
+"""The study's metrics on curves whose answers are known in closed form."""
+
+import numpy as np
+import pytest
+
+from workbench.errors import InputError
+from workbench.validation.compare import compare, pair_curves
+from workbench.validation.curves import SlipSweep
+from workbench.validation.metrics import (area_error_percent, cornering_stiffness_N_per_deg,
+                                          enclosed_area, longitudinal_stiffness_N, peak_mu,
+                                          pull_forces, residual_stats, slope_at_zero)
+
+SA = np.linspace(-12, 12, 97)
+
+
+def _curve(force, slip=SA, test="cornering", load=667.0, **kw):
+    q = "slip_angle_deg" if test == "cornering" else "sx_sae"
+    return SlipSweep(test=test, pressure_Pa=68948.0, load_N=load, ia_deg=0.0, direction="mean",
+                     slip_quantity=q, slip=slip, force_N=force, **kw)
+
+
+def test_area_and_eq_6_1():
+    assert enclosed_area(np.array([-1.0, 0.0, 1.0]), np.array([1.0, 0.0, -1.0])) == pytest.approx(1.0)
+    f = -1500 * np.tanh(SA / 4)
+    assert area_error_percent(_curve(1.1 * f), _curve(f)) == pytest.approx(10.0, rel=1e-9)
+    assert area_error_percent(_curve(f), _curve(f)) == 0.0
+    # over the common range only: a simulation on [-6, 6] is compared there
+    half = SA[np.abs(SA) <= 6]
+    assert area_error_percent(_curve(-1500 * np.tanh(half / 4), half), _curve(f)) == pytest.approx(0.0, abs=1e-2)
+
+
+def test_residuals_stiffness_peak_and_pull():
+    f = -100.0 * SA + 0.2 * SA**3 - 0.001 * SA**5
+    mean, sd = residual_stats(_curve(f + 5.0), _curve(f))
+    assert mean == pytest.approx(5.0) and sd == pytest.approx(0.0, abs=1e-9)
+    slope, f0 = slope_at_zero(SA, f + 30.0, 2.0)
+    assert slope == pytest.approx(-100.0, rel=1e-3) and f0 == pytest.approx(30.0, rel=1e-3)
+    assert cornering_stiffness_N_per_deg(_curve(f)) == pytest.approx(100.0, rel=1e-3)
+    g = -1600 * np.tanh(SA / 3) + 40.0
+    assert peak_mu(_curve(g)) == pytest.approx((1600 * np.tanh(4) + 40) / 667.0, rel=1e-12)
+    pull = pull_forces(_curve(g))
+    assert pull["force_at_zero_slip_N"] == pytest.approx(40.0, rel=1e-6)
+    assert pull["slip_at_zero_force"] == pytest.approx(3 * np.arctanh(40 / 1600), rel=5e-3)  # 0.25 deg spacing
+    # Fy +40 N lifts the negative-slip side: max |F| at SA < 0 larger, so asymmetry > 0
+    assert pull["peak_asymmetry"] == pytest.approx(40 / (1600 * np.tanh(4)), rel=1e-6)
+    assert pull["area_asymmetry"] < 0       # +40 N shrinks |F| at SA > 0 (where F < 0)
+    sx = np.linspace(-0.15, 0.15, 61)
+    assert longitudinal_stiffness_N(_curve(25000 * sx - 1e5 * sx**3, sx, "drive-brake")) == pytest.approx(25000, rel=1e-3)
+
+
+def test_compare_needs_the_same_condition():
+    f = -1500 * np.tanh(SA / 4)
+    c = compare(_curve(f * 1.02, source="simulated"), _curve(f))
+    assert c.area_error_percent == pytest.approx(2.0) and c.stiffness_unit == "N/deg"
+    assert c.stiffness_other / c.stiffness_reference == pytest.approx(1.02)
+    with pytest.raises(InputError, match="not on the same condition"):
+        compare(_curve(f, load=890.0), _curve(f))
+    a, b = _curve(f, load=890.0), _curve(f)
+    assert pair_curves([a, b], [b]) == [(b, b)]

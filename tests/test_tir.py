@@ -1,0 +1,115 @@
+"""TNO .tir writer and reader: exact round trip, TNO layout, and one-line errors."""
+
+import numpy as np
+import pytest
+
+from workbench.errors import InputError
+from workbench.synthetic.ttc import synthetic_tire
+from workbench.validation.magic_formula import MFParameters, fx0, fy0, mz0
+from workbench.validation.tir import parse_tir, read_tir, tir_text, write_tir
+
+ALPHA = np.radians(np.linspace(-15, 15, 61))
+KAPPA = np.linspace(-0.3, 0.3, 61)
+
+
+def _forces(p: MFParameters):
+    v = p.values()
+    out = []
+    for fz, g, pr in ((500.0, 0.0, 6.9e4), (900.0, 0.035, 8.3e4)):
+        out += [fy0(v, p.fittyp, fz, ALPHA, g, pr), mz0(v, p.fittyp, fz, ALPHA, g, pr),
+                fx0(v, p.fittyp, fz, KAPPA, g, pr)]
+    return out
+
+
+@pytest.mark.parametrize("fittyp", [61, 52])
+def test_written_tir_reread_gives_identical_forces(tmp_path, fittyp):
+    tire = synthetic_tire()
+    if fittyp == 52:
+        tire = MFParameters(fittyp=52, fnomin_N=tire.fnomin_N, unloaded_radius_m=tire.unloaded_radius_m,
+                            nompres_Pa=0.0, longvl_m_per_s=tire.longvl_m_per_s,
+                            coefficients={**tire.coefficients, "PHY3": 0.003, "LGAY": 0.9})
+    tire = tire.with_coefficients(PCY1=1.0 / 3.0 + 1.1)      # a value that needs all 17 digits
+    path = write_tir(tire, tmp_path / "fit.tir", comments=("round-trip test",))
+    back = read_tir(path)
+    for a, b in zip(_forces(tire), _forces(back)):
+        assert np.array_equal(a, b)
+    assert back.fittyp == fittyp and back.fnomin_N == tire.fnomin_N
+    assert tir_text(back) == tir_text(tire).replace("! : COMMENT : round-trip test\n", "")
+
+
+def test_tno_layout(tmp_path):
+    path = write_tir(synthetic_tire(), tmp_path / "a.tir")
+    text = path.read_text()
+    order = ["[MDI_HEADER]", "[UNITS]", "[MODEL]", "[DIMENSION]", "[OPERATING_CONDITIONS]",
+             "[VERTICAL]", "[SCALING_COEFFICIENTS]", "[LONGITUDINAL_COEFFICIENTS]",
+             "[LATERAL_COEFFICIENTS]", "[ALIGNING_COEFFICIENTS]"]
+    positions = [text.index(s) for s in order]
+    assert positions == sorted(positions)
+    sec = parse_tir(path)
+    assert sec["MODEL"]["FITTYP"] == 61 and sec["VERTICAL"]["FNOMIN"] == 800.0
+    assert sec["DIMENSION"]["UNLOADED_RADIUS"] == 0.2286
+    assert sec["UNITS"]["FORCE"] == "newton"
+    assert sec["LATERAL_COEFFICIENTS"]["PKY1"] == -38.0
+    assert sec["LATERAL_COEFFICIENTS"]["PKY5"] == 0.0          # defaults written explicitly
+    assert sec["SCALING_COEFFICIENTS"]["LMUY"] == 1.0
+
+
+SNIPPET = """[MDI_HEADER]
+FILE_TYPE = 'tir'
+! a comment line
+[UNITS]
+LENGTH = 'meter'
+FORCE = 'newton'
+ANGLE = 'radians'
+MASS = 'kg'
+TIME = 'second'
+[MODEL]
+FITTYP = 61   $ MF 6.1
+LONGVL = 16.7
+TYRESIDE = 'LEFT'
+[DIMENSION]
+UNLOADED_RADIUS = 0.3
+[OPERATING_CONDITIONS]
+NOMPRES = 220000
+[VERTICAL]
+FNOMIN = 4000
+[SHAPE]
+{radial width}
+ 1.0 0.0
+ 1.0 0.4
+[LATERAL_COEFFICIENTS]
+PCY1 = 1.3 $Shape factor
+PDY1 = 1.1
+PKY1 = -20
+PKY2 = 1.5
+PKY4 = 2
+"""
+
+
+def test_reads_tno_files_with_tables_and_comments(tmp_path):
+    path = tmp_path / "tno.tir"
+    path.write_text(SNIPPET)
+    p = read_tir(path)
+    assert (p.fittyp, p.fnomin_N, p.nompres_Pa, p.longvl_m_per_s) == (61, 4000.0, 220000.0, 16.7)
+    assert p.coefficients["PKY1"] == -20.0
+    assert p.sections["SHAPE"]["_table"] == ["{radial width}", " 1.0 0.0", " 1.0 0.4"]
+    assert p.sections["MODEL"]["TYRESIDE"] == "LEFT"
+    again = read_tir(write_tir(p, tmp_path / "again.tir"))
+    assert again.sections["SHAPE"] == p.sections["SHAPE"]
+    assert np.array_equal(fy0(p.values(), 61, 4000.0, ALPHA), fy0(again.values(), 61, 4000.0, ALPHA))
+
+
+@pytest.mark.parametrize("change, fragment", [
+    (("FORCE = 'newton'", "FORCE = 'pound_force'"), "only SI"),
+    (("FITTYP = 61", "FITTYP = 21"), "FITTYP = 21"),
+    (("FNOMIN = 4000", ""), "FNOMIN missing"),
+    (("PDY1 = 1.1", "PDY1 = one"), ":26"),
+    (("[VERTICAL]", "[VERTICAL"), "bad section header"),
+])
+def test_bad_tir_files(tmp_path, change, fragment):
+    path = tmp_path / "bad.tir"
+    path.write_text(SNIPPET.replace(*change))
+    with pytest.raises(InputError) as exc:
+        read_tir(path)
+    msg = str(exc.value)
+    assert fragment in msg and str(path) in msg and "\n" not in msg
