@@ -51,3 +51,8 @@ def test_refusals_are_one_line(text, dim, msg):
 
 def test_format():
     assert format_quantity(to_si(250, "lbf"), "force", "lbf") == "250 lbf"
+
+
+def test_strain_rate_units():
+    assert parse_quantity("0.0001 /s", "strain_rate") == pytest.approx(1e-4)
+    assert parse_quantity("0.006 1/min", "strain_rate") == pytest.approx(1e-4)

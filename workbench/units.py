@@ -42,6 +42,8 @@ UNITS: dict[str, tuple[str, float]] = {
     "m/s": ("velocity", 1.0), "mm/s": ("velocity", 1e-3), "mm/min": ("velocity", 1e-3 / 60),
     "in/s": ("velocity", _IN), "in/min": ("velocity", _IN / 60), "mph": ("velocity", 0.44704),
     "kph": ("velocity", 1 / 3.6), "km/h": ("velocity", 1 / 3.6),
+    # strain rate
+    "1/s": ("strain_rate", 1.0), "/s": ("strain_rate", 1.0), "1/min": ("strain_rate", 1 / 60.0),
     # frequency
     "Hz": ("frequency", 1.0), "kHz": ("frequency", 1e3),
     # angle and angular velocity
