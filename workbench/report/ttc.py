@@ -34,7 +34,8 @@ def _cond_title(c) -> str:
     return f"P = {c.pressure_Pa / 6894.757:.1f} psi, L = {c.load_N / _LBF:.0f} lbf, IA = {c.ia_deg:.1f} deg"
 
 
-def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | None = None) -> list[Figure]:
+def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | None = None,
+                with_comparisons: bool = True) -> list[Figure]:
     """Figures of one run: the raw sweeps of every condition with the study's single curve
     (figs. 6.8(a) / 6.10), and per condition the chosen curve with its stiffness line at zero
     slip and, with ``params``, the Magic Formula and the residual plot (figs. 6.9 / 6.11).
@@ -83,7 +84,7 @@ def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | 
                      f"{_tag(synthetic)}Raw {seg.test} sweeps of {Path(run.path).name} by sweep "
                      "direction, with the study's single curve (figs. 6.8(a), 6.10 style).")]
     plt.close(fig)
-    if params is not None:
+    if params is not None and with_comparisons:
         comps = [compare(model_curve(params, d["study"]), d["study"]) for _, d in curves
                  if "study" in d and (d["study"].test == "cornering" or d["study"].slip_quantity == "sx_sae")]
         figures += comparison_figures(comps, out, stem, synthetic)
@@ -174,7 +175,8 @@ def ttc_section(out_dir: str | Path, runs: Sequence = (), comparisons: Sequence 
                      f"{run.unit_system} file units, warm-up until {seg.warmup_end_s:.1f} s.</p>")
         parts.append(html_table(rows, ["#", "P [kPa]", "Fz [N]", "IA [deg]", "SA [deg]", "up", "down", "held [s]"],
                                 caption="Steady conditions found"))
-        figures += run_figures(run, seg, curves, out_dir, params=params)
+        figures += run_figures(run, seg, curves, out_dir, params=params,
+                               with_comparisons=not comparisons)
     if comparisons:
         parts.append(table_6_4(comparisons))
         figures += comparison_figures(comparisons, out_dir, "comparison", synthetic)

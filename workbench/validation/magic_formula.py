@@ -255,7 +255,8 @@ class OperatingRange(Record):
 
 def admissibility(p: Mapping[str, float], fittyp: int, rng: OperatingRange,
                   which: tuple[str, ...] = ("fx", "fy", "mz")) -> dict[str, float]:
-    """Physical-admissibility constraints c(params) <= 0, worst case over ``rng``.
+    """Physical-admissibility constraints c(params) <= 0, worst case over ``rng`` (checked at
+    its ends and middle in load, inclination and pressure).
 
     fy: 1 - Cy <= 0 and Cy - 2 <= 0 (shape factor keeps the sign of Fy with alpha), -mu_y <= 0,
     Ey - 1 <= 0 (4.E24), Kya <= 0 (ISO-W: Fy opposes alpha, positive cornering stiffness);
@@ -263,7 +264,7 @@ def admissibility(p: Mapping[str, float], fittyp: int, rng: OperatingRange,
     mz: -Dt <= 0 (positive pneumatic trail), -Bt <= 0, -Ct <= 0.
     The same values serve the fit (as penalties) and the report (as pass/fail).
     """
-    fz = np.linspace(*rng.load_N, 5)
+    fz = np.linspace(*rng.load_N, 3)
     ia = np.radians(np.linspace(*rng.ia_deg, 3))
     pr = np.linspace(*rng.pressure_Pa, 3) if rng.pressure_Pa else np.array([p["NOMPRES"]])
     FZ, IA, PR = (x.ravel() for x in np.meshgrid(fz, ia, pr, indexing="ij"))

@@ -1,0 +1,122 @@
+"""``workbench ttc`` in-process: JSON shapes, filters, fit/.tir, plot, compare, errors."""
+
+import json
+
+import numpy as np
+import pytest
+
+from workbench.cli import main
+from workbench.synthetic.ttc import SyntheticRunSpec, generate_run, write_dat, write_mat
+from workbench.units import parse_quantity
+from workbench.validation.magic_formula import sae_fy
+from workbench.validation.tir import read_tir
+
+PSI = parse_quantity("1 psi", "pressure")
+LBF = parse_quantity("1 lbf", "force")
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cli")
+    corner = generate_run(SyntheticRunSpec(pressures_Pa=(10 * PSI, 12 * PSI), loads_N=(150 * LBF, 200 * LBF),
+                                           ia_deg=(0.0, 2.0), seed=31))
+    drive = generate_run(SyntheticRunSpec.drive_brake(seed=32))
+    return corner, write_dat(corner, d / "corner.dat", "USCS"), write_mat(drive, d / "drive.mat", "SI"), d
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)   # stdout is pure JSON
+
+
+def test_inspect(files, capsys):
+    _, corner, drive, _ = files
+    r = _json(capsys, ["ttc", "inspect", str(corner), "--json"])
+    assert r["test"] == "cornering" and r["unit_system"] == "USCS" and r["synthetic"] is True
+    assert len(r["conditions"]) == 8 and r["samples"] > 1000
+    assert {c["channel"] for c in r["channels"]} >= {"ET", "SA", "FY", "FZ", "SR", "SL"}
+    r = _json(capsys, ["ttc", "inspect", str(drive), "--json"])
+    assert r["test"] == "drive-brake" and r["unit_system"] == "SI" and len(r["conditions"]) == 2
+
+
+def test_curves_json_shape_cornering(files, capsys):
+    gen, corner, _, _ = files
+    r = _json(capsys, ["ttc", "curves", str(corner), "--pressure", "10psi", "--load", "150lbf",
+                       "--ia", "0", "--json"])
+    assert list(r) == ["curves"]
+    assert [c["direction"] for c in r["curves"]] == ["up", "down", "mean"]
+    keys = ["pressure_Pa", "load_N", "ia_deg", "direction", "slip_angle_deg", "fy_N",
+            "cornering_stiffness_N_per_deg", "peak_mu"]
+    for c in r["curves"]:
+        assert sorted(c) == sorted(keys)
+        assert c["pressure_Pa"] == pytest.approx(10 * PSI, rel=1e-3)
+        assert c["load_N"] == pytest.approx(150 * LBF, rel=0.02) and abs(c["ia_deg"]) < 0.1
+        sa, fy = np.array(c["slip_angle_deg"]), np.array(c["fy_N"])
+        assert np.all(fy[sa > 3] < 0) and np.all(fy[sa < -3] > 0)      # SAE J670
+        assert c["cornering_stiffness_N_per_deg"] > 0
+    p = gen.tire.values()
+    truth = -(sae_fy(p, 61, 150 * LBF, 1e-3, 0, 10 * PSI) - sae_fy(p, 61, 150 * LBF, -1e-3, 0, 10 * PSI)) / 2e-3
+    assert r["curves"][2]["cornering_stiffness_N_per_deg"] == pytest.approx(truth, rel=0.02)
+    everything = _json(capsys, ["ttc", "curves", str(corner), "--direction", "mean", "--json"])
+    assert len(everything["curves"]) == 8
+
+
+def test_curves_json_shape_drive_brake(files, capsys):
+    _, _, drive, _ = files
+    r = _json(capsys, ["ttc", "curves", str(drive), "--load", "200 lbf", "--json"])
+    keys = ["pressure_Pa", "load_N", "ia_deg", "direction", "slip_ratio", "fx_N",
+            "longitudinal_stiffness_N", "peak_mu"]
+    assert len(r["curves"]) == 3
+    for c in r["curves"]:
+        assert sorted(c) == sorted(keys)
+        sr, fx = np.array(c["slip_ratio"]), np.array(c["fx_N"])
+        assert np.all(fx[sr > 0.05] > 0) and np.all(fx[sr < -0.05] < 0)   # drive positive
+        assert 2.2 < c["peak_mu"] < 2.8 and c["longitudinal_stiffness_N"] > 0
+
+
+@pytest.fixture(scope="module")
+def fitted(files):
+    _, corner, drive, d = files
+    out = d / "fit.tir"
+    argv = ["ttc", "fit", str(corner), str(drive), "--tir", str(out), "--fnomin", "180 lbf",
+            "--nompres", "10 psi", "--json"]
+    return argv, out
+
+
+def test_fit_writes_tir(fitted, capsys):
+    argv, out = fitted
+    r = _json(capsys, argv)
+    assert r["admissible"] is True and r["synthetic"] is True and r["fittyp"] == 61
+    assert max(e["rms_relative"] for e in r["curve_errors"]) < 0.02
+    assert {e["force"] for e in r["curve_errors"]} == {"fy", "mz", "fx"}
+    p = read_tir(out)
+    assert p.fnomin_N == pytest.approx(180 * LBF) and p.coefficients["PKY1"] == r["coefficients"]["PKY1"]
+
+
+def test_plot_and_compare(files, fitted, capsys, tmp_path):
+    _, corner, drive, d = files
+    _, tir = fitted
+    if not tir.exists():        # test_fit_writes_tir not run first (-k selection)
+        assert main(fitted[0]) == 0
+        capsys.readouterr()
+    r = _json(capsys, ["ttc", "plot", str(corner), "--out", str(tmp_path), "--tir", str(tir), "--json"])
+    paths = [tmp_path / f["path"] for f in r["figures"]]
+    assert len(paths) == 9 and all(p.stat().st_size > 10_000 for p in paths)
+    assert all("SYNTHETIC" in f["caption"] for f in r["figures"])
+    r = _json(capsys, ["ttc", "compare", str(corner), str(corner), "--json"])
+    assert len(r["comparisons"]) == 8
+    assert all(c["area_error_percent"] == 0 and c["residual_sd_N"] == 0 for c in r["comparisons"])
+
+
+def test_errors_are_one_line_exit_2(files, capsys, tmp_path):
+    _, corner, _, _ = files
+    bad = tmp_path / "bad.dat"
+    lines = corner.read_text().splitlines()
+    bad.write_text("\n".join(lines[:3] + [lines[3][:20]]) + "\n")
+    assert main(["ttc", "inspect", str(bad), "--json"]) == 2
+    err = capsys.readouterr()
+    assert err.out == "" and err.err.count("\n") == 1 and f"{bad}:4" in err.err
+    assert main(["ttc", "curves", str(corner), "--load", "300 lbf"]) == 2
+    assert "no condition matches" in capsys.readouterr().err
+    assert main(["ttc", "curves", str(corner), "--load", "300"]) == 2
+    assert "has no unit" in capsys.readouterr().err

@@ -1,0 +1,32 @@
+"""Report section from TTC records: table 6.4, conditions, MF fit, figures; synthetic labelled."""
+
+import numpy as np
+
+from workbench.io.ttc import read_ttc
+from workbench.report import Section
+from workbench.report.ttc import ttc_section
+from workbench.synthetic.ttc import SyntheticRunSpec, generate_run, write_dat
+from workbench.validation.compare import compare
+from workbench.validation.mf_fit import fit_magic_formula, model_curve
+from workbench.validation.segment import all_curves, segment_run
+
+
+def test_section_from_records(tmp_path):
+    run = read_ttc(write_dat(generate_run(SyntheticRunSpec(seed=41)), tmp_path / "r.dat", "SI"))
+    seg = segment_run(run)
+    curves = all_curves(run, seg)
+    fit = fit_magic_formula([d["mean"] for _, d in curves])
+    comps = [compare(model_curve(fit.parameters, d["study"]), d["study"]) for _, d in curves]
+    # the MF fitted to the averaged curve, judged on the study's single (up) curve: the up sweep
+    # lags by the hysteresis, so the area error is small but not zero
+    assert all(0 < abs(c.area_error_percent) < 3 for c in comps)
+    assert all(abs(c.residual_mean_N) < 3 * c.residual_sd_N for c in comps)
+    sec = ttc_section(tmp_path / "report", runs=[(run, seg, curves)], comparisons=comps, fit=fit)
+    assert isinstance(sec, Section) and sec.synthetic and sec.title.startswith("SYNTHETIC")
+    assert "table 6.4" in sec.body_html and "error % (eq. 6.1)" in sec.body_html
+    assert "Physical admissibility" in sec.body_html and "VIOLATED" not in sec.body_html
+    assert len(sec.figures) == 1 + 2            # raw sweeps with the MF, one comparison per load
+    for f in sec.figures:
+        assert (tmp_path / "report" / f.path).stat().st_size > 10_000
+        assert f.caption.startswith("SYNTHETIC")
+    assert np.isclose(comps[0].reference.load_N, 667.2, atol=10)
