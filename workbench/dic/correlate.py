@@ -53,7 +53,7 @@ class CorrelationSettings(Record):
     subset_px: int = 31
     step_px: int = 8
     max_iterations: int = 30
-    tolerance_px: float = 1e-3     # |dp| with gradients weighted by the half subset
+    tolerance_px: float = 1e-2     # last update |dp| (gradient terms x half subset) below: done
     min_corr: float = 0.9          # ZNCC below this: failed
     min_contrast: float = 2.0      # grey-level SD of a subset below this: textureless
     max_seeds: int = 8             # ZNCC seeds tried before giving up on a region
@@ -301,11 +301,12 @@ def icgn(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.ndarray
 # --------------------------------------------------------------------- integer guess and seeds
 
 def integer_guess(reference: np.ndarray, deformed: np.ndarray, cx: int, cy: int, half: int,
-                  search_px: int | None = None) -> tuple[int, int, float]:
+                  search_px: int | None = None,
+                  around: tuple[int, int] = (0, 0)) -> tuple[int, int, float]:
     """Integer displacement (du, dv) of the subset at (cx, cy) by the ZNCC peak, and the peak.
 
     ``cv2.matchTemplate`` with ``TM_CCOEFF_NORMED`` (the ZNCC) over the whole deformed image, or
-    over +-``search_px`` around the reference position.
+    over +-``search_px`` around the displacement ``around``.
     """
     import cv2
 
@@ -315,8 +316,9 @@ def integer_guess(reference: np.ndarray, deformed: np.ndarray, cx: int, cy: int,
     if search_px is None:
         x0, y0, x1, y1 = 0, 0, width, height
     else:
-        x0, y0 = max(cx - half - search_px, 0), max(cy - half - search_px, 0)
-        x1, y1 = min(cx + half + search_px + 1, width), min(cy + half + search_px + 1, height)
+        ex, ey = cx + around[0], cy + around[1]
+        x0, y0 = max(ex - half - search_px, 0), max(ey - half - search_px, 0)
+        x1, y1 = min(ex + half + search_px + 1, width), min(ey + half + search_px + 1, height)
     region = np.ascontiguousarray(deformed[y0:y1, x0:x1], dtype=np.float32)
     if region.shape[0] < tmpl.shape[0] or region.shape[1] < tmpl.shape[1]:
         return 0, 0, float("nan")
@@ -414,8 +416,15 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
                 if not pending[k] or tried >= settings.max_seeds:
                     continue
                 tried += 1
+                solved = np.flatnonzero(status == OK)
+                if solved.size:  # a region cut off by failures: search near its neighbours' motion
+                    near = solved[np.argmin(np.hypot(cxf[solved] - cxf[k], cyf[solved] - cyf[k]))]
+                    search, around = settings.subset_px, (int(round(p[near, 0])),
+                                                          int(round(p[near, 3])))
+                else:
+                    search, around = None, (0, 0)
                 du, dv, _ = integer_guess(reference, deformed, int(cxf[k]), int(cyf[k]),
-                                          settings.half)
+                                          settings.half, search, around)
                 solve(np.array([k]), np.array([[du, 0, 0, dv, 0, 0]], dtype=float), final=True)
                 if status[k] == OK:
                     seeded = True

@@ -3,11 +3,12 @@
 The image is represented as ``I(x, y) = sum_kl c_kl beta3(x - l) beta3(y - k)`` with the cubic
 B-spline ``beta3`` and coefficients ``c`` from the exact interpolating prefilter (Unser 1999,
 "Splines: a perfect fit", IEEE Signal Proc. Mag. 16(6), eq. 6), so ``I`` passes through every
-pixel and is C2 between them. Measured on the synthetic speckle of :mod:`workbench.dic.speckle`
-(``benchmarks/dic_speed.py``): the sub-pixel bias of a rigid shift stays below 0.002 px, where
-``cv2.remap`` with ``INTER_CUBIC`` (Keys kernel, coordinates quantised to 1/32 px) shows about
-ten times more; that is why the evaluation goes through ``scipy.ndimage`` on prefiltered
-coefficients and not through OpenCV.
+pixel and is C2 between them. Measured by ``benchmarks/dic_speed.py`` on the synthetic speckle
+of :mod:`workbench.dic.speckle` (noise-free): the displacement bias of a rigid sub-pixel shift
+from interpolation is at most 0.0009 px with this B-spline, and up to 0.037 px with
+``cv2.remap(..., INTER_CUBIC)`` (Keys kernel, coordinates quantised to 1/32 px), which would
+break a 0.01 px accuracy budget by itself. So grey levels go through ``scipy.ndimage`` on
+prefiltered coefficients (its C loop releases the GIL, so big batches split over threads).
 """
 
 from __future__ import annotations
