@@ -84,3 +84,35 @@ def test_bad_inputs_exit_2_with_one_line(pair, tmp_path, capsys):
         err = capsys.readouterr().err.strip().splitlines()[-1]
         assert err.startswith("workbench: error:") and message in err, err
     assert not (tmp_path / "F.csv").exists()
+
+
+def test_compare_with_fe_field_json(tmp_path, capsys):
+    from workbench.dic.compare import FESurfaceField
+    from workbench.io.dicexport import DICField, write_fields_csv
+
+    yy, xx = np.meshgrid(np.arange(20, 220, 8.0), np.arange(0, 1000, 8.0), indexing="ij")
+    s = 40e-6                                       # 0.04 mm per px, FE origin at pixel (500, 120)
+    exx = 0.05 + 2.0 * (xx - 500) * s
+    n = xx.size
+    write_fields_csv(DICField(exx=exx.ravel() + 0.002, eyy=np.full(n, -0.02), exy=np.zeros(n),
+                              corr=np.ones(n), x_px=xx.ravel(), y_px=yy.ravel(), u_px=np.zeros(n),
+                              v_px=np.zeros(n)), tmp_path / "FIELDS.csv")
+    rng = np.random.default_rng(0)
+    x, y = rng.uniform(-0.03, 0.03, 3000), rng.uniform(-0.006, 0.006, 3000)
+    fe = FESurfaceField(x_m=x, y_m=y, values={"exx": 0.05 + 2.0 * x, "eyy": -0.02 + 0 * x})
+    (tmp_path / "fe.json").write_text(fe.to_json())
+    r = _json(capsys, ["dic", "compare", str(tmp_path / "FIELDS.csv"), str(tmp_path / "fe.json"),
+                       "--scale", "0.04", "--origin-mm", "20,4.8", "--plot",
+                       str(tmp_path / "cmp.png")])
+    assert [s["x_m"] for s in r["sensors"]] == [-0.015, 0.0, 0.015]
+    for s_ in r["sensors"]:
+        assert abs(s_["difference"] - 0.002) < 1e-9 and s_["dic_points"] > 4
+    assert abs(r["summary"]["exx"]["mean_difference"] - 0.002) < 1e-9
+    assert (tmp_path / "cmp.png").is_file()
+    (tmp_path / "bad.json").write_text('{"x": 1}')
+    assert main(["dic", "compare", str(tmp_path / "FIELDS.csv"), str(tmp_path / "bad.json"),
+                 "--scale", "0.04", "--origin-mm", "0,0"]) == 2
+    assert "not an FE surface field" in capsys.readouterr().err
+    assert main(["dic", "compare", str(tmp_path / "FIELDS.csv"), str(tmp_path / "fe.json"),
+                 "--origin-mm", "0,0"]) == 2
+    assert "no physical scale" in capsys.readouterr().err

@@ -43,6 +43,25 @@ def register(sub) -> None:
     add_json_flag(a)
     a.set_defaults(func=_plot)
 
+    a = s.add_parser("compare", help="DIC field against an FE surface field: difference maps "
+                                     "and sensor points (table 4.3)")
+    a.add_argument("fields", help="FIELDS.csv (or a DIC export)")
+    a.add_argument("fe", help="FE surface field as JSON (FESurfaceField.to_json())")
+    a.add_argument("--origin-mm", required=True, metavar="X,Y",
+                   help="FE origin in the DIC's mm coordinates (image x right, y down)")
+    a.add_argument("--rotation-deg", type=float, default=0.0, help="FE x axis from image x")
+    a.add_argument("--no-flip-y", action="store_true",
+                   help="FE y points down like the image's (default: FE y up)")
+    a.add_argument("--scale", type=float, help="mm per pixel, when the file has no _mm columns")
+    a.add_argument("--quantity", default="exx", help="sensor quantity: exx, eyy or exy")
+    a.add_argument("--sensors", default="-15,0;0,0;15,0",
+                   help="sensor points X,Y in mm (FE frame), ';'-separated (default table 4.3)")
+    a.add_argument("--sensor-radius-mm", type=float, default=1.0,
+                   help="DIC points within this distance of a sensor are averaged (default 1)")
+    a.add_argument("--plot", help="PNG of DIC, FE and DIC - FE maps of the quantity")
+    add_json_flag(a)
+    a.set_defaults(func=_compare)
+
     a = s.add_parser("synth", help="synthetic speckle images with a known motion (labelled "
                                    "synthetic), to test DIC settings and a setup's noise floor")
     a.add_argument("out", help="folder to write images, truth.csv and dataset.toml into")
@@ -208,6 +227,58 @@ def _plot(args) -> int:
     out = plot_field(field, args.quantity, args.out, image=image, in_mm=args.mm)
     return emit(args, {"out": str(out), "quantity": args.quantity, "points": field.size,
                        "failed": int(field.failed.sum())}, lambda r: f"wrote {r['out']}")
+
+
+def _compare(args) -> int:
+    import math
+
+    from ..dic.compare import FESurfaceField, ImageFrame, compare_with_fe, sensor_readings
+    from ..dic.plot import plot_comparison
+    from ..io.dicexport import read_dic_export
+
+    field = read_dic_export(args.fields)
+    scale = _scale_m(args)
+    if scale is not None:
+        field = field.with_scale(scale)
+    fe = _read_fe(Path(args.fe))
+    ox, oy = _numbers(args.origin_mm, 2, "--origin-mm")
+    frame = ImageFrame(origin_m=(ox * 1e-3, oy * 1e-3), rotation_rad=math.radians(args.rotation_deg),
+                       flip_y=not args.no_flip_y)
+    quantities = tuple(q for q in ("exx", "eyy", "exy") if q in fe.values)
+    if args.quantity not in quantities:
+        raise InputError(f"FE field has no '{args.quantity}' (has {', '.join(fe.values)})",
+                         path=args.fe)
+    comparison = compare_with_fe(field, fe, frame, quantities)
+    sensors = [tuple(v * 1e-3 for v in _numbers(t, 2, "--sensors")) for t in args.sensors.split(";")]
+    readings = sensor_readings(comparison, sensors, args.quantity, args.sensor_radius_mm * 1e-3)
+    result = {"summary": comparison.summary, "sensors": readings, "quantity": args.quantity,
+              "synthetic": field.provenance.synthetic or fe.provenance.synthetic}
+    if args.plot:
+        result["plot"] = str(plot_comparison(comparison, args.quantity, args.plot))
+    return emit(args, result, lambda r: table(
+        [[f"{1e3 * x.x_m:g}", f"{1e3 * x.y_m:g}", x.dic, x.fe, x.difference, x.dic_points]
+         for x in readings], ["x (mm)", "y (mm)", f"DIC {args.quantity}", f"FE {args.quantity}",
+                              "DIC - FE", "DIC points"])
+        + "\n" + "\n".join(f"{q}: mean DIC - FE {v['mean_difference']:.4g}, rms "
+                            f"{v['rms_difference']:.4g} over {v['points']} points"
+                            for q, v in r["summary"].items()))
+
+
+def _read_fe(path: Path):
+    import json
+
+    from ..dic.compare import FESurfaceField
+
+    try:
+        data = json.loads(path.read_text())
+        return FESurfaceField.from_dict(data)
+    except FileNotFoundError:
+        raise InputError("FE field file not found", path=path) from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"not JSON ({exc})", path=path) from None
+    except (TypeError, KeyError, AttributeError, ValueError):
+        raise InputError("not an FE surface field (expected keys x_m, y_m, values)",
+                         path=path) from None
 
 
 def _synth(args) -> int:

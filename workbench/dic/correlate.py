@@ -212,7 +212,8 @@ def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.
     jac = np.stack([sx, sx * xi, sx * eta, sy, sy * xi, sy * eta], axis=1)  # (N, 6, n)
     hess = np.matmul(jac, jac.transpose(0, 2, 1)).astype(np.float64)
     textured = df / np.sqrt(xi.size) >= settings.min_contrast
-    textured &= np.linalg.cond(hess) < 1e12
+    eig = np.linalg.eigvalsh(hess)             # SPD: a tiny smallest eigenvalue = 1-D texture
+    textured &= eig[:, 0] > 1e-12 * eig[:, -1]
     status[~textured] = TEXTURELESS
     corr[~textured] = 0.0
     hinv = np.zeros_like(hess)
@@ -234,7 +235,7 @@ def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.
                   & (corner_y.min(1) >= 0) & (corner_y.max(1) <= height - 1))
         x = w[:, 0, 0, None] * xi + w[:, 0, 1, None] * eta + (w[:, 0, 2] + cx_a)[:, None]
         y = w[:, 1, 0, None] * xi + w[:, 1, 1, None] * eta + (w[:, 1, 2] + cy_a)[:, None]
-        g = target.values(np.clip(x, 0, width - 1), np.clip(y, 0, height - 1), threads=1)
+        g = target.values(x, y, threads=1)      # outside points: mirrored, and failed below
         gd = g - g.mean(axis=1, keepdims=True)
         dg = np.sqrt(np.einsum("ij,ij->i", gd, gd, dtype=np.float64))
         contrast = dg > 1e-6 * df_a
