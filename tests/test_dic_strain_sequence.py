@@ -82,3 +82,20 @@ def test_sequence_rejects_bad_inputs(stretch_frames):
         track_sequence(frames[:2], mode="sideways")
     with pytest.raises(InputError, match="frame 1 is 200x256"):
         track_sequence([frames[0], frames[1][:, :200]])
+
+
+@pytest.mark.heavy
+@pytest.mark.parametrize("mode", ["total", "incremental"])
+def test_sequence_tracks_45_percent_stretch(mode):
+    """Rubber coupons reach 45 %: nine 5 % steps, both reference modes."""
+    pattern = SpecklePattern(256, 256, seed=3)
+    strains = np.linspace(0.0, 0.45, 10)
+    frames = [pattern.render(AffineMotion(gradient=((e, 0.0), (0.0, (1 + e) ** -0.5 - 1)),
+                                          centre_px=(127.5, 127.5)), 1.0, noise_seed=10 + k)
+              for k, e in enumerate(strains)]
+    final = track_sequence(frames, mode=mode)[-1]
+    ok = np.isfinite(final.exx)
+    assert ok.sum() > 400
+    assert abs(final.exx[ok].mean() - 0.5 * (1.45 ** 2 - 1)) < 300e-6
+    assert abs(final.eyy[ok].mean() - 0.5 * (1 / 1.45 - 1)) < 300e-6
+    assert final.exx[ok].std() < 500e-6

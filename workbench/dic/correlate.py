@@ -6,12 +6,13 @@ the deformed image by a first-order (affine) shape function with parameters
 
     x' = x + u + du/dx xi + du/dy eta,    y' = y + v + dv/dx xi + dv/dy eta
 
-minimising the zero-normalised sum of squared differences (Pan et al. 2013, Exp. Mech. 53,
-1277, eq. 2)
+minimising the zero-normalised sum of squared differences (Pan, Li & Tong 2013, "Fast, robust
+and accurate digital image correlation calculation without redundant computations", Exp. Mech.
+53, 1277-1289)
 
     C_ZNSSD = sum_i [ (f_i - f_m)/df - (g_i - g_m)/dg ]^2,   df = sqrt(sum (f_i - f_m)^2)
 
-by inverse-compositional Gauss-Newton (IC-GN, ibid. eqs. 6-10): the steepest-descent images
+by inverse-compositional Gauss-Newton (IC-GN, ibid.): the steepest-descent images
 ``grad f . dW/dp`` and the Gauss-Newton Hessian are those of the reference subset, computed once,
 and each iteration only interpolates the deformed image (bicubic B-spline,
 :mod:`workbench.dic.interpolation`) and updates ``W(p) <- W(p) o W(dp)^-1``. The correlation

@@ -2,8 +2,8 @@
 
 The image is represented as ``I(x, y) = sum_kl c_kl beta3(x - l) beta3(y - k)`` with the cubic
 B-spline ``beta3`` and coefficients ``c`` from the exact interpolating prefilter (Unser 1999,
-"Splines: a perfect fit", IEEE Signal Proc. Mag. 16(6), eq. 6), so ``I`` passes through every
-pixel and is C2 between them. Measured by ``benchmarks/dic_speed.py`` on the synthetic speckle
+"Splines: a perfect fit for signal and image processing", IEEE Signal Proc. Mag. 16(6),
+22-38), so ``I`` passes through every pixel and is C2 between them. Measured by ``benchmarks/dic_speed.py`` on the synthetic speckle
 of :mod:`workbench.dic.speckle` (noise-free): the displacement bias of a rigid sub-pixel shift
 from interpolation is at most 0.0009 px with this B-spline, and up to 0.037 px with
 ``cv2.remap(..., INTER_CUBIC)`` (Keys kernel, coordinates quantised to 1/32 px), which would

@@ -2,8 +2,7 @@
 
 Displacement gradients at each grid point come from fitting planes ``u = a0 + a1 dx + a2 dy``
 (and the same for v) to the valid points of a ``window`` x ``window`` neighbourhood of the
-grid (pointwise least squares: Pan, Asundi, Xie & Gao 2009, Opt. Lasers Eng. 47, 865,
-eqs. 9-12), all points at once through window sums (no loop over points). With ``F = I + grad u``:
+grid (pointwise least squares: Pan, Asundi, Xie & Gao 2009, Opt. Lasers Eng. 47, 865-874), all points at once through window sums (no loop over points). With ``F = I + grad u``:
 
 - Green-Lagrange   ``E = (F^T F - I) / 2``:
   ``Exx = ux + (ux^2 + vx^2)/2``, ``Eyy = vy + (uy^2 + vy^2)/2``, ``Exy = (uy + vx + ux uy + vx vy)/2``
