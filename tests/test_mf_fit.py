@@ -75,3 +75,17 @@ def test_drive_brake_fit_needs_sae_slip(fitted):
     sr_curves = [dd["mean"] for _, dd in all_curves(run)]
     with pytest.raises(InputError, match="sx_sae"):
         fit_magic_formula(sr_curves)
+
+
+def test_model_curve_on_the_machines_slip_ratio(fitted):
+    from workbench.validation.segment import segment_run
+    _, curves, fit, d = fitted
+    run = read_ttc(d / "d.dat")
+    seg = segment_run(run)
+    for (c, dd), (_, dx) in zip(all_curves(run, seg), all_curves(run, seg, slip="sx_sae")):
+        on_sr = model_curve(fit.parameters, dd["mean"], sx_per_sr=c.sx_per_sr)
+        on_sx = model_curve(fit.parameters, dx["mean"], slip=(1 + dd["mean"].slip) * c.sx_per_sr - 1)
+        assert np.allclose(on_sr.force_N, on_sx.force_N)
+        assert c.sx_per_sr == pytest.approx((0.2286 - c.load_N / 3e5) / (0.2286 - c.load_N / 1e5), rel=1e-3)
+        with pytest.raises(InputError, match="sx_per_sr"):
+            model_curve(fit.parameters, dd["mean"])

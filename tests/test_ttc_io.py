@@ -119,3 +119,35 @@ def test_bad_input_corpus(files, tmp_path):
     other = tmp_path / "run.csv"
     other.write_text("x")
     _one_line_error(other, "expected .dat or .mat")
+
+
+def test_calspan_spellings_struct_array_mat_and_iso_w_files(files, tmp_path):
+    import dataclasses
+
+    import scipy.io
+
+    run, paths, _ = files
+    ref = read_ttc(paths["dat_si"])
+    lines = _dat_lines(paths["dat_si"])
+    spelled = tmp_path / "deg_C.dat"
+    spelled.write_text("\n".join([lines[0], lines[1], lines[2].replace("degC", "deg C")] + lines[3:]) + "\n")
+    assert "deg C" in spelled.read_text()
+    assert np.array_equal(read_ttc(spelled)["tread_temperature_centre_K"], ref["tread_temperature_centre_K"])
+
+    # TTC layout: channel(i).name / channel(i).units, a MATLAB struct array
+    mat = scipy.io.loadmat(str(paths["mat_si"]), squeeze_me=True, struct_as_record=False)
+    names = list(mat["channel"].name)
+    struct = np.zeros(len(names), dtype=[("name", object), ("units", object)])
+    struct["name"], struct["units"] = names, list(mat["channel"].units)
+    out = {n: mat[n] for n in names}
+    out["channel"] = struct
+    scipy.io.savemat(str(tmp_path / "struct_array.mat"), out)
+    got = read_ttc(tmp_path / "struct_array.mat")
+    assert all(np.array_equal(got[f], read_ttc(paths["mat_si"])[f]) for f in got.channels)
+
+    # a file in ISO-W, declared as such, reads to the same SAE J670 record
+    flipped = {k: (-v if k in ("SA", "FY", "FZ", "MZ") else v) for k, v in run.channels.items()}
+    iso_file = write_dat(dataclasses.replace(run, channels=flipped), tmp_path / "iso.dat", "SI")
+    back = read_ttc(iso_file, file_axes="iso-w")
+    assert all(np.allclose(back[f], ref[f], rtol=1e-7, atol=1e-9) for f in ref.channels)
+    _one_line_error(iso_file, "[FZ]")                     # read as Calspan SAE: refused

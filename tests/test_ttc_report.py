@@ -30,3 +30,26 @@ def test_section_from_records(tmp_path):
         assert (tmp_path / "report" / f.path).stat().st_size > 10_000
         assert f.caption.startswith("SYNTHETIC")
     assert np.isclose(comps[0].reference.load_N, 667.2, atol=10)
+
+
+def test_section_from_a_catalogue_dataset(tmp_path):
+    from workbench.catalogue import load_dataset
+    from workbench.validation.flat_track import analyse_dataset
+
+    folder = tmp_path / "lab_data" / "flat_track"
+    folder.mkdir(parents=True)
+    write_dat(generate_run(SyntheticRunSpec(seed=42)), folder / "cornering.dat", "USCS")
+    write_dat(generate_run(SyntheticRunSpec.drive_brake(seed=43)), folder / "drive.dat", "USCS")
+    from workbench.records import sha256_file
+    files = "".join(f'[[files]]\npath = "{n}"\nsha256 = "{sha256_file(folder / n)}"\n'
+                    for n in ("cornering.dat", "drive.dat"))
+    (folder / "dataset.toml").write_text(
+        '[dataset]\ntitle = "synthetic flat track"\nsynthetic = true\nsource = "workbench.synthetic.ttc"\n'
+        f'format = "ttc"\n[test]\naxes = "sae"\n{files}')
+    ft = analyse_dataset(load_dataset(folder / "dataset.toml"))
+    assert [r.segmentation.test for r in ft.runs] == ["cornering", "drive-brake"]
+    assert [len(r.fit_curves) for r in ft.runs] == [2, 2]
+    assert all(c.slip_quantity == "sx_sae" for c in ft.runs[1].fit_curves)
+    assert ft.fit.admissible and ft.fit.worst_rms_relative() < 0.02
+    sec = ttc_section(tmp_path / "report", flat_track=ft)
+    assert sec.synthetic and len(sec.figures) == 2 * (1 + 2)   # per run: raw sweeps + 2 comparisons

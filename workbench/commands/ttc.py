@@ -17,6 +17,8 @@ from ..errors import InputError
 from ..units import parse_quantity
 from . import add_json_flag, emit, table
 
+FILE_AXES_HELP = "tire axes of the file: sae (Calspan, default) or iso-w; results are SAE J670"
+
 
 def register(sub) -> None:
     p = sub.add_parser("ttc", help="flat-track (TTC/Calspan) runs: conditions, curves, MF fit, .tir")
@@ -30,13 +32,14 @@ def register(sub) -> None:
     _file_args(a)
     _filter_args(a)
     a.add_argument("--direction", choices=("up", "down", "mean", "all"), default="all")
+    a.add_argument("--bin-width", type=float, help="bin width on the slip axis (deg or slip ratio)")
     a.add_argument("--slip", choices=("sr_loaded", "sx_sae"), default="sr_loaded",
                    help="slip ratio of drive/brake curves (default SR, the machine's)")
     a.set_defaults(func=_curves)
 
     a = s.add_parser("fit", help="fit the Magic Formula to the direction-averaged curves")
     a.add_argument("files", nargs="+", metavar="FILE")
-    a.add_argument("--axes", choices=("sae", "iso-w"), default="sae", help=argparse_axes_help())
+    a.add_argument("--file-axes", choices=("sae", "iso-w"), default="sae", help=FILE_AXES_HELP)
     a.add_argument("--tir", required=True, help="write the fitted parameters to this .tir file")
     a.add_argument("--fittyp", type=int, choices=(61, 52), default=61)
     a.add_argument("--fnomin", help="nominal load, e.g. '200 lbf' (default: median load)")
@@ -48,7 +51,7 @@ def register(sub) -> None:
     a = s.add_parser("compare", help="table 6.4 metrics of FILE against REFERENCE, per condition")
     a.add_argument("file", metavar="FILE")
     a.add_argument("reference", metavar="REFERENCE")
-    a.add_argument("--axes", choices=("sae", "iso-w"), default="sae", help=argparse_axes_help())
+    a.add_argument("--file-axes", choices=("sae", "iso-w"), default="sae", help=FILE_AXES_HELP)
     a.add_argument("--direction", choices=("up", "down", "mean", "study"), default="study",
                    help="curve compared (default: the study's single curve)")
     add_json_flag(a)
@@ -61,13 +64,9 @@ def register(sub) -> None:
     a.set_defaults(func=_plot)
 
 
-def argparse_axes_help() -> str:
-    return "tire axes of the file read: sae (Calspan, default) or iso-w"
-
-
 def _file_args(a) -> None:
     a.add_argument("file", metavar="FILE", help="TTC run file (.dat or .mat)")
-    a.add_argument("--axes", choices=("sae", "iso-w"), default="sae", help=argparse_axes_help())
+    a.add_argument("--file-axes", choices=("sae", "iso-w"), default="sae", help=FILE_AXES_HELP)
     add_json_flag(a)
 
 
@@ -75,30 +74,34 @@ def _filter_args(a) -> None:
     a.add_argument("--pressure", help="only this pressure, e.g. '10 psi'")
     a.add_argument("--load", help="only this load, e.g. '150 lbf'")
     a.add_argument("--ia", help="only this inclination angle (deg if no unit)")
+    a.add_argument("--sa", default=None,
+                   help="drive/brake runs: only this slip angle (deg if no unit; default 0, the "
+                        "study's pure longitudinal slip)")
 
 
-def _read(path: str, axes: str = "sae"):
+def _read(path: str, file_axes: str = "sae"):
     from ..io.ttc import read_ttc
     from ..validation.segment import segment_run
 
-    run = read_ttc(path, axes=axes)
+    run = read_ttc(path, file_axes=file_axes)
     return run, segment_run(run)
 
 
 def _inspect(args) -> int:
-    run, seg = _read(args.file, args.axes)
+    run, seg = _read(args.file, args.file_axes)
     from ..io.ttc import CHANNELS
 
     result = {
         "file": run.path, "title": run.title, "synthetic": run.provenance.synthetic,
-        "unit_system": run.unit_system, "axes": run.axes, "samples": run.n_samples,
+        "unit_system": run.unit_system, "file_axes": args.file_axes, "axes": run.axes,
+        "samples": run.n_samples,
         "channels": [{"channel": ch, "unit": u, "field": CHANNELS[ch][0]} for ch, u in run.file_units.items()],
         "test": seg.test, "slip_quantity": seg.slip_quantity, "warmup_end_s": seg.warmup_end_s,
         "conditions": [c.to_dict() for c in seg.conditions]}
 
     def text(r):
         head = [f"{r['file']}: {r['title']}",
-                f"  {r['samples']} samples, {r['unit_system']} units, axes {r['axes']}, "
+                f"  {r['samples']} samples, {r['unit_system']} units, file axes {r['file_axes']}, "
                 f"{'SYNTHETIC' if r['synthetic'] else 'measured'}",
                 "  channels: " + " ".join(f"{c['channel']}[{c['unit']}]" for c in r["channels"]),
                 f"  {r['test']} run, warm-up until {r['warmup_end_s']:.1f} s, "
@@ -122,6 +125,10 @@ def _selected(args, seg):
         want["load_N"] = (parse_quantity(args.load, "force"), tol.load_N)
     if args.ia is not None:
         want["ia_deg"] = (np.degrees(parse_quantity(args.ia, "angle", default_unit="deg")), tol.ia_deg)
+    if seg.test == "drive-brake":
+        sa = "0" if args.sa is None else args.sa
+        want["slip_angle_deg"] = (np.degrees(parse_quantity(sa, "angle", default_unit="deg")),
+                                  tol.slip_angle_deg)
     chosen = [c for c in seg.conditions
               if all(abs(getattr(c, k) - v) <= t for k, (v, t) in want.items())]
     if not chosen:
@@ -153,12 +160,12 @@ def curve_json(curve) -> dict:
 def _curves(args) -> int:
     from ..validation.segment import condition_curves
 
-    run, seg = _read(args.file, args.axes)
+    run, seg = _read(args.file, args.file_axes)
     dirs = ("up", "down", "mean") if args.direction == "all" else (args.direction,)
     slip = args.slip if seg.test == "drive-brake" else None
     curves = []
     for c in _selected(args, seg):
-        got = condition_curves(run, seg, c, slip=slip)
+        got = condition_curves(run, seg, c, slip=slip, bin_width=args.bin_width)
         curves += [curve_json(got[d]) for d in dirs if d in got]
     result = {"curves": curves}
 
@@ -174,29 +181,16 @@ def _curves(args) -> int:
     return emit(args, result, text)
 
 
-def _mean_curves(path: str, axes: str):
-    from ..validation.segment import all_curves
-
-    run, seg = _read(path, axes)
-    slip = "sx_sae" if seg.test == "drive-brake" else None
-    out = [d["mean"] for _, d in all_curves(run, seg, slip=slip) if "mean" in d]
-    if not out:
-        raise InputError("no condition has both sweep directions for a direction-averaged curve",
-                         path=path)
-    return out
-
-
 def _fit(args) -> int:
-    from ..validation.mf_fit import fit_magic_formula
+    from ..validation.flat_track import analyse_files
     from ..validation.tir import write_tir
 
-    curves = [c for f in args.files for c in _mean_curves(f, args.axes)]
     kw = {"unloaded_radius_m": parse_quantity(args.unloaded_radius, "length")}
     if args.fnomin:
         kw["fnomin_N"] = parse_quantity(args.fnomin, "force")
     if args.nompres:
         kw["nompres_Pa"] = parse_quantity(args.nompres, "pressure")
-    fit = fit_magic_formula(curves, fittyp=args.fittyp, **kw)
+    fit = analyse_files(args.files, file_axes=args.file_axes, fittyp=args.fittyp, **kw).fit
     comments = tuple(f"fitted by workbench ttc fit to {Path(f).name}" for f in args.files)
     write_tir(fit.parameters, args.tir, comments)
     result = {"tir": str(args.tir), "fittyp": fit.parameters.fittyp,
@@ -221,7 +215,7 @@ def _compare(args) -> int:
     from ..validation.segment import all_curves
 
     def curves(path):
-        run, seg = _read(path, args.axes)
+        run, seg = _read(path, args.file_axes)
         return [d[args.direction] for _, d in all_curves(run, seg) if args.direction in d]
 
     pairs = pair_curves(curves(args.file), curves(args.reference))
@@ -242,9 +236,8 @@ def _plot(args) -> int:
     from ..validation.segment import all_curves
     from ..validation.tir import read_tir
 
-    run, seg = _read(args.file, args.axes)
+    run, seg = _read(args.file, args.file_axes)
     params = read_tir(args.tir) if args.tir else None
-    slip = "sx_sae" if seg.test == "drive-brake" and params is not None else None
-    figures = run_figures(run, seg, all_curves(run, seg, slip=slip), args.out, params=params)
+    figures = run_figures(run, seg, all_curves(run, seg), args.out, params=params)
     result = {"figures": [{"path": f.path, "caption": f.caption} for f in figures], "out": args.out}
     return emit(args, result, lambda r: "\n".join(f"wrote {Path(r['out']) / f['path']}" for f in r["figures"]))

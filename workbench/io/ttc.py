@@ -13,11 +13,15 @@ optional SL and RUN. USCS files use s, mph, rpm, deg, in, psi, lb, ft-lb, degF; 
 rpm, deg, cm, kPa, N, N-m, degC. Every unit is converted through :mod:`workbench.units`.
 
 Axes. The Calspan files are in the SAE J670 tire axis system (x forward, y right, z down): a
-loaded tire has FZ < 0 (the road pushes up) and FY has the sign opposite to SA. The record keeps
-SAE J670 by default (the study's, section 2.1); ``axes="iso-w"`` gives ISO-W (y left, z up: FY,
-FZ, MZ and SA change sign; FX, MX, IA and the slip ratios do not). The reader checks the file's
-signs and refuses a file whose FZ is positive under load or whose FY follows SA, instead of
-guessing.
+loaded tire has FZ < 0 (the road pushes up) and FY has the sign opposite to SA. A file in ISO-W
+(y left, z up: FY, FZ, MZ and SA change sign; FX, MX, IA and the slip ratios do not) is declared
+with ``file_axes="iso-w"`` (or ``axes = "iso-w"`` in the dataset's ``[test]`` table). The record
+is SAE J670 by default (the study's, section 2.1), ISO-W with ``axes="iso-w"``. The reader checks
+the signs (in SAE J670) and refuses a file whose FZ is positive under load or whose FY follows
+SA, instead of guessing.
+
+Calspan spells temperatures "deg C" / "deg F"; the reader maps exactly these two spellings to
+degC / degF (:data:`TTC_SPELLINGS`); every other unit goes through :mod:`workbench.units` as is.
 
 Slip ratios, both named: ``sr_loaded`` = omega R_L / v - 1 (SR, the one the machine controls,
 study eq. 6.4) and ``sx_sae`` = omega R_e / v - 1 (SL, study eq. 6.3).
@@ -64,6 +68,8 @@ REQUIRED = ("ET", "V", "N", "SA", "IA", "RL", "RE", "P", "FX", "FY", "FZ", "MX",
             "RST", "TSTI", "TSTC", "TSTO", "AMBTMP", "SR")
 OPTIONAL = ("SL", "RUN")
 AXES = ("sae", "iso-w")
+#: unit spellings of Calspan's exports that the unit table spells differently
+TTC_SPELLINGS = {"deg C": "degC", "deg F": "degF", "deg c": "degC", "deg f": "degF"}
 #: channels whose sign flips from SAE J670 to ISO-W (y and z axes reversed)
 _ISO_FLIP = ("SA", "FY", "FZ", "MZ")
 #: file units (canonical) of each unit system, for the record's ``unit_system`` label
@@ -101,16 +107,20 @@ class TTCRun(Record):
         return -self.channels["fz_N"] if self.axes == "sae" else self.channels["fz_N"].copy()
 
 
-def read_ttc(path: str | Path, dataset=None, axes: str = "sae") -> TTCRun:
+def read_ttc(path: str | Path, dataset=None, axes: str = "sae", file_axes: str | None = None) -> TTCRun:
     """Read a TTC run file (``.dat`` or ``.mat``) into a :class:`TTCRun` (SI, ``axes``).
 
-    ``dataset`` (a :class:`~workbench.catalogue.Dataset`) may mark the run synthetic and supply
-    ``[test] axes``; an unknown suffix, a truncated line, a missing channel or an unknown unit is
-    an :class:`InputError` naming the file and the line or channel.
+    ``file_axes``: the file's tire axes (default: the dataset's ``[test] axes``, else "sae", the
+    Calspan convention). ``dataset`` (a :class:`~workbench.catalogue.Dataset`) may also mark the
+    run synthetic. An unknown suffix, a truncated line, a missing channel or an unknown unit is an
+    :class:`InputError` naming the file and the line or channel.
     """
     path = Path(path)
-    if axes not in AXES:
-        raise InputError(f"axes must be one of {AXES}, got '{axes}'", path=path)
+    if file_axes is None:
+        file_axes = str(getattr(dataset, "test", {}).get("axes", "sae")) if dataset is not None else "sae"
+    for name, value in (("axes", axes), ("file axes", file_axes)):
+        if value not in AXES:
+            raise InputError(f"{name} must be one of {AXES}, got '{value}'", path=path)
     if not path.is_file():
         raise InputError("file not found", path=path)
     suffix = path.suffix.lower()
@@ -121,15 +131,23 @@ def read_ttc(path: str | Path, dataset=None, axes: str = "sae") -> TTCRun:
     else:
         raise InputError(f"unknown TTC file type '{path.suffix}' (expected .dat or .mat)", path=path)
     channels, file_units = _to_si(path, raw, units)
+    if file_axes == "iso-w":
+        _flip_iso(channels)
     _check_signs(path, channels)
     if axes == "iso-w":
-        for ttc in _ISO_FLIP:
-            channels[CHANNELS[ttc][0]] = -channels[CHANNELS[ttc][0]]
+        _flip_iso(channels)
     synthetic = bool(getattr(dataset, "synthetic", False)) or "synthetic" in title.lower()
-    prov = Provenance(inputs={str(path): sha256_file(path)}, parameters={"axes": axes},
+    prov = Provenance(inputs={str(path): sha256_file(path)},
+                      parameters={"axes": axes, "file_axes": file_axes},
                       synthetic=synthetic)
     return TTCRun(path=str(path), title=title, channels=channels, file_units=file_units,
                   unit_system=_unit_system(file_units), axes=axes, provenance=prov)
+
+
+def _flip_iso(channels: dict[str, np.ndarray]) -> None:
+    """SAE J670 <-> ISO-W in place: y and z reversed, so SA, FY, FZ and MZ change sign."""
+    for ttc in _ISO_FLIP:
+        channels[CHANNELS[ttc][0]] = -channels[CHANNELS[ttc][0]]
 
 
 def _parse_dat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
@@ -195,8 +213,12 @@ def _parse_mat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
 
 def _mat_names_units(path: Path, mat: dict) -> tuple[list[str], list[str]]:
     """Channel names and units from a ``channel`` struct or ``names``/``units`` arrays."""
-    if "channel" in mat and hasattr(mat["channel"], "name") and hasattr(mat["channel"], "units"):
-        names, units = mat["channel"].name, mat["channel"].units
+    ch = mat.get("channel")
+    if ch is not None and hasattr(ch, "name") and hasattr(ch, "units"):      # struct of arrays
+        names, units = ch.name, ch.units
+    elif isinstance(ch, np.ndarray) and ch.size and all(hasattr(c, "name") and hasattr(c, "units")
+                                                      for c in ch.ravel()):  # struct array
+        names, units = [c.name for c in ch.ravel()], [c.units for c in ch.ravel()]
     elif "names" in mat and "units" in mat:
         names, units = mat["names"], mat["units"]
     else:
@@ -228,7 +250,7 @@ def _to_si(path: Path, raw: dict[str, np.ndarray], units: dict[str, str]):
         if ttc not in raw:
             continue
         field, dim = CHANNELS[ttc]
-        unit = units[ttc]
+        unit = TTC_SPELLINGS.get(units[ttc].strip(), units[ttc])
         try:
             found = dimension_of(unit)
         except InputError:

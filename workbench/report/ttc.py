@@ -69,7 +69,7 @@ def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | 
         if "mean" in d:
             ax.plot(d["mean"].slip, d["mean"].force_N, "g--", lw=1.0, label="direction-averaged")
         if params is not None and "mean" in d:
-            m = model_curve(params, d["mean"])
+            m = model_curve(params, d["mean"], sx_per_sr=cond.sx_per_sr)
             ax.plot(m.slip, m.force_N, "m-", lw=1.0, label=f"Magic Formula {params.fittyp}")
         ax.set_title(_cond_title(cond), fontsize=9)
         ax.set_xlabel(_LABEL[slip_q])
@@ -85,8 +85,8 @@ def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | 
                      "direction, with the study's single curve (figs. 6.8(a), 6.10 style).")]
     plt.close(fig)
     if params is not None and with_comparisons:
-        comps = [compare(model_curve(params, d["study"]), d["study"]) for _, d in curves
-                 if "study" in d and (d["study"].test == "cornering" or d["study"].slip_quantity == "sx_sae")]
+        comps = [compare(model_curve(params, d["study"], sx_per_sr=c.sx_per_sr), d["study"])
+                 for c, d in curves if "study" in d]
         figures += comparison_figures(comps, out, stem, synthetic)
     return figures
 
@@ -160,9 +160,14 @@ def fit_table(fit) -> str:
 
 
 def ttc_section(out_dir: str | Path, runs: Sequence = (), comparisons: Sequence = (), fit=None,
-                params=None, title: str = "Flat-track validation (TTC / Calspan)") -> Section:
+                params=None, title: str = "Flat-track validation (TTC / Calspan)",
+                flat_track=None) -> Section:
     """A :class:`Section` from ``runs`` [(TTCRun, Segmentation, all_curves output)], comparisons
-    (table 6.4 and figs. 6.9/6.11) and an optional MF fit (its table; its parameters overlaid)."""
+    (table 6.4 and figs. 6.9/6.11) and an optional MF fit (its table; its parameters overlaid).
+    ``flat_track`` (:class:`workbench.validation.flat_track.FlatTrack`) supplies runs and fit."""
+    if flat_track is not None:
+        runs = list(runs) + [r.as_tuple() for r in flat_track.runs]
+        fit = fit if fit is not None else flat_track.fit
     params = params if params is not None else (fit.parameters if fit is not None else None)
     synthetic = (any(r.provenance.synthetic for r, _, _ in runs)
                  or any(c.reference.provenance.synthetic or c.other.provenance.synthetic for c in comparisons)

@@ -269,16 +269,23 @@ def rms_relative(params: MFParameters, force: str, curve: SlipSweep) -> float:
     return _curve_error(params, force, curve).rms_relative
 
 
-def model_curve(params: MFParameters, like: SlipSweep, slip: np.ndarray | None = None) -> SlipSweep:
+def model_curve(params: MFParameters, like: SlipSweep, slip: np.ndarray | None = None,
+                sx_per_sr: float | None = None) -> SlipSweep:
     """The MF's curve on ``like``'s condition (at its slip points, or ``slip``): a steady curve
-    comparable with measured ones. Drive/brake needs ``like`` on ``sx_sae``."""
-    if like.test == "drive-brake" and like.slip_quantity != "sx_sae":
-        raise InputError("the Magic Formula's slip ratio is sx_sae; the curve uses sr_loaded")
+    comparable with measured ones. A drive/brake curve on ``sr_loaded`` needs ``sx_per_sr``
+    (:attr:`~workbench.validation.segment.Condition.sx_per_sr`): kappa = (1 + SR) sx_per_sr - 1."""
     x = like.slip if slip is None else np.asarray(slip, float)
     c = dataclasses.replace(like, slip=x, force_N=np.zeros_like(x), mz_Nm=np.zeros(0))
     force = "fy" if like.test == "cornering" else "fx"
+    kappa_curve = c
+    if like.test == "drive-brake" and like.slip_quantity == "sr_loaded":
+        if sx_per_sr is None or not np.isfinite(sx_per_sr):
+            raise InputError("the Magic Formula's slip ratio is sx_sae; an sr_loaded curve needs "
+                             "the condition's sx_per_sr (an SL channel)")
+        kappa_curve = dataclasses.replace(c, slip_quantity="sx_sae", slip=(1 + x) * sx_per_sr - 1)
     v = params.values()
     mz = _model("mz")(v, params.fittyp, c) if force == "fy" else np.zeros(0)
-    return dataclasses.replace(c, direction="steady", force_N=_model(force)(v, params.fittyp, c),
+    return dataclasses.replace(c, direction="steady",
+                               force_N=_model(force)(v, params.fittyp, kappa_curve),
                                mz_Nm=mz, source="magic-formula", label=f"MF {params.fittyp}",
                                provenance=params.provenance)

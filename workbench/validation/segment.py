@@ -58,6 +58,9 @@ class Condition(Record):
     blocks_s: tuple[tuple[float, float], ...]
     n_up: int
     n_down: int
+    #: median of (1 + SL) / (1 + SR) over the condition: kappa_sae = (1 + SR) * this - 1
+    #: (= R_e / R_L; NaN without an SL channel)
+    sx_per_sr: float = float("nan")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -189,7 +192,9 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
             slip_angle_deg=med["slip_angle_deg"] if kind == "drive-brake" else 0.0,
             duration_s=float(sum(t[b - 1] - t[a] for a, b in spans)),
             blocks_s=tuple((float(t[a]), float(t[b - 1])) for a, b in spans),
-            n_up=sum(d == "up" for *_, d in sw), n_down=sum(d == "down" for *_, d in sw)))
+            n_up=sum(d == "up" for *_, d in sw), n_down=sum(d == "down" for *_, d in sw),
+            sx_per_sr=float(np.median((1 + run["sx_sae"][sel]) / (1 + run["sr_loaded"][sel])))
+            if "sx_sae" in run.channels else float("nan")))
     if not conditions:
         raise InputError(f"no sweep of {slip_q} in any steady condition", path=run.path)
     prov = run.provenance.merged(parameters={"segmentation": {
