@@ -47,15 +47,19 @@ def _linear_uv(ux, uy, vx, vy):
     return ux * xx + uy * yy, vx * xx + vy * yy
 
 
+def _uniaxial_frames(seed, strains, noise_seed):
+    """Uniaxial stretch of an incompressible sheet (lateral stretch lambda^-1/2), 256 px."""
+    pattern = SpecklePattern(256, 256, seed=seed)
+    return [pattern.render(AffineMotion(gradient=((e, 0.0), (0.0, (1 + e) ** -0.5 - 1)),
+                                        centre_px=(127.5, 127.5)), 1.0, noise_seed=noise_seed + k)
+            for k, e in enumerate(strains)]
+
+
 @pytest.fixture(scope="module")
 def stretch_frames():
-    """Uniaxial stretch of an incompressible sheet to 30 % in 6 frames (lateral lambda^-1/2)."""
-    pattern = SpecklePattern(256, 256, seed=11)
+    """To 30 % in 6 frames."""
     strains = np.linspace(0.0, 0.30, 7)
-    frames = [pattern.render(AffineMotion(gradient=((e, 0.0), (0.0, (1 + e) ** -0.5 - 1)),
-                                          centre_px=(127.5, 127.5)), 1.0, noise_seed=20 + k)
-              for k, e in enumerate(strains)]
-    return strains, frames
+    return strains, _uniaxial_frames(11, strains, 20)
 
 
 @pytest.mark.parametrize("mode", ["total", "incremental"])
@@ -88,11 +92,7 @@ def test_sequence_rejects_bad_inputs(stretch_frames):
 @pytest.mark.parametrize("mode", ["total", "incremental"])
 def test_sequence_tracks_45_percent_stretch(mode):
     """Rubber coupons reach 45 %: nine 5 % steps, both reference modes."""
-    pattern = SpecklePattern(256, 256, seed=3)
-    strains = np.linspace(0.0, 0.45, 10)
-    frames = [pattern.render(AffineMotion(gradient=((e, 0.0), (0.0, (1 + e) ** -0.5 - 1)),
-                                          centre_px=(127.5, 127.5)), 1.0, noise_seed=10 + k)
-              for k, e in enumerate(strains)]
+    frames = _uniaxial_frames(3, np.linspace(0.0, 0.45, 10), 10)
     final = track_sequence(frames, mode=mode)[-1]
     ok = np.isfinite(final.exx)
     assert ok.sum() > 400

@@ -214,12 +214,8 @@ def _sequence(args) -> int:
 def _plot(args) -> int:
     from ..dic.images import read_image
     from ..dic.plot import plot_field
-    from ..io.dicexport import read_dic_export
 
-    field = read_dic_export(args.fields)
-    scale = _scale_m(args)
-    if scale is not None:
-        field = field.with_scale(scale)
+    field = _read_fields(args)
     if args.mm and field.x_m is None:
         raise InputError("--mm needs a scale: the file has no _mm columns; give --scale "
                          "MM_PER_PX", path=args.fields)
@@ -234,12 +230,8 @@ def _compare(args) -> int:
 
     from ..dic.compare import FESurfaceField, ImageFrame, compare_with_fe, sensor_readings
     from ..dic.plot import plot_comparison
-    from ..io.dicexport import read_dic_export
 
-    field = read_dic_export(args.fields)
-    scale = _scale_m(args)
-    if scale is not None:
-        field = field.with_scale(scale)
+    field = _read_fields(args)
     fe = _read_fe(Path(args.fe))
     ox, oy = _numbers(args.origin_mm, 2, "--origin-mm")
     frame = ImageFrame(origin_m=(ox * 1e-3, oy * 1e-3), rotation_rad=math.radians(args.rotation_deg),
@@ -262,6 +254,15 @@ def _compare(args) -> int:
         + "\n" + "\n".join(f"{q}: mean DIC - FE {v['mean_difference']:.4g}, rms "
                             f"{v['rms_difference']:.4g} over {v['points']} points"
                             for q, v in r["summary"].items()))
+
+
+def _read_fields(args):
+    """The FIELDS.csv / export of ``args.fields``, with ``--scale`` applied when given."""
+    from ..io.dicexport import read_dic_export
+
+    field = read_dic_export(args.fields)
+    scale = _scale_m(args)
+    return field if scale is None else field.with_scale(scale)
 
 
 def _read_fe(path: Path):
