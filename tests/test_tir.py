@@ -113,3 +113,10 @@ def test_bad_tir_files(tmp_path, change, fragment):
         read_tir(path)
     msg = str(exc.value)
     assert fragment in msg and str(path) in msg and "\n" not in msg
+
+
+def test_units_section_required(tmp_path):
+    path = tmp_path / "no_units.tir"
+    path.write_text(SNIPPET.replace("FORCE = 'newton'\n", ""))
+    with pytest.raises(InputError, match=r"\[UNITS\] FORCE missing"):
+        read_tir(path)

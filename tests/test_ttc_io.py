@@ -116,6 +116,12 @@ def test_bad_input_corpus(files, tmp_path):
     positive.write_text("\n".join(lines[:3] + [flip(l) for l in lines[3:]]) + "\n")
     _one_line_error(positive, "[FZ]", "FZ < 0")
 
+    fields = lines[9].split("\t")
+    fields[k] = "n/a"
+    text = tmp_path / "text_value.dat"
+    text.write_text("\n".join(lines[:9] + ["\t".join(fields)] + lines[10:]) + "\n")
+    _one_line_error(text, ":10 [FY]", "not a number")
+
     other = tmp_path / "run.csv"
     other.write_text("x")
     _one_line_error(other, "expected .dat or .mat")

@@ -151,17 +151,43 @@ def _flip_iso(channels: dict[str, np.ndarray]) -> None:
 
 
 def _parse_dat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
-    lines = path.read_text(errors="replace").splitlines()
-    if len(lines) < 4:
-        raise InputError(f"only {len(lines)} lines; expected a title, channel names, units and data",
-                         path=path)
-    title = lines[0].strip()
-    names = [n.strip() for n in lines[1].split("\t")]
-    units = [u.strip() for u in lines[2].split("\t")]
+    """Header lines by hand; the data block by pandas (fast), or, when pandas finds anything
+    wrong, line by line for an error that names the line and channel."""
+    with open(path, errors="replace") as f:
+        head = [f.readline() for _ in range(3)]
+    if not head[2]:
+        n = sum(1 for h in head if h)
+        raise InputError(f"only {n} lines; expected a title, channel names, units and data", path=path)
+    title = head[0].strip()
+    names = [n.strip() for n in head[1].rstrip("\r\n").split("\t")]
+    units = [u.strip() for u in head[2].rstrip("\r\n").split("\t")]
     if len(units) != len(names):
         raise InputError(f"{len(units)} units for {len(names)} channels", path=path, line=3)
+    data = _fast_block(path, len(names))
+    if data is None:
+        data = _checked_block(path, names)
+    if len(data) == 0:
+        raise InputError("no data lines after the units line", path=path)
+    return title, {n: data[:, k] for k, n in enumerate(names)}, dict(zip(names, units))
+
+
+def _fast_block(path: Path, n_fields: int) -> np.ndarray | None:
+    import pandas as pd
+
+    try:
+        frame = pd.read_csv(path, sep="\t", skiprows=3, header=None, dtype=float,
+                            skip_blank_lines=True, engine="c")
+    except (ValueError, pd.errors.ParserError, pd.errors.EmptyDataError):
+        return None
+    data = frame.to_numpy()
+    if data.shape[1] != n_fields or not np.all(np.isfinite(data)):
+        return None
+    return data
+
+
+def _checked_block(path: Path, names: list[str]) -> np.ndarray:
     rows = []
-    for i, line in enumerate(lines[3:], start=4):
+    for i, line in enumerate(path.read_text(errors="replace").splitlines()[3:], start=4):
         if not line.strip():
             continue
         fields = line.split("\t")
@@ -173,10 +199,7 @@ def _parse_dat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
         except ValueError:
             bad = next(n for n, f in zip(names, fields) if not _is_number(f))
             raise InputError("value is not a number", path=path, line=i, channel=bad) from None
-    if not rows:
-        raise InputError("no data lines after the units line", path=path)
-    data = np.asarray(rows, dtype=float)
-    return title, {n: data[:, k] for k, n in enumerate(names)}, dict(zip(names, units))
+    return np.asarray(rows, dtype=float).reshape(-1, len(names))
 
 
 def _is_number(text: str) -> bool:

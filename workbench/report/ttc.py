@@ -12,9 +12,9 @@ from typing import Sequence
 
 import numpy as np
 
+from ..units import from_si
 from . import Figure, Section, escape, html_table
 
-_LBF = 4.4482216152605
 _LABEL = {"slip_angle_deg": "slip angle SA [deg]", "sr_loaded": "slip ratio SR (R_loaded)",
           "sx_sae": "slip ratio S_X (R_e, SAE)"}
 
@@ -31,7 +31,8 @@ def _tag(synthetic: bool) -> str:
 
 
 def _cond_title(c) -> str:
-    return f"P = {c.pressure_Pa / 6894.757:.1f} psi, L = {c.load_N / _LBF:.0f} lbf, IA = {c.ia_deg:.1f} deg"
+    return (f"P = {from_si(c.pressure_Pa, 'psi'):.1f} psi, L = {from_si(c.load_N, 'lbf'):.0f} lbf, "
+            f"IA = {c.ia_deg:.1f} deg")
 
 
 def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | None = None,
@@ -137,7 +138,7 @@ def _save(fig, out: Path, name: str, caption: str) -> Figure:
 
 def table_6_4(comparisons: Sequence) -> str:
     """Table 6.4 layout: one column per comparison (test, load), rows error %, residual mean, SD."""
-    header = ["statistic"] + [f"{c.reference.test} L = {c.reference.load_N / _LBF:.0f} lbf" for c in comparisons]
+    header = ["statistic"] + [f"{c.reference.test} L = {from_si(c.reference.load_N, 'lbf'):.0f} lbf" for c in comparisons]
     rows = [["error % (eq. 6.1)"] + [c.area_error_percent for c in comparisons],
             ["mean of residual [N]"] + [c.residual_mean_N for c in comparisons],
             ["standard deviation of residual [N]"] + [c.residual_sd_N for c in comparisons],

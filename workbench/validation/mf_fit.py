@@ -236,12 +236,11 @@ def _fit_stage(lmfit, params: MFParameters, force: str, data: list[SlipSweep], f
     for k in free:
         lo, hi = BOUNDS.get(k, (-50.0, 50.0))
         lp.add(k, value=float(np.clip(base[k], lo, hi)), min=lo, max=hi)
-    rng_one = dataclasses.replace(rng)
 
     def residual(lpv):
         v = {**base, **lpv.valuesdict()}
         r = [(model(v, params.fittyp, c) - _data(force, c)) / s for c, s in zip(data, scale)]
-        c = admissibility(v, params.fittyp, rng_one, checks)
+        c = admissibility(v, params.fittyp, rng, checks)
         r.append(PENALTY_WEIGHT * np.maximum(np.fromiter(c.values(), float), 0.0))
         return np.concatenate(r)
 

@@ -143,7 +143,6 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
     after = t >= (warmup_s if warmup_s is not None else -np.inf)
     labels = np.zeros((len(t), len(names)), dtype=np.int64)
     steady = after.copy()
-    levels_of = {}
     for k, name in enumerate(names):
         tol = getattr(tolerances, name)
         x = variables[name]
@@ -157,7 +156,6 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
         nearest = np.argmin(np.abs(x[:, None] - levels[None, :]), axis=1)
         steady &= np.abs(x - levels[nearest]) <= tol
         labels[:, k] = nearest
-        levels_of[name] = levels
     blocks = _blocks(steady, labels, min_count)
     if not blocks:
         raise InputError(f"no steady condition lasting {min_dwell_s} s", path=run.path)

@@ -145,8 +145,12 @@ def read_tir(path: str | Path) -> MFParameters:
     """An :class:`MFParameters` from a ``.tir`` file (SI units, FITTYP 61 or 52)."""
     path = Path(path)
     sec = parse_tir(path)
+    if "UNITS" not in sec:
+        raise InputError("[UNITS] missing: the units of the coefficients are unknown", path=path)
     for key, allowed in SI_UNITS.items():
-        value = str(sec.get("UNITS", {}).get(key, allowed[0])).lower()
+        if key not in sec["UNITS"]:
+            raise InputError(f"[UNITS] {key} missing", path=path)
+        value = str(sec["UNITS"][key]).lower()
         if value not in allowed:
             raise InputError(f"[UNITS] {key} = '{value}': only SI .tir files are read "
                              f"(expected '{allowed[0]}')", path=path)
