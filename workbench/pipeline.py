@@ -90,9 +90,14 @@ def rubber_stage(ctx: Context) -> StageResult | None:
 STAGES: list[Callable[[Context], StageResult | None]] = [rubber_stage]
 
 
+def stage_names() -> list[str]:
+    return [s.__name__.removesuffix("_stage") for s in STAGES]
+
+
 def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path | None = None,
-              fe_models: str | Path | None = None, progress: bool = True) -> dict:
-    """Run every stage of ``study``; write the report and ``results.json``; return the summary."""
+              fe_models: str | Path | None = None, progress: bool = True,
+              stages: list[str] | None = None) -> dict:
+    """Run the stages of ``study`` (all, or those named); write the report and ``results.json``."""
     from tqdm import tqdm
 
     from .report.html import write_report
@@ -103,8 +108,12 @@ def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path
     ctx = Context(study, root, Path(outdir or Path("reports") / study).resolve(),
                   Path(fe_models or root.parent / "fe_models").resolve())
     ctx.outdir.mkdir(parents=True, exist_ok=True)
+    unknown = sorted(set(stages or ()) - set(stage_names()))
+    if unknown:
+        raise InputError(f"unknown stage(s) {', '.join(unknown)} (known: {', '.join(stage_names())})")
+    chosen = [s for s in STAGES if stages is None or s.__name__.removesuffix("_stage") in stages]
     results: list[StageResult] = []
-    for stage in tqdm(STAGES, desc=f"{study}", unit="stage", disable=not progress):
+    for stage in tqdm(chosen, desc=f"{study}", unit="stage", disable=not progress):
         r = stage(ctx)
         if r is not None:
             results.append(r)

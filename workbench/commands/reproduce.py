@@ -11,6 +11,7 @@ def register(sub) -> None:
     p.add_argument("--out", default=None, help="report folder (default reports/STUDY)")
     p.add_argument("--lab-data", default=None)
     p.add_argument("--fe-models", default=None)
+    p.add_argument("--stages", default=None, help="comma-separated subset of the stages (default all)")
     add_json_flag(p)
     p.set_defaults(func=_run)
 
@@ -18,5 +19,6 @@ def register(sub) -> None:
 def _run(args) -> int:
     from ..pipeline import reproduce
 
-    summary = reproduce(args.study, args.out, args.lab_data, args.fe_models)
+    stages = [s.strip() for s in args.stages.split(",")] if args.stages else None
+    summary = reproduce(args.study, args.out, args.lab_data, args.fe_models, stages=stages)
     return emit(args, summary, lambda s: f"report: {s['report']}\nstages: {', '.join(s['stages'])}")

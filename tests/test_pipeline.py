@@ -1,0 +1,44 @@
+"""`workbench reproduce` on the bundled data: report, results.json, synthetic labels."""
+
+import json
+
+import pytest
+
+from workbench.cli import main
+
+from conftest import HOOSIER_YEOH, ROOT
+
+
+def test_reproduce_rubber_stage(tmp_path, capsys):
+    out = tmp_path / "rep"
+    code = main(["reproduce", "hoosier_lc0", "--out", str(out), "--lab-data", str(ROOT / "lab_data"),
+                 "--stages", "rubber", "--json"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert (out / "index.html").is_file()
+    results = json.loads((out / "results.json").read_text())
+    assert results == summary
+    yeoh = results["stages"]["rubber"]["fits"]["yeoh"]
+    for k, v in HOOSIER_YEOH.items():
+        assert yeoh["parameters"][k]["value"] == pytest.approx(v, rel=0.04)
+    assert yeoh["stable"] and results["stages"]["rubber"]["synthetic"]
+    page = (out / "index.html").read_text()
+    assert "SYNTHETIC DATA" in page and "table 4.1" in page.lower()
+    for fig in ("materials_stress_stretch.png", "materials_mooney_rivlin.png", "materials_small_range_lesson.png"):
+        assert (out / "figures" / fig).stat().st_size > 10_000
+    assert (out / "materials" / "tread_yeoh.toml").is_file()
+
+
+def test_unknown_stage_and_study(capsys, tmp_path):
+    assert main(["reproduce", "hoosier_lc0", "--stages", "warp", "--out", str(tmp_path)]) == 2
+    assert "unknown stage(s) warp" in capsys.readouterr().err
+    assert main(["reproduce", "no_such_tire", "--out", str(tmp_path)]) == 2
+    assert "no study 'no_such_tire'" in capsys.readouterr().err
+
+
+def test_materials_plot(tmp_path, capsys):
+    code = main(["materials", "plot", "--uniaxial", "hoosier_lc0/tensile", "--lab-data", str(ROOT / "lab_data"),
+                 "--out", str(tmp_path), "--json"])
+    assert code == 0
+    figs = json.loads(capsys.readouterr().out)["figures"]
+    assert len(figs) == 3 and all((tmp_path / f.split("/")[-1]).stat().st_size > 10_000 for f in figs)
