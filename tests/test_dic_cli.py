@@ -37,6 +37,9 @@ def test_synth_run_plot(pair, tmp_path, capsys):
     field = read_dic_export(out)
     assert field.scale_m_per_px == pytest.approx(5e-5)
     assert np.isnan(field.exx[field.failed]).all() and np.isfinite(field.corr[field.failed]).any()
+    again = _json(capsys, ["dic", "run", str(pair / "ref.png"), str(pair / "def.png"), "--out",
+                           str(tmp_path / "F2.csv"), "--known-length", "25 mm,500"])
+    assert again["scale_m_per_px"] == pytest.approx(5e-5)
     png = tmp_path / "exx.png"
     p = _json(capsys, ["dic", "plot", str(out), "--image", str(pair / "ref.png"), "--mm",
                        "--quantity", "e1", "--out", str(png)])
@@ -77,6 +80,8 @@ def test_bad_inputs_exit_2_with_one_line(pair, tmp_path, capsys):
          "--mm needs a scale"),
         (["dic", "run", str(pair / "ref.png"), str(pair / "def.png"), "--roi", "1,2,3",
           "--out", out], "expected 4 comma-separated numbers"),
+        (["dic", "run", str(pair / "ref.png"), str(pair / "def.png"), "--known-length",
+          "25,500", "--out", out], "has no unit"),
     ]
     for argv, message in cases:
         capsys.readouterr()

@@ -89,6 +89,8 @@ def _correlation_options(a) -> None:
     a.add_argument("--min-corr", type=float, default=0.9,
                    help="ZNCC below which a point fails (default 0.9)")
     a.add_argument("--scale", type=float, help="mm per pixel: adds x_mm, y_mm, u_mm, v_mm")
+    a.add_argument("--known-length", metavar="LENGTH,PIXELS",
+                   help="scale from a length seen in the image, e.g. '25 mm,812.5'")
 
 
 def _numbers(text: str, count: int, what: str, kind=float) -> list:
@@ -109,8 +111,19 @@ def _settings(args):
 
 
 def _scale_m(args) -> float | None:
-    from ..units import to_si
+    from ..dic.analysis import scale_from_length
+    from ..units import parse_quantity, to_si
 
+    known = getattr(args, "known_length", None)
+    if known is not None:
+        if args.scale is not None:
+            raise InputError("give --scale or --known-length, not both")
+        length, sep, pixels = known.rpartition(",")
+        try:
+            return scale_from_length(parse_quantity(length, "length"), float(pixels))
+        except ValueError:
+            raise InputError(f"--known-length '{known}': expected LENGTH,PIXELS such as "
+                             "'25 mm,812.5'") from None
     if args.scale is None:
         return None
     if not args.scale > 0:
