@@ -94,10 +94,6 @@ def test_drive_brake_peak_mu_and_stiffness(drive):
         h = 1e-5
         k_true = (sae_fx(p, 61, t["load_N"], h, 0, t["pressure_Pa"]) - sae_fx(p, 61, t["load_N"], -h, 0, t["pressure_Pa"])) / (2 * h)
         assert longitudinal_stiffness_N(mean) == pytest.approx(k_true, rel=0.03)
-        # the study's single drive/brake curve: up sweep below zero slip, down sweep above
-        st = d["study"]
-        assert np.all(np.isin(st.force_N[st.slip < 0], d["up"].force_N))
-        assert np.all(np.isin(st.force_N[st.slip >= 0], d["down"].force_N))
 
 
 def test_iso_w_read_gives_the_same_sae_curves(cornering, tmp_path):
@@ -118,3 +114,20 @@ def test_nominal_levels_and_explicit_warmup(cornering):
     assert len(seg.conditions) == 7
     assert not _match(seg.conditions, gen.conditions[0])
     assert {round(c.load_N, -1) for c in seg.conditions} == {670.0, 890.0}
+
+
+def test_sx_curves_need_sl_and_split_at_sr_zero(drive, tmp_path):
+    """The study's single drive/brake curve: the up sweep below SR = 0, the down sweep above."""
+    import dataclasses
+
+    from workbench.errors import InputError
+    from workbench.validation.segment import condition_curves
+    gen, run, seg, curves = drive
+    for c, d in curves:
+        split = c.sx_per_sr - 1                              # SR = 0 on the S_X axis
+        st = d["study"]
+        assert np.all(np.isin(st.force_N[st.slip < split], d["up"].force_N))
+        assert np.all(np.isin(st.force_N[st.slip >= split], d["down"].force_N))
+    no_sl = dataclasses.replace(run, channels={k: v for k, v in run.channels.items() if k != "sx_sae"})
+    with pytest.raises(InputError, match=r"\[SL\]"):
+        condition_curves(no_sl, seg, seg.conditions[0], slip="sx_sae")

@@ -190,7 +190,8 @@ def _fit(args) -> int:
         kw["fnomin_N"] = parse_quantity(args.fnomin, "force")
     if args.nompres:
         kw["nompres_Pa"] = parse_quantity(args.nompres, "pressure")
-    fit = analyse_files(args.files, file_axes=args.file_axes, fittyp=args.fittyp, **kw).fit
+    fit = analyse_files(args.files, file_axes=args.file_axes, fittyp=args.fittyp, progress=True,
+                        **kw).fit
     comments = tuple(f"fitted by workbench ttc fit to {Path(f).name}" for f in args.files)
     write_tir(fit.parameters, args.tir, comments)
     result = {"tir": str(args.tir), "fittyp": fit.parameters.fittyp,

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 from typing import Callable, Sequence
 
 import numpy as np
@@ -166,8 +167,10 @@ def start_parameters(curves: Sequence[SlipSweep], fittyp: int = 61, fnomin_N: fl
 
 def fit_magic_formula(curves: Sequence[SlipSweep], start: MFParameters | None = None,
                       fittyp: int = 61, progress: bool = False, **start_kw) -> MFFit:
-    """Fit MF pure-slip coefficients to ``curves`` (see the module docstring)."""
+    """Fit MF pure-slip coefficients to ``curves`` (see the module docstring); ``progress``
+    shows the stages on stderr (tqdm)."""
     import lmfit
+    from tqdm import tqdm
 
     curves = list(curves)
     if not curves:
@@ -183,6 +186,7 @@ def fit_magic_formula(curves: Sequence[SlipSweep], start: MFParameters | None = 
                          pressure_Pa=(min(c.pressure_Pa for c in curves), max(c.pressure_Pa for c in curves)))
     allowed = set(coefficient_keys(fittyp))
     stages: list[StageResult] = []
+    bar = tqdm(desc="MF fit", unit="stage", disable=not progress, file=sys.stderr, leave=False)
     order = [("fy", "cornering", ("fy",)), ("mz", "cornering", ("fy", "mz")), ("fx", "drive-brake", ("fx",))]
     for force, test, checks in order:
         group = [c for c in curves if c.test == test and (force != "mz" or len(c.mz_Nm) == len(c.slip))]
@@ -200,10 +204,14 @@ def fit_magic_formula(curves: Sequence[SlipSweep], start: MFParameters | None = 
                 continue
             free += [k for k in keys if k in allowed]
             data = nominal if needs in (None, "load") else group
+            bar.set_postfix_str(f"{force}: {name}")
             params, res = _fit_stage(lmfit, params, force, data, tuple(free), rng, checks)
             stages.append(_stage_result(force, name, tuple(free), len(data), res))
+            bar.update()
         params, res = _fit_stage(lmfit, params, force, group, tuple(free), rng, checks)
         stages.append(_stage_result(force, "all", tuple(free), len(group), res))
+        bar.update()
+    bar.close()
     constraints = admissibility(params.values(), fittyp, rng, _present(curves))
     errors = tuple(_curve_error(params, force, c) for force, test, _ in order
                    for c in curves if c.test == test and (force != "mz" or len(c.mz_Nm) == len(c.slip)))

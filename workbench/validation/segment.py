@@ -307,21 +307,23 @@ def condition_curves(run: TTCRun, seg: Segmentation, condition: Condition,
             out["mean"] = _curve(run, seg, condition, "mean", mean(up.slip, down.slip),
                                  mean(up.force_N, down.force_N), mean(up.mz_Nm, down.mz_Nm),
                                  width, slip_q)
-        out["study"] = study_curve(up, down)
+        split = condition.sx_per_sr - 1 if slip_q == "sx_sae" else 0.0
+        out["study"] = study_curve(up, down, split)
     elif "up" in out and seg.test == "cornering":
         out["study"] = dataclasses.replace(out["up"], direction="study")
     return out
 
 
-def study_curve(up: SlipSweep, down: SlipSweep) -> SlipSweep:
+def study_curve(up: SlipSweep, down: SlipSweep, split: float = 0.0) -> SlipSweep:
     """The single curve the study validates against.
 
     Cornering (section 6.4): the sweep from negative to positive slip angle ("up").
-    Drive/brake (section 6.5): the up sweep for SR < 0 joined to the down sweep for SR >= 0.
+    Drive/brake (section 6.5): the up sweep for SR < 0 joined to the down sweep for SR >= 0;
+    ``split`` is where SR = 0 lies on the curve's slip axis (0 for SR, sx_per_sr - 1 for S_X).
     """
     if up.test == "cornering":
         return dataclasses.replace(up, direction="study")
-    lo, hi = up.slip < 0, down.slip >= 0
+    lo, hi = up.slip < split, down.slip >= split
     return dataclasses.replace(up, direction="study", slip=np.concatenate([up.slip[lo], down.slip[hi]]),
                                force_N=np.concatenate([up.force_N[lo], down.force_N[hi]]),
                                mz_Nm=np.concatenate([up.mz_Nm[lo], down.mz_Nm[hi]]))
