@@ -91,6 +91,10 @@ def test_fit_writes_tir(fitted, capsys):
     assert {e["force"] for e in r["curve_errors"]} == {"fy", "mz", "fx"}
     p = read_tir(out)
     assert p.fnomin_N == pytest.approx(180 * LBF) and p.coefficients["PKY1"] == r["coefficients"]["PKY1"]
+    # R0 and kz from RL = R0 - Fz / kz (generator: R0 = 0.2286 m, kz = 1e5 N/m)
+    assert r["unloaded_radius_m"] == pytest.approx(0.2286, rel=1e-3) == p.unloaded_radius_m
+    assert r["vertical_stiffness_N_per_m"] == pytest.approx(1e5, rel=0.01)
+    assert p.sections["VERTICAL"]["VERTICAL_STIFFNESS"] == pytest.approx(1e5, rel=0.01)
 
 
 def test_plot_and_compare(files, fitted, capsys, tmp_path):

@@ -44,7 +44,8 @@ def register(sub) -> None:
     a.add_argument("--fittyp", type=int, choices=(61, 52), default=61)
     a.add_argument("--fnomin", help="nominal load, e.g. '200 lbf' (default: median load)")
     a.add_argument("--nompres", help="nominal pressure, e.g. '10 psi' (default: median)")
-    a.add_argument("--unloaded-radius", default="9 in", help="UNLOADED_RADIUS (default 9 in)")
+    a.add_argument("--unloaded-radius", help="UNLOADED_RADIUS, e.g. '9 in' (default: RL against "
+                   "load extrapolated to zero load)")
     add_json_flag(a)
     a.set_defaults(func=_fit)
 
@@ -185,17 +186,21 @@ def _fit(args) -> int:
     from ..validation.flat_track import analyse_files
     from ..validation.tir import write_tir
 
-    kw = {"unloaded_radius_m": parse_quantity(args.unloaded_radius, "length")}
+    kw = {}
+    if args.unloaded_radius:
+        kw["unloaded_radius_m"] = parse_quantity(args.unloaded_radius, "length")
     if args.fnomin:
         kw["fnomin_N"] = parse_quantity(args.fnomin, "force")
     if args.nompres:
         kw["nompres_Pa"] = parse_quantity(args.nompres, "pressure")
-    fit = analyse_files(args.files, file_axes=args.file_axes, fittyp=args.fittyp, progress=True,
-                        **kw).fit
+    ft = analyse_files(args.files, file_axes=args.file_axes, fittyp=args.fittyp, progress=True, **kw)
+    fit = ft.fit
     comments = tuple(f"fitted by workbench ttc fit to {Path(f).name}" for f in args.files)
     write_tir(fit.parameters, args.tir, comments)
     result = {"tir": str(args.tir), "fittyp": fit.parameters.fittyp,
               "synthetic": fit.parameters.provenance.synthetic, "admissible": fit.admissible,
+              "unloaded_radius_m": ft.unloaded_radius_m,
+              "vertical_stiffness_N_per_m": ft.vertical_stiffness_N_per_m,
               "constraints": fit.constraints, "curve_errors": [e.to_dict() for e in fit.curve_errors],
               "stages": [{k: v for k, v in s.to_dict().items() if k != "message"} for s in fit.stages],
               "coefficients": fit.parameters.coefficients}

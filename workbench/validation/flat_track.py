@@ -4,6 +4,10 @@
 Magic Formula to the pure-slip direction-averaged curves (cornering; drive/brake at SA = 0 on the
 SAE slip ratio). ``analyse_dataset(dataset)`` does the same for a catalogue dataset of format
 "ttc" (its ``[test] axes`` and ``synthetic`` flag apply).
+
+The ``.tir``'s UNLOADED_RADIUS and VERTICAL_STIFFNESS come from the data unless given: the
+loaded radius RL against the load over all steady samples is a straight line
+RL = R0 - Fz / kz (least squares), so R0 is its intercept and kz = -1 / slope.
 """
 
 from __future__ import annotations
@@ -11,6 +15,8 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 from typing import Sequence
+
+import numpy as np
 
 from ..errors import InputError
 from ..io.ttc import TTCRun, read_ttc
@@ -37,6 +43,21 @@ class RunCurves:
 class FlatTrack:
     runs: tuple[RunCurves, ...]
     fit: MFFit | None = None
+    unloaded_radius_m: float = float("nan")          # from RL vs load (or as given)
+    vertical_stiffness_N_per_m: float = float("nan")
+
+
+def vertical_line(runs: Sequence[RunCurves]) -> tuple[float, float]:
+    """(R0, kz) from RL = R0 - Fz / kz fitted to every steady sample of ``runs``."""
+    load = np.concatenate([r.run.load_N[r.segmentation.sample_condition >= 0] for r in runs])
+    rl = np.concatenate([r.run["loaded_radius_m"][r.segmentation.sample_condition >= 0] for r in runs])
+    if load.size < 3 or np.ptp(load) < 0.1 * np.max(load):
+        raise InputError("the runs hold one load only: give the unloaded radius (--unloaded-radius)")
+    slope, intercept = np.polyfit(load, rl, 1)
+    if slope >= 0:
+        raise InputError(f"loaded radius grows with load (slope {slope:.3g} m/N): the RL channel "
+                         "cannot give the unloaded radius; give it (--unloaded-radius)")
+    return float(intercept), float(-1.0 / slope)
 
 
 def run_curves(run: TTCRun) -> RunCurves:
@@ -61,7 +82,17 @@ def analyse_files(paths: Sequence[str | Path], fit: bool = True, dataset=None,
     if not curves:
         raise InputError("no pure-slip condition with both sweep directions to fit: "
                          + ", ".join(str(p) for p in paths))
-    return FlatTrack(runs=runs, fit=fit_magic_formula(curves, **fit_kw))
+    if fit_kw.get("unloaded_radius_m") is None:
+        r0, kz = vertical_line(runs)
+        fit_kw["unloaded_radius_m"] = r0
+    else:
+        r0, kz = fit_kw["unloaded_radius_m"], float("nan")
+    result = fit_magic_formula(curves, **fit_kw)
+    if np.isfinite(kz):   # measured: into [VERTICAL] of the .tir
+        sections = {**result.parameters.sections,
+                    "VERTICAL": {**result.parameters.sections.get("VERTICAL", {}), "VERTICAL_STIFFNESS": kz}}
+        result = dataclasses.replace(result, parameters=dataclasses.replace(result.parameters, sections=sections))
+    return FlatTrack(runs=runs, fit=result, unloaded_radius_m=r0, vertical_stiffness_N_per_m=kz)
 
 
 def analyse_dataset(dataset, fit: bool = True, **fit_kw) -> FlatTrack:

@@ -195,9 +195,10 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
             if "sx_sae" in run.channels else float("nan")))
     if not conditions:
         raise InputError(f"no sweep of {slip_q} in any steady condition", path=run.path)
-    prov = run.provenance.merged(parameters={"segmentation": {
+    prov = run.provenance.merged(segmentation={
         "tolerances": tolerances.to_dict(), "min_dwell_s": min_dwell_s, "warmup_s": warmup_s,
-        "reversal_fraction": reversal_fraction, "min_sweep_fraction": min_sweep_fraction}})
+        "nominal": nominal, "reversal_fraction": reversal_fraction,
+        "min_sweep_fraction": min_sweep_fraction})
     return Segmentation(test=kind, slip_quantity=slip_q, warmup_end_s=float(warmup_end),
                         conditions=tuple(conditions), sweeps=tuple(sweeps),
                         sample_condition=sample_condition, sample_sweep=sample_sweep, provenance=prov)
