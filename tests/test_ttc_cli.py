@@ -124,3 +124,13 @@ def test_errors_are_one_line_exit_2(files, capsys, tmp_path):
     assert "no condition matches" in capsys.readouterr().err
     assert main(["ttc", "curves", str(corner), "--load", "300"]) == 2
     assert "has no unit" in capsys.readouterr().err
+
+
+def test_warmup_and_test_options(files, capsys):
+    _, corner, _, _ = files
+    r = _json(capsys, ["ttc", "inspect", str(corner), "--warmup", "45 s", "--json"])
+    # the first condition (22-40 s) is dropped, the second (41-60 s) keeps its sweeps after 45 s
+    assert r["warmup_end_s"] == 45.0 and len(r["conditions"]) == 7
+    assert min(c["blocks_s"][0][0] for c in r["conditions"]) >= 45.0
+    assert main(["ttc", "inspect", str(corner), "--test", "drive-brake"]) == 2
+    assert "no sweep" in capsys.readouterr().err

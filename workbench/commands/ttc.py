@@ -20,6 +20,15 @@ from . import add_json_flag, emit, table
 FILE_AXES_HELP = "tire axes of the file: sae (Calspan, default) or iso-w; results are SAE J670"
 
 
+def _run_options(a) -> None:
+    """Options every subcommand that reads runs shares."""
+    a.add_argument("--file-axes", choices=("sae", "iso-w"), default="sae", help=FILE_AXES_HELP)
+    a.add_argument("--warmup", help="drop everything before this time, e.g. '120 s' "
+                   "(default: everything before the first steady condition)")
+    a.add_argument("--test", choices=("cornering", "drive-brake"),
+                   help="kind of run (default: detected from what is swept)")
+
+
 def register(sub) -> None:
     p = sub.add_parser("ttc", help="flat-track (TTC/Calspan) runs: conditions, curves, MF fit, .tir")
     s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
@@ -39,7 +48,7 @@ def register(sub) -> None:
 
     a = s.add_parser("fit", help="fit the Magic Formula to the direction-averaged curves")
     a.add_argument("files", nargs="+", metavar="FILE")
-    a.add_argument("--file-axes", choices=("sae", "iso-w"), default="sae", help=FILE_AXES_HELP)
+    _run_options(a)
     a.add_argument("--tir", required=True, help="write the fitted parameters to this .tir file")
     a.add_argument("--fittyp", type=int, choices=(61, 52), default=61)
     a.add_argument("--fnomin", help="nominal load, e.g. '200 lbf' (default: median load)")
@@ -52,7 +61,7 @@ def register(sub) -> None:
     a = s.add_parser("compare", help="table 6.4 metrics of FILE against REFERENCE, per condition")
     a.add_argument("file", metavar="FILE")
     a.add_argument("reference", metavar="REFERENCE")
-    a.add_argument("--file-axes", choices=("sae", "iso-w"), default="sae", help=FILE_AXES_HELP)
+    _run_options(a)
     a.add_argument("--direction", choices=("up", "down", "mean", "study"), default="study",
                    help="curve compared (default: the study's single curve)")
     add_json_flag(a)
@@ -67,7 +76,7 @@ def register(sub) -> None:
 
 def _file_args(a) -> None:
     a.add_argument("file", metavar="FILE", help="TTC run file (.dat or .mat)")
-    a.add_argument("--file-axes", choices=("sae", "iso-w"), default="sae", help=FILE_AXES_HELP)
+    _run_options(a)
     add_json_flag(a)
 
 
@@ -80,16 +89,23 @@ def _filter_args(a) -> None:
                         "study's pure longitudinal slip)")
 
 
-def _read(path: str, file_axes: str = "sae"):
+def _segment_kw(args) -> dict:
+    kw = {"test": args.test}
+    if args.warmup:
+        kw["warmup_s"] = parse_quantity(args.warmup, "time", default_unit="s")
+    return kw
+
+
+def _read(path: str, args):
     from ..io.ttc import read_ttc
     from ..validation.segment import segment_run
 
-    run = read_ttc(path, file_axes=file_axes)
-    return run, segment_run(run)
+    run = read_ttc(path, file_axes=args.file_axes)
+    return run, segment_run(run, **_segment_kw(args))
 
 
 def _inspect(args) -> int:
-    run, seg = _read(args.file, args.file_axes)
+    run, seg = _read(args.file, args)
     from ..io.ttc import CHANNELS
 
     result = {
@@ -161,7 +177,7 @@ def curve_json(curve) -> dict:
 def _curves(args) -> int:
     from ..validation.segment import condition_curves
 
-    run, seg = _read(args.file, args.file_axes)
+    run, seg = _read(args.file, args)
     dirs = ("up", "down", "mean") if args.direction == "all" else (args.direction,)
     slip = args.slip if seg.test == "drive-brake" else None
     curves = []
@@ -193,7 +209,8 @@ def _fit(args) -> int:
         kw["fnomin_N"] = parse_quantity(args.fnomin, "force")
     if args.nompres:
         kw["nompres_Pa"] = parse_quantity(args.nompres, "pressure")
-    ft = analyse_files(args.files, file_axes=args.file_axes, fittyp=args.fittyp, progress=True, **kw)
+    ft = analyse_files(args.files, file_axes=args.file_axes, segment_kw=_segment_kw(args),
+                       fittyp=args.fittyp, progress=True, **kw)
     fit = ft.fit
     comments = tuple(f"fitted by workbench ttc fit to {Path(f).name}" for f in args.files)
     write_tir(fit.parameters, args.tir, comments)
@@ -221,7 +238,7 @@ def _compare(args) -> int:
     from ..validation.segment import all_curves
 
     def curves(path):
-        run, seg = _read(path, args.file_axes)
+        run, seg = _read(path, args)
         return [d[args.direction] for _, d in all_curves(run, seg) if args.direction in d]
 
     pairs = pair_curves(curves(args.file), curves(args.reference))
@@ -242,7 +259,7 @@ def _plot(args) -> int:
     from ..validation.segment import all_curves
     from ..validation.tir import read_tir
 
-    run, seg = _read(args.file, args.file_axes)
+    run, seg = _read(args.file, args)
     params = read_tir(args.tir) if args.tir else None
     figures = run_figures(run, seg, all_curves(run, seg), args.out, params=params)
     result = {"figures": [{"path": f.path, "caption": f.caption} for f in figures], "out": args.out}

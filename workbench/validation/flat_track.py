@@ -60,9 +60,10 @@ def vertical_line(runs: Sequence[RunCurves]) -> tuple[float, float]:
     return float(intercept), float(-1.0 / slope)
 
 
-def run_curves(run: TTCRun) -> RunCurves:
-    """Segment ``run``; its curves on the machine's slip; its pure-slip mean curves for a fit."""
-    seg = segment_run(run)
+def run_curves(run: TTCRun, **segment_kw) -> RunCurves:
+    """Segment ``run`` (``segment_kw`` to :func:`segment_run`); its curves on the machine's slip;
+    its pure-slip mean curves for a fit."""
+    seg = segment_run(run, **segment_kw)
     curves = all_curves(run, seg)
     if seg.test == "drive-brake":
         fit_src = all_curves(run, seg, slip="sx_sae") if "sx_sae" in run.channels else []
@@ -73,9 +74,10 @@ def run_curves(run: TTCRun) -> RunCurves:
 
 
 def analyse_files(paths: Sequence[str | Path], fit: bool = True, dataset=None,
-                  file_axes: str | None = None, **fit_kw) -> FlatTrack:
+                  file_axes: str | None = None, segment_kw: dict | None = None, **fit_kw) -> FlatTrack:
     """Curves of every file and (``fit=True``) one MF fit to all their pure-slip mean curves."""
-    runs = tuple(run_curves(read_ttc(p, dataset, file_axes=file_axes)) for p in paths)
+    runs = tuple(run_curves(read_ttc(p, dataset, file_axes=file_axes), **(segment_kw or {}))
+                 for p in paths)
     if not fit:
         return FlatTrack(runs=runs)
     curves = [c for r in runs for c in r.fit_curves]

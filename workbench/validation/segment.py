@@ -131,9 +131,13 @@ def nominal_levels(values: np.ndarray, tolerance: float, min_count: int) -> np.n
 
 def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s: float = 5.0,
                 warmup_s: float | None = None, nominal: dict[str, list[float]] | None = None,
-                reversal_fraction: float = 0.2, min_sweep_fraction: float = 0.3) -> Segmentation:
-    """Conditions and sweeps of ``run`` (see the module docstring)."""
-    kind = run_kind(run)
+                reversal_fraction: float = 0.2, min_sweep_fraction: float = 0.3,
+                test: str | None = None) -> Segmentation:
+    """Conditions and sweeps of ``run`` (see the module docstring); ``test`` ("cornering" or
+    "drive-brake") overrides the detected kind of run."""
+    if test is not None and test not in ("cornering", "drive-brake"):
+        raise InputError(f"test must be cornering or drive-brake, got '{test}'", path=run.path)
+    kind = test or run_kind(run)
     slip_q = "slip_angle_deg" if kind == "cornering" else "sr_loaded"
     t = run["elapsed_time_s"]
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
@@ -198,7 +202,7 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
     prov = run.provenance.merged(segmentation={
         "tolerances": tolerances.to_dict(), "min_dwell_s": min_dwell_s, "warmup_s": warmup_s,
         "nominal": nominal, "reversal_fraction": reversal_fraction,
-        "min_sweep_fraction": min_sweep_fraction})
+        "min_sweep_fraction": min_sweep_fraction, "test": test})
     return Segmentation(test=kind, slip_quantity=slip_q, warmup_end_s=float(warmup_end),
                         conditions=tuple(conditions), sweeps=tuple(sweeps),
                         sample_condition=sample_condition, sample_sweep=sample_sweep, provenance=prov)
