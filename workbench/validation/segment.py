@@ -88,16 +88,32 @@ class Segmentation(Record):
 _VARIABLES = ("pressure_Pa", "load_N", "ia_deg", "speed_m_per_s", "slip_angle_deg")
 
 
-def run_kind(run: TTCRun, sr_sweep_min: float = 0.06, sa_sweep_min_deg: float = 3.0) -> str:
-    """"drive-brake" if SR is swept, "cornering" if SA is, else an InputError (no sweep)."""
-    lo, hi = np.percentile(run["sr_loaded"], [2, 98])
-    if hi - lo > sr_sweep_min:
+SWEEP_MIN = {"sr_loaded": 0.06, "slip_angle_deg": 3.0}   # 2-98 % range that counts as a sweep
+
+
+def _span(run: TTCRun, quantity: str) -> float:
+    lo, hi = np.percentile(run[quantity], [2, 98])
+    return float(hi - lo)
+
+
+def run_kind(run: TTCRun, test: str | None = None) -> str:
+    """"drive-brake" if SR is swept, "cornering" if SA is, else an InputError (no sweep);
+    ``test`` given: checks that its slip is swept."""
+    if test is not None:
+        if test not in ("cornering", "drive-brake"):
+            raise InputError(f"test must be cornering or drive-brake, got '{test}'", path=run.path)
+        q = "slip_angle_deg" if test == "cornering" else "sr_loaded"
+        if _span(run, q) <= SWEEP_MIN[q]:
+            raise InputError(f"no sweep for a {test} run: {q} spans {_span(run, q):.2g}",
+                             path=run.path, channel="SA" if test == "cornering" else "SR")
+        return test
+    if _span(run, "sr_loaded") > SWEEP_MIN["sr_loaded"]:
         return "drive-brake"
-    lo, hi = np.percentile(run["slip_angle_deg"], [2, 98])
-    if hi - lo > sa_sweep_min_deg:
+    if _span(run, "slip_angle_deg") > SWEEP_MIN["slip_angle_deg"]:
         return "cornering"
-    raise InputError(f"no sweep: SA spans {hi - lo:.2g} deg and SR less than {sr_sweep_min}; "
-                     "expected a slip-angle or slip-ratio sweep", path=run.path, channel="SA")
+    raise InputError(f"no sweep: SA spans {_span(run, 'slip_angle_deg'):.2g} deg and SR "
+                     f"{_span(run, 'sr_loaded'):.2g}; expected a slip-angle or slip-ratio sweep",
+                     path=run.path, channel="SA")
 
 
 def _variables(run: TTCRun) -> dict[str, np.ndarray]:
@@ -135,9 +151,7 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
                 test: str | None = None) -> Segmentation:
     """Conditions and sweeps of ``run`` (see the module docstring); ``test`` ("cornering" or
     "drive-brake") overrides the detected kind of run."""
-    if test is not None and test not in ("cornering", "drive-brake"):
-        raise InputError(f"test must be cornering or drive-brake, got '{test}'", path=run.path)
-    kind = test or run_kind(run)
+    kind = run_kind(run, test)
     slip_q = "slip_angle_deg" if kind == "cornering" else "sr_loaded"
     t = run["elapsed_time_s"]
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
