@@ -36,7 +36,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record
-from .interpolation import BSplineImage, worker_count
+from .interpolation import INTERPOLATIONS, BSplineImage, worker_count
 
 #: status codes of a grid point, index = code
 STATUS = ("ok", "masked", "textureless", "outside image", "not converged", "low correlation",
@@ -58,6 +58,7 @@ class CorrelationSettings(Record):
     min_corr: float = 0.9          # ZNCC below this: failed
     min_contrast: float = 2.0      # grey-level SD of a subset below this: textureless
     max_seeds: int = 8             # ZNCC seeds tried before giving up on a region
+    interpolation: str = "bspline"  # of the deformed image: "bspline" or "bspline-x4"
 
     def __post_init__(self):
         if self.subset_px < 7 or self.subset_px % 2 == 0:
@@ -66,6 +67,9 @@ class CorrelationSettings(Record):
             raise InputError(f"subset step must be >= 1 px, got {self.step_px}")
         if not 0.0 < self.min_corr < 1.0:
             raise InputError(f"minimum correlation must be between 0 and 1, got {self.min_corr}")
+        if self.interpolation not in INTERPOLATIONS:
+            raise InputError(f"unknown interpolation '{self.interpolation}' "
+                             f"(known: {', '.join(INTERPOLATIONS)})")
 
     @property
     def half(self) -> int:
@@ -185,6 +189,19 @@ def _parameters(w: np.ndarray) -> np.ndarray:
                      w[:, 1, 1] - 1], axis=1)
 
 
+def _assemble_hessian(sums: np.ndarray) -> np.ndarray:
+    """(N, 6, 6) Gauss-Newton Hessians from the weighted gradient sums (N, 3, 6).
+
+    ``sums[:, k, m]``: k over (gx^2, gx gy, gy^2), m over (1, xi, eta, xi^2, xi eta, eta^2).
+    Parameter order (u, du/dx, du/dy, v, dv/dx, dv/dy); the block of gradient product k and
+    the shape weights (a, b) in {1, xi, eta} is ``sums[:, k, weight(a * b)]``.
+    """
+    weight = np.array([[0, 1, 2], [1, 3, 4], [2, 4, 5]])      # (1, xi, eta) x (1, xi, eta)
+    uu, uv, vv = (sums[:, k][:, weight] for k in range(3))    # each (N, 3, 3)
+    return np.concatenate([np.concatenate([uu, uv], axis=2),
+                           np.concatenate([uv, vv], axis=2)], axis=1)
+
+
 def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.ndarray,
                 p0: np.ndarray, settings: CorrelationSettings):
     """IC-GN for subsets centred at integer pixels (cx, cy) from shapes p0; single-threaded.
@@ -202,16 +219,21 @@ def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.
     if n_sub == 0:
         return p_out, corr, status, iters
 
-    # reference subsets, steepest-descent images and Hessians: computed once (the IC in IC-GN)
-    idx = (cy[:, None] + eta.astype(np.int64)[None]) * width + (cx[:, None] + xi.astype(np.int64)[None])
+    # reference subsets, steepest-descent images and Hessians: computed once (the IC in IC-GN).
+    # With J_i = [gx, gx xi, gx eta, gy, gy xi, gy eta] the Hessian sum_i J_i^T J_i holds the
+    # sums of gx^2, gx gy, gy^2 weighted by 1, xi, eta, xi^2, xi eta, eta^2: one matrix product
+    # with the (n, 6) table of those weights; likewise J^T r = (gx r, gy r) @ (1, xi, eta).
+    idx = (cy * width + cx)[:, None] + (eta * width + xi).astype(np.int64)[None]
     gx, gy = ref.gradients()
     f = ref.image.ravel()[idx].astype(np.float32)
     fd = f - f.mean(axis=1, keepdims=True)
     df = np.sqrt(np.einsum("ij,ij->i", fd, fd, dtype=np.float64))
     sx = gx.ravel()[idx]
     sy = gy.ravel()[idx]
-    jac = np.stack([sx, sx * xi, sx * eta, sy, sy * xi, sy * eta], axis=1)  # (N, 6, n)
-    hess = np.matmul(jac, jac.transpose(0, 2, 1)).astype(np.float64)
+    lin = np.stack([np.ones_like(xi), xi, eta], axis=1)                        # (n, 3)
+    quad = np.stack([np.ones_like(xi), xi, eta, xi * xi, xi * eta, eta * eta], axis=1)
+    sums = np.stack([sx * sx, sx * sy, sy * sy], axis=1) @ quad                # (N, 3, 6)
+    hess = _assemble_hessian(sums.astype(np.float64))
     textured = df / np.sqrt(xi.size) >= settings.min_contrast
     eig = np.linalg.eigvalsh(hess)             # SPD: a tiny smallest eigenvalue = 1-D texture
     textured &= eig[:, 0] > 1e-12 * eig[:, -1]
@@ -222,10 +244,11 @@ def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.
 
     act = np.flatnonzero(textured)
     w = _warp_matrices(p0[act])
-    jac_a, fd_a, df_a, hinv_a = jac[act], fd[act], df[act], hinv[act]
+    sx_a, sy_a, fd_a, df_a, hinv_a = sx[act], sy[act], fd[act], df[act], hinv[act]
     cx_a, cy_a = cx[act].astype(np.float64), cy[act].astype(np.float64)
     scale = np.array([1.0, half, half, 1.0, half, half])
     corners = np.array([[-half, half, -half, half], [-half, -half, half, half]], dtype=float)
+    lattice = np.stack([xi, eta, np.ones_like(xi)]).astype(np.float64)           # (3, n)
     for it in range(1, settings.max_iterations + 1):
         if act.size == 0:
             break
@@ -234,15 +257,17 @@ def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.
         corner_y = w[:, 1, 2, None] + cy_a[:, None] + w[:, 1, :2] @ corners
         inside = ((corner_x.min(1) >= 0) & (corner_x.max(1) <= width - 1)
                   & (corner_y.min(1) >= 0) & (corner_y.max(1) <= height - 1))
-        x = w[:, 0, 0, None] * xi + w[:, 0, 1, None] * eta + (w[:, 0, 2] + cx_a)[:, None]
-        y = w[:, 1, 0, None] * xi + w[:, 1, 1, None] * eta + (w[:, 1, 2] + cy_a)[:, None]
-        g = target.values(x, y, threads=1)      # outside points: mirrored, and failed below
+        rows = w[:, :2, :].copy()
+        rows[:, 0, 2] += cx_a
+        rows[:, 1, 2] += cy_a
+        xy = rows @ lattice                                                     # (N, 2, n)
+        g = target.values(xy[:, 0], xy[:, 1], threads=1)  # outside points: mirrored, failed below
         gd = g - g.mean(axis=1, keepdims=True)
         dg = np.sqrt(np.einsum("ij,ij->i", gd, gd, dtype=np.float64))
         contrast = dg > 1e-6 * df_a
         ratio = np.where(contrast, df_a / np.where(contrast, dg, 1.0), 0.0)
         resid = fd_a - ratio[:, None].astype(np.float32) * gd
-        b = np.matmul(jac_a, resid[:, :, None])[:, :, 0].astype(np.float64)
+        b = np.concatenate([(sx_a * resid) @ lin, (sy_a * resid) @ lin], axis=1).astype(np.float64)
         dp = -np.einsum("nij,nj->ni", hinv_a, b)
         w = np.matmul(w, np.linalg.inv(_warp_matrices(dp)))
         converged = np.sqrt(((dp * scale) ** 2).sum(axis=1)) < settings.tolerance_px
@@ -262,7 +287,7 @@ def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.
                                          np.where(converged[stop], OK, NOT_CONVERGED)))
         keep = ~stop
         act, w, cx_a, cy_a = act[keep], w[keep], cx_a[keep], cy_a[keep]
-        jac_a, fd_a, df_a, hinv_a = jac_a[keep], fd_a[keep], df_a[keep], hinv_a[keep]
+        sx_a, sy_a, fd_a, df_a, hinv_a = sx_a[keep], sy_a[keep], fd_a[keep], df_a[keep], hinv_a[keep]
     status[(status == OK) & ~(corr >= settings.min_corr)] = LOW_CORR
     return p_out, corr, status, iters
 
@@ -376,7 +401,7 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
 
     rows, cols = valid.shape
     ref_spline = ref_spline or BSplineImage(reference)
-    def_spline = def_spline or BSplineImage(deformed)
+    def_spline = def_spline or BSplineImage(deformed, settings.interpolation)
     n = rows * cols
     p = np.full((n, 6), np.nan)
     corr = np.full(n, np.nan)

@@ -27,6 +27,11 @@ def worker_count() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+#: grey-level interpolations: the exact bicubic B-spline, or its samples every 1/4 pixel
+#: joined bilinearly (``cv2.remap``, several times faster; see the module docstring)
+INTERPOLATIONS = ("bspline", "bspline-x4")
+
+
 class BSplineImage:
     """One image as bicubic B-spline coefficients, evaluated at arbitrary points.
 
@@ -34,18 +39,34 @@ class BSplineImage:
     integers). ``gradients()`` returns the exact derivatives of the interpolant at the pixel
     centres: ``dI/dx = c * ([1, 0, -1]/2 along x) * ([1, 4, 1]/6 along y)`` (and transposed),
     the derivative of ``beta3`` sampled at the knots.
+
+    ``interpolation="bspline-x4"`` evaluates instead the bilinear interpolant of the exact
+    B-spline sampled every quarter pixel (sampled separably, once per image: 16 samples per
+    pixel, 64 MB per megapixel): it departs from the B-spline by at most ``h^2 |I''| / 8`` with
+    ``h = 1/4`` px (0.18 grey level RMS on the test speckle with noise SD 1) and costs a
+    fraction of the time, because ``cv2.remap`` does bilinear interpolation with float
+    coordinates exactly (measured: no 1/32 px quantisation in OpenCV 5).
     """
 
-    def __init__(self, image: np.ndarray):
+    def __init__(self, image: np.ndarray, interpolation: str = "bspline"):
         from scipy import ndimage
 
+        if interpolation not in INTERPOLATIONS:
+            from ..errors import InputError
+
+            raise InputError(f"unknown interpolation '{interpolation}' "
+                             f"(known: {', '.join(INTERPOLATIONS)})")
+        self.interpolation = interpolation
         self.image = np.asarray(image, dtype=np.float64)
         self.shape = self.image.shape
         self.coeffs = ndimage.spline_filter(self.image, order=3, mode="mirror").astype(np.float32)
         self._gradients: tuple[np.ndarray, np.ndarray] | None = None
+        self._quarter = _upsample(self.coeffs, 4) if interpolation == "bspline-x4" else None
 
     def values(self, x: np.ndarray, y: np.ndarray, threads: int | None = None) -> np.ndarray:
         """I(x, y) at points of any shape (float32); big batches split over ``threads``."""
+        if self._quarter is not None:
+            return _remap_linear(self._quarter, 4, x, y)
         from scipy import ndimage
 
         shape = np.shape(x)
@@ -80,3 +101,47 @@ class BSplineImage:
                                      smooth, axis=1, mode="mirror")
             self._gradients = (gx.astype(np.float32), gy.astype(np.float32))
         return self._gradients
+
+
+def _bspline_weights(t: float) -> np.ndarray:
+    """The four cubic B-spline weights of the knots at offsets -1, 0, 1, 2 for position t."""
+    return np.array([(1 - t) ** 3, 3 * t ** 3 - 6 * t ** 2 + 4, -3 * t ** 3 + 3 * t ** 2 + 3 * t + 1,
+                     t ** 3]) / 6.0
+
+
+def _upsample(coeffs: np.ndarray, factor: int) -> np.ndarray:
+    """The B-spline of ``coeffs`` sampled at every 1/factor pixel (separable phase filters)."""
+    out = coeffs
+    for axis in (1, 0):
+        n = out.shape[axis]
+        padded = np.pad(out, [(1, 2) if a == axis else (0, 0) for a in range(out.ndim)],
+                        mode="reflect")
+        phases = []
+        for phase in range(factor):
+            w = _bspline_weights(phase / factor).astype(np.float32)
+            phases.append(sum(w[j] * np.take(padded, np.arange(j, j + n), axis=axis)
+                              for j in range(4)))
+        stacked = np.stack(phases, axis=axis + 1)
+        shape = list(out.shape)
+        shape[axis] = n * factor
+        out = stacked.reshape(shape)
+    return np.ascontiguousarray(out, dtype=np.float32)
+
+
+def _remap_linear(samples: np.ndarray, factor: int, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Bilinear interpolation of fine samples at (x, y) pixel coordinates, by cv2.remap."""
+    import cv2
+
+    shape = np.shape(x)
+    xf = np.multiply(x, factor, dtype=np.float32)
+    yf = np.multiply(y, factor, dtype=np.float32)
+    if xf.ndim == 2 and max(xf.shape) < 32767:   # a batch of subsets: remap it as it is
+        return cv2.remap(samples, xf, yf, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+    xf, yf = xf.ravel(), yf.ravel()
+    width = 1024
+    rows = -(-xf.size // width)
+    pad = rows * width - xf.size
+    mx = np.pad(xf, (0, pad)).reshape(rows, width)
+    my = np.pad(yf, (0, pad)).reshape(rows, width)
+    out = cv2.remap(samples, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+    return out.ravel()[:xf.size].reshape(shape)
