@@ -21,11 +21,12 @@ def test_section_from_records(tmp_path):
     # lags by the hysteresis, so the area error is small but not zero
     assert all(0 < abs(c.area_error_percent) < 3 for c in comps)
     assert all(abs(c.residual_mean_N) < 3 * c.residual_sd_N for c in comps)
-    sec = ttc_section(tmp_path / "report", runs=[(run, seg, curves)], comparisons=comps, fit=fit)
+    sec = ttc_section(tmp_path / "report", runs=[(run, seg, curves, comps)], fit=fit)
     assert isinstance(sec, Section) and sec.synthetic and sec.title.startswith("SYNTHETIC")
     assert "table 6.4" in sec.body_html and "error % (eq. 6.1)" in sec.body_html
     assert "Physical admissibility" in sec.body_html and "VIOLATED" not in sec.body_html
     assert len(sec.figures) == 1 + 2            # raw sweeps with the MF, one comparison per load
+    assert sec.body_html.count("cornering L = ") == 2          # table 6.4: one column per load
     for f in sec.figures:
         assert (tmp_path / "report" / f.path).stat().st_size > 10_000
         assert f.caption.startswith("SYNTHETIC")
@@ -53,3 +54,5 @@ def test_section_from_a_catalogue_dataset(tmp_path):
     assert ft.fit.admissible and ft.fit.worst_rms_relative() < 0.02
     sec = ttc_section(tmp_path / "report", flat_track=ft)
     assert sec.synthetic and len(sec.figures) == 2 * (1 + 2)   # per run: raw sweeps + 2 comparisons
+    assert [len(c) for c in ft.comparisons] == [2, 2]
+    assert "drive-brake L = 150 lbf" in sec.body_html and "cornering L = 200 lbf" in sec.body_html

@@ -256,11 +256,13 @@ def _compare(args) -> int:
 
 def _plot(args) -> int:
     from ..report.ttc import run_figures
+    from ..validation.flat_track import mf_comparisons
     from ..validation.segment import all_curves
     from ..validation.tir import read_tir
 
     run, seg = _read(args.file, args)
-    params = read_tir(args.tir) if args.tir else None
-    figures = run_figures(run, seg, all_curves(run, seg), args.out, params=params)
+    curves = all_curves(run, seg)
+    comps = mf_comparisons(curves, read_tir(args.tir)) if args.tir else ()
+    figures = run_figures(run, seg, curves, args.out, comparisons=comps)
     result = {"figures": [{"path": f.path, "caption": f.caption} for f in figures], "out": args.out}
     return emit(args, result, lambda r: "\n".join(f"wrote {Path(r['out']) / f['path']}" for f in r["figures"]))

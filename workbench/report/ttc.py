@@ -1,8 +1,7 @@
 """Report section for flat-track validation: table 6.4, figures in the style of figs. 6.8-6.11.
 
 Renders records only (runs, segmentations, curves, comparisons, MF fits); computes nothing the
-records do not hold, except evaluating a given Magic Formula on a curve's own condition for an
-overlay. Synthetic inputs are labelled in the section heading and in every figure title.
+records do not hold. Synthetic inputs are labelled in the section heading and in every figure title.
 """
 
 from __future__ import annotations
@@ -35,18 +34,15 @@ def _cond_title(c) -> str:
             f"IA = {c.ia_deg:.1f} deg")
 
 
-def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | None = None,
-                with_comparisons: bool = True) -> list[Figure]:
+def run_figures(run, seg, curves, out_dir: str | Path, comparisons: Sequence = (),
+                stem: str | None = None) -> list[Figure]:
     """Figures of one run: the raw sweeps of every condition with the study's single curve
-    (figs. 6.8(a) / 6.10), and per condition the chosen curve with its stiffness line at zero
-    slip and, with ``params``, the Magic Formula and the residual plot (figs. 6.9 / 6.11).
+    (figs. 6.8(a) / 6.10) and the other curve of each comparison on that condition (e.g. the
+    Magic Formula), then each comparison as in figs. 6.9 / 6.11.
 
-    ``curves`` is :func:`workbench.validation.segment.all_curves` output; drive/brake raw samples
-    are drawn on the slip axis of the curves (SR or S_X).
+    ``curves`` is :func:`workbench.validation.segment.all_curves` output; ``comparisons`` are
+    :class:`~workbench.validation.compare.Comparison` records whose reference is one of them.
     """
-    from ..validation.compare import compare
-    from ..validation.mf_fit import model_curve
-
     plt = _plt()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -63,15 +59,16 @@ def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | 
         ids = [i for i, s in enumerate(seg.sweeps) if s.condition == cond.index]
         for direction, colour in (("up", "tab:blue"), ("down", "tab:red")):
             sel = np.isin(seg.sample_sweep, [i for i in ids if seg.sweeps[i].direction == direction])
+            sae = direction if sign > 0 else {"up": "down", "down": "up"}[direction]
             ax.plot(run[slip_q][sel] * sign, run[force_ch][sel] * sign, ".", ms=1.5, color=colour,
-                    alpha=0.4, label=f"raw, SAE {direction if sign > 0 else {'up': 'down', 'down': 'up'}[direction]}")
+                    alpha=0.4, label=f"raw, SAE {sae}")
         if "study" in d:
             ax.plot(d["study"].slip, d["study"].force_N, "k-", lw=1.5, label="study's single curve")
+            for c in comparisons:
+                if c.reference.same_condition(d["study"]):
+                    ax.plot(c.other.slip, c.other.force_N, "m-", lw=1.0, label=c.other.label or c.other.source)
         if "mean" in d:
             ax.plot(d["mean"].slip, d["mean"].force_N, "g--", lw=1.0, label="direction-averaged")
-        if params is not None and "mean" in d:
-            m = model_curve(params, d["mean"], sx_per_sr=cond.sx_per_sr)
-            ax.plot(m.slip, m.force_N, "m-", lw=1.0, label=f"Magic Formula {params.fittyp}")
         ax.set_title(_cond_title(cond), fontsize=9)
         ax.set_xlabel(_LABEL[slip_q])
         ax.set_ylabel(f"{force_ch[:2].upper()} [N] (SAE J670)")
@@ -85,19 +82,13 @@ def run_figures(run, seg, curves, out_dir: str | Path, params=None, stem: str | 
                      f"{_tag(synthetic)}Raw {seg.test} sweeps of {Path(run.path).name} by sweep "
                      "direction, with the study's single curve (figs. 6.8(a), 6.10 style).")]
     plt.close(fig)
-    if params is not None and with_comparisons:
-        comps = [compare(model_curve(params, d["study"], sx_per_sr=c.sx_per_sr), d["study"])
-                 for c, d in curves if "study" in d]
-        figures += comparison_figures(comps, out, stem, synthetic)
-    return figures
+    return figures + comparison_figures(comparisons, out, stem, synthetic)
 
 
 def comparison_figures(comparisons: Sequence, out_dir: str | Path, stem: str,
                        synthetic: bool = False) -> list[Figure]:
     """Per comparison: (a) both curves with the reference's stiffness line at zero slip, (c) the
     residuals (figs. 6.9 / 6.11 style)."""
-    from ..validation.metrics import slope_at_zero
-
     plt = _plt()
     out = Path(out_dir)
     figures = []
@@ -107,9 +98,11 @@ def comparison_figures(comparisons: Sequence, out_dir: str | Path, stem: str,
                                       gridspec_kw={"height_ratios": [2, 1]})
         ax.plot(ref.slip, ref.force_N, "k.-", ms=3, lw=1, label=f"{ref.source} ({ref.direction})")
         ax.plot(other.slip, other.force_N, "m-", lw=1.2, label=f"{other.source} ({other.direction})")
-        window = 2.0 if ref.test == "cornering" else 0.03
-        slope, f0 = slope_at_zero(ref.slip, ref.force_N, window)
-        xs = np.array([-2.5 * window, 2.5 * window])
+        # SAE J670: Fy = F0 - C_alpha alpha near zero; Fx = F0 + C_x kappa
+        slope = -c.stiffness_reference if ref.test == "cornering" else c.stiffness_reference
+        f0 = c.pull_reference["force_at_zero_slip_N"]
+        half = 5.0 if ref.test == "cornering" else 0.075
+        xs = np.array([-half, half])
         ax.plot(xs, f0 + slope * xs, "r-", lw=1, label=f"stiffness at 0: {abs(c.stiffness_reference):.4g} {c.stiffness_unit}")
         ax.set_ylabel(f"{ref.force_quantity[:2].upper()} [N] (SAE J670)")
         ax.set_title(f"{_tag(synthetic or ref.provenance.synthetic)}{_cond_title(ref)}: "
@@ -161,33 +154,35 @@ def fit_table(fit) -> str:
 
 
 def ttc_section(out_dir: str | Path, runs: Sequence = (), comparisons: Sequence = (), fit=None,
-                params=None, title: str = "Flat-track validation (TTC / Calspan)",
-                flat_track=None) -> Section:
-    """A :class:`Section` from ``runs`` [(TTCRun, Segmentation, all_curves output)], comparisons
-    (table 6.4 and figs. 6.9/6.11) and an optional MF fit (its table; its parameters overlaid).
-    ``flat_track`` (:class:`workbench.validation.flat_track.FlatTrack`) supplies runs and fit."""
+                title: str = "Flat-track validation (TTC / Calspan)", flat_track=None) -> Section:
+    """A :class:`Section`: per run (``runs``: (TTCRun, Segmentation, all_curves output[,
+    comparisons on its curves])) its conditions and figures; table 6.4 of all comparisons (the
+    run's and ``comparisons``); the MF fit's table. ``flat_track``
+    (:class:`workbench.validation.flat_track.FlatTrack`) supplies runs, their MF comparisons
+    and the fit."""
+    runs = [tuple(r) if len(r) == 4 else (*r, ()) for r in runs]
     if flat_track is not None:
-        runs = list(runs) + [r.as_tuple() for r in flat_track.runs]
+        runs += [(*r.as_tuple(), comps) for r, comps in zip(flat_track.runs, flat_track.comparisons)]
         fit = fit if fit is not None else flat_track.fit
-    params = params if params is not None else (fit.parameters if fit is not None else None)
-    synthetic = (any(r.provenance.synthetic for r, _, _ in runs)
-                 or any(c.reference.provenance.synthetic or c.other.provenance.synthetic for c in comparisons)
+    every = [c for *_, comps in runs for c in comps] + list(comparisons)
+    synthetic = (any(r.provenance.synthetic for r, *_ in runs)
+                 or any(c.reference.provenance.synthetic or c.other.provenance.synthetic for c in every)
                  or bool(fit is not None and fit.parameters.provenance.synthetic))
     parts, figures = [], []
-    for run, seg, curves in runs:
+    for run, seg, curves, comps in runs:
         rows = [[c.index, c.pressure_Pa / 1e3, c.load_N, c.ia_deg, c.slip_angle_deg, c.n_up, c.n_down,
                  c.duration_s] for c in seg.conditions]
         parts.append(f"<p>{escape(Path(run.path).name)}: {escape(run.title)}; {seg.test} run, "
                      f"{run.unit_system} file units, warm-up until {seg.warmup_end_s:.1f} s.</p>")
         parts.append(html_table(rows, ["#", "P [kPa]", "Fz [N]", "IA [deg]", "SA [deg]", "up", "down", "held [s]"],
                                 caption="Steady conditions found"))
-        figures += run_figures(run, seg, curves, out_dir, params=params,
-                               with_comparisons=not comparisons)
+        figures += run_figures(run, seg, curves, out_dir, comparisons=comps)
+    if every:
+        parts.append(table_6_4(every))
     if comparisons:
-        parts.append(table_6_4(comparisons))
         figures += comparison_figures(comparisons, out_dir, "comparison", synthetic)
     if fit is not None:
         parts.append(fit_table(fit))
-    prov = {"inputs": sorted({k for r, _, _ in runs for k in r.provenance.inputs})}
+    prov = {"inputs": sorted({k for r, *_ in runs for k in r.provenance.inputs})}
     return Section(title=("SYNTHETIC DATA: " if synthetic else "") + title, body_html="\n".join(parts),
                    figures=tuple(figures), synthetic=synthetic, provenance=prov)

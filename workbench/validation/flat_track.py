@@ -20,8 +20,10 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.ttc import TTCRun, read_ttc
+from .compare import Comparison, compare
 from .curves import SlipSweep
-from .mf_fit import MFFit, fit_magic_formula
+from .magic_formula import MFParameters
+from .mf_fit import MFFit, fit_magic_formula, model_curve
 from .segment import Condition, Segmentation, all_curves, segment_run
 
 
@@ -43,8 +45,16 @@ class RunCurves:
 class FlatTrack:
     runs: tuple[RunCurves, ...]
     fit: MFFit | None = None
+    comparisons: tuple[tuple[Comparison, ...], ...] = ()   # per run: MF vs the study's curve
     unloaded_radius_m: float = float("nan")          # from RL vs load (or as given)
     vertical_stiffness_N_per_m: float = float("nan")
+
+
+def mf_comparisons(curves, params: MFParameters) -> tuple[Comparison, ...]:
+    """Table 6.4 metrics of the Magic Formula against the study's single curve of every condition
+    (``curves``: :func:`~workbench.validation.segment.all_curves` output)."""
+    return tuple(compare(model_curve(params, d["study"], sx_per_sr=c.sx_per_sr), d["study"])
+                 for c, d in curves if "study" in d)
 
 
 def vertical_line(runs: Sequence[RunCurves]) -> tuple[float, float]:
@@ -94,7 +104,9 @@ def analyse_files(paths: Sequence[str | Path], fit: bool = True, dataset=None,
         sections = {**result.parameters.sections,
                     "VERTICAL": {**result.parameters.sections.get("VERTICAL", {}), "VERTICAL_STIFFNESS": kz}}
         result = dataclasses.replace(result, parameters=dataclasses.replace(result.parameters, sections=sections))
-    return FlatTrack(runs=runs, fit=result, unloaded_radius_m=r0, vertical_stiffness_N_per_m=kz)
+    comps = tuple(mf_comparisons(r.curves, result.parameters) for r in runs)
+    return FlatTrack(runs=runs, fit=result, comparisons=comps, unloaded_radius_m=r0,
+                     vertical_stiffness_N_per_m=kz)
 
 
 def analyse_dataset(dataset, fit: bool = True, **fit_kw) -> FlatTrack:
