@@ -47,7 +47,10 @@ def test_section_from_a_catalogue_dataset(tmp_path):
     (folder / "dataset.toml").write_text(
         '[dataset]\ntitle = "synthetic flat track"\nsynthetic = true\nsource = "workbench.synthetic.ttc"\n'
         f'format = "ttc"\n[test]\naxes = "sae"\n{files}')
-    ft = analyse_dataset(load_dataset(folder / "dataset.toml"))
+    ds = load_dataset(folder / "dataset.toml")
+    from workbench.catalogue import check_dataset
+    assert all(c.hash_ok and c.parsed for c in check_dataset(ds))     # reader registered as "ttc"
+    ft = analyse_dataset(ds)
     assert [r.segmentation.test for r in ft.runs] == ["cornering", "drive-brake"]
     assert [len(r.fit_curves) for r in ft.runs] == [2, 2]
     assert all(c.slip_quantity == "sx_sae" for c in ft.runs[1].fit_curves)
