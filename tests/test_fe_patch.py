@@ -2,7 +2,8 @@
 
 Block [0, L]^3 with symmetry planes x = 0, y = 0, z = 0 and the face x = L pulled to stretch
 1.5: the state is homogeneous, so every element/term combination must reproduce its closed
-form (mixed u-p Yeoh: the rubber issue's nominal stress; St. Venant-Kirchhoff:
+form (mixed u-p Yeoh, fused into one term or as SfePy's separate terms: the rubber issue's
+nominal stress; St. Venant-Kirchhoff:
 P = lambda E (lambda^2 - 1) / 2; Yeoh + rebar cords along x: P_Yeoh + lambda k (lambda^2 - 1) / 2).
 """
 
@@ -27,9 +28,9 @@ def _block(nx=2, regions=("rubber",)):
     return mesh
 
 
-def _pull(body: Body, steps=5):
+def _pull(body: Body, steps=5, fused=True):
     mesh = body.mesh
-    model = FEModel(body)
+    model = FEModel(body, fused=fused)
     bcs = [Dirichlet(mesh.nodes("xmin"), 0), Dirichlet(mesh.nodes("ymin"), 1),
            Dirichlet(mesh.nodes("zmin"), 2), Dirichlet(mesh.nodes("xmax"), 0, (STRETCH - 1) * L)]
     path = LoadPath(model, bcs, volume_m3=L**3, n_u=model.n_u)
@@ -39,9 +40,10 @@ def _pull(body: Body, steps=5):
     return force / L**2, path
 
 
-def test_yeoh_mixed_up_uniaxial_matches_closed_form():
+@pytest.mark.parametrize("fused", [True, False])
+def test_yeoh_mixed_up_uniaxial_matches_closed_form(fused):
     card = MaterialCard(name="tread", model="yeoh", parameters=YEOH, bulk_to_shear=1000.0)
-    nominal, path = _pull(Body(_block(), {"rubber": card}))
+    nominal, path = _pull(Body(_block(), {"rubber": card}), fused=fused)
     exact = get_model("yeoh").nominal_stress("uniaxial", STRETCH, **YEOH)
     assert abs(nominal / exact - 1) < 0.005
     # the tangent predictor keeps Newton at about two iterations per step
@@ -55,13 +57,14 @@ def test_svk_uniaxial_matches_closed_form():
     assert nominal == pytest.approx(STRETCH * E * (STRETCH**2 - 1) / 2, rel=0.005)
 
 
-def test_yeoh_with_rebar_along_pull_matches_closed_form():
+@pytest.mark.parametrize("fused", [True, False])
+def test_yeoh_with_rebar_along_pull_matches_closed_form(fused):
     rubber = MaterialCard(name="tread", model="yeoh", parameters=YEOH)
     cord = MaterialCard(name="cord", model="rebar",
                         parameters={"E": 1.0e7, "area_m2": 0.2826e-6, "spacing_m": 0.838e-3})
     ply = RebarPly("ply", cord, L / 2, np.array([1.0, 0.0, 0.0]))
     body = Body(_block(regions=("ply", "rubber")), {"ply": rubber, "rubber": rubber}, (ply,))
-    nominal, _ = _pull(body)
+    nominal, _ = _pull(body, fused=fused)
     # cords in half the volume: the mean nominal stress gains half the cord stress
     cord_stress = STRETCH * ply.stiffness_Pa * (STRETCH**2 - 1) / 2
     exact = get_model("yeoh").nominal_stress("uniaxial", STRETCH, **YEOH) + cord_stress / 2

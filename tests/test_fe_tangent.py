@@ -35,16 +35,32 @@ def _fd_error(model, seed=0):
     return np.linalg.norm(fd - K @ direction) / np.linalg.norm(fd)
 
 
+@pytest.mark.parametrize("fused", [True, False])
 @pytest.mark.parametrize("tension_only", [False, True])
-def test_mixed_yeoh_svk_and_off_axis_rebar_tangent_matches_fd(tension_only):
+def test_mixed_yeoh_svk_and_off_axis_rebar_tangent_matches_fd(tension_only, fused):
     ply = RebarPly("ply", CORD, 0.002, np.array([np.cos(0.5), np.sin(0.5), 0.1]), tension_only)
-    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": SVK}, (ply,)))
+    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": SVK}, (ply,)), fused=fused)
     assert _fd_error(model) < 1e-6
 
 
-def test_yeoh_only_tangent_matches_fd():
-    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": YEOH}))
+@pytest.mark.parametrize("fused", [True, False])
+def test_yeoh_only_tangent_matches_fd(fused):
+    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": YEOH}), fused=fused)
     assert _fd_error(model, seed=3) < 1e-6
+
+
+def test_fused_and_separate_terms_agree():
+    ply = RebarPly("ply", CORD, 0.002, np.array([np.cos(0.5), np.sin(0.5), 0.0]))
+    body = Body(_mesh(), {"ply": YEOH, "top": YEOH}, (ply,))
+    fused, separate = FEModel(body, fused=True), FEModel(body, fused=False)
+    x = np.random.default_rng(5).normal(size=fused.n_dofs) * 2e-5
+    x[fused.n_u:] *= 1e9
+    r1, r2 = fused.residual(x), separate.residual(x)
+    assert np.linalg.norm(r1 - r2) < 1e-10 * np.linalg.norm(r2)
+    K1, K2 = fused.tangent(x), separate.tangent(x)
+    assert abs(K1 - K2).max() < 1e-10 * abs(K2).max()
+    cords = fused.residual_of_plies(x)
+    assert np.allclose(cords, separate.residual_of_plies(x), rtol=1e-8, atol=1e-12)
 
 
 def test_rebar_tension_only_carries_no_compression():

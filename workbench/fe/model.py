@@ -83,16 +83,16 @@ def yeoh_coefficients(card: MaterialCard) -> list[float]:
 class FEModel:
     """The SfePy problem of a :class:`Body`: residual and tangent of the full state vector."""
 
-    def __init__(self, body: Body):
+    def __init__(self, body: Body, fused: bool = True):
         from .sfepy_env import sfepy
 
         sfepy()
-        from sfepy.discrete import (Equation, Equations, FieldVariable, Function, Integral,
-                                    Material, Problem)
+        from sfepy.discrete import Equation, Equations, FieldVariable, Integral, Material, Problem
         from sfepy.discrete.fem import FEDomain, Field
         from sfepy.terms import Term
 
         self.body = body
+        self.cord_scale = 1.0
         mesh = body.mesh
         domain = FEDomain("domain", mesh.to_sfepy())
         omega = domain.create_region("Omega", "all")
@@ -119,9 +119,37 @@ class FEModel:
             self.pressure_cells = cells
         else:
             self.pressure_cells = np.zeros(0, int)
-        for i, name in enumerate(regions):
-            card, reg = body.materials[name], regions[name]
-            if card.is_hyperelastic:
+        # one set of terms per distinct card (assembly cost is per term), on the union of
+        # its regions; all plies in one rebar term with per-cell stiffness and direction
+        groups: dict[str, list[str]] = {}
+        for name in regions:
+            groups.setdefault(body.materials[name].to_json(), []).append(name)
+
+        def union(label, names):
+            if len(names) == len(mesh.region_names):
+                return omega
+            if len(names) == 1:
+                return regions[names[0]]
+            return domain.create_region(label, " +c ".join(f"r.{regions[n].name}" for n in names))
+
+        absorbed = set()
+        for i, names in enumerate(groups.values()):
+            card, reg = body.materials[names[0]], union(f"M{i}", names)
+            if card.is_hyperelastic and fused:
+                cells = np.sort(np.concatenate([mesh.region_cells(n) for n in names]))
+                plies = [pl for pl in body.plies if pl.region in names]
+                absorbed.update(pl.region for pl in plies)
+                mat = self._cell_material(f"m{i}", mesh, cells, plies, {
+                    "coef": np.array(yeoh_coefficients(card)[:3]),
+                    "inv_bulk": np.array([1.0 / card.bulk_modulus_Pa])})
+                balance.append(Term.new(
+                    f"dw_tl_he_yeoh_up(m{i}.coef, m{i}.k, m{i}.a0, m{i}.flag, v, u, p)",
+                    integral, reg, **{f"m{i}": mat}, v=v, u=u, p=p))
+                volume += [Term.new("dw_tl_volume(q, u)", integral, reg, q=q, u=u),
+                           Term.new("dw_integrate(q)", integral, reg, q=q) * -1.0,
+                           Term.new(f"dw_dot(m{i}.inv_bulk, q, p)", integral, reg,
+                                    **{f"m{i}": mat}, q=q, p=p)]
+            elif card.is_hyperelastic:
                 mat = Material(f"m{i}", par=np.array([yeoh_coefficients(card)]),
                                inv_bulk=1.0 / card.bulk_modulus_Pa)
                 balance += [Term.new(f"dw_tl_he_genyeoh(m{i}.par, v, u)", integral, reg,
@@ -138,27 +166,11 @@ class FEModel:
                 balance.append(Term.new(f"dw_tl_he_svk(m{i}.lam, m{i}.mu, v, u)", integral, reg,
                                         **{f"m{i}": mat}, v=v, u=u))
             else:
-                raise InputError(f"region '{name}': a {card.model} card cannot be a matrix "
+                raise InputError(f"region '{names[0]}': a {card.model} card cannot be a matrix "
                                  "material (give it as a ply)")
-        for j, ply in enumerate(body.plies):
-            if ply.region not in regions:
-                raise InputError(f"ply region '{ply.region}' is not in the mesh")
-            host_cells = mesh.region_cells(ply.region)
-            dirs = np.broadcast_to(np.asarray(ply.directions, float), (len(host_cells), 3))
-            dirs = dirs / np.linalg.norm(dirs, axis=1, keepdims=True)
-
-            def cord_values(ts, coors, mode=None, dirs=dirs, ply=ply, **kw):
-                if mode != "qp":
-                    return None
-                n_qp = len(coors) // len(dirs)
-                a0 = np.repeat(dirs, n_qp, axis=0)[:, :, None]
-                n = len(a0)
-                return {"k": np.full((n, 1, 1), ply.stiffness_Pa), "a0": a0,
-                        "flag": np.full((n, 1, 1), float(ply.tension_only))}
-
-            mat = Material(f"ply{j}", function=Function(f"ply{j}_values", cord_values))
-            balance.append(Term.new(f"dw_tl_rebar(ply{j}.k, ply{j}.a0, ply{j}.flag, v, u)",
-                                    integral, regions[ply.region], **{f"ply{j}": mat}, v=v, u=u))
+        rest = [pl for pl in body.plies if pl.region not in absorbed]
+        if rest:
+            balance.append(self._rebar_term(body, rest, regions, union, integral, v, u))
         eqs = [Equation("balance", sum(balance[1:], balance[0]))]
         if volume:
             eqs.append(Equation("volume", sum(volume[1:], volume[0])))
@@ -178,6 +190,51 @@ class FEModel:
         self._perm = None if np.array_equal(perm, np.arange(self.n_dofs)) else perm
         self.n_hyper_cells = len(self.pressure_cells)
 
+    def _cell_material(self, name, mesh, cells, plies, constants):
+        """A Material with per-quadrature-point cord values (k, a0, tension flag) on ``cells``
+        (sorted; zero stiffness where no ply) and the given constant arrays."""
+        from sfepy.discrete import Function, Material
+
+        pos = np.searchsorted(cells, np.arange(mesh.n_cells))
+        k = np.zeros(len(cells))
+        a0 = np.tile([1.0, 0.0, 0.0], (len(cells), 1))
+        flag = np.zeros(len(cells))
+        for ply in plies:
+            host = pos[mesh.region_cells(ply.region)]
+            d = np.broadcast_to(np.asarray(ply.directions, float), (len(host), 3))
+            a0[host] = d / np.linalg.norm(d, axis=1, keepdims=True)
+            k[host] = ply.stiffness_Pa
+            flag[host] = float(ply.tension_only)
+
+        def values(ts, coors, mode=None, **kw):
+            if mode != "qp":
+                return None
+            n_qp = len(coors) // len(cells)
+            out = {"k": self.cord_scale * np.repeat(k, n_qp)[:, None, None],
+                   "a0": np.repeat(a0, n_qp, axis=0)[:, :, None],
+                   "flag": np.repeat(flag, n_qp)[:, None, None]}
+            out.update({key: np.broadcast_to(val, (len(coors), 1, val.size)).copy()
+                        for key, val in constants.items()})
+            return out
+
+        return Material(name, function=Function(f"{name}_values", values))
+
+    def _rebar_term(self, body, plies, regions, union, integral, v, u):
+        """One ``dw_tl_rebar`` term over the host cells of ``plies``."""
+        from sfepy.terms import Term
+
+        mesh = body.mesh
+        names = list(dict.fromkeys(p.region for p in plies))
+        missing = [n for n in names if n not in regions]
+        if missing:
+            raise InputError(f"ply region(s) {', '.join(missing)} not in the mesh")
+        if len(names) != len(plies):
+            raise NotBuiltError("two plies in one region (give each ply its own layer)")
+        cells = np.sort(np.concatenate([mesh.region_cells(n) for n in names]))
+        mat = self._cell_material("plies", mesh, cells, plies, {})
+        return Term.new("dw_tl_rebar(plies.k, plies.a0, plies.flag, v, u)", integral,
+                        union("Plies", names), plies=mat, v=v, u=u)
+
     def dof(self, nodes: np.ndarray, component: int) -> np.ndarray:
         """Full-vector indices of displacement component ``component`` at ``nodes``."""
         return 3 * np.asarray(nodes, int) + component
@@ -191,6 +248,21 @@ class FEModel:
         """dr/dx (CSR); call :meth:`residual` at the same x first (its stresses are reused)."""
         K = self._ev.eval_tangent_matrix(self._to_sfepy(x)).tocsr()
         return K if self._perm is None else K[self._perm][:, self._perm]
+
+    def residual_of_plies(self, x: np.ndarray) -> np.ndarray:
+        """The cords' share of the residual (with minus without them): linear in every cord
+        stiffness k, so dr/dE = (this) / E when all plies share one cord card."""
+        r_with = self.residual(x)
+        self._set_cord_scale(0.0)
+        try:
+            r_without = self.residual(x)
+        finally:
+            self._set_cord_scale(1.0)
+        return r_with - r_without
+
+    def _set_cord_scale(self, scale: float) -> None:
+        self.cord_scale = scale
+        self.problem.update_materials(mode="force", verbose=False)
 
     def _to_sfepy(self, x):
         x = np.array(x, float)

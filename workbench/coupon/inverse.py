@@ -1,0 +1,186 @@
+"""Inverse estimation of the cord modulus from coupon load-displacement curves (eqs. 4.30-4.31).
+
+    min_x f(x) = sum_i (Error_i)_{L-delta},   (Error)_{L-delta} = sum_k (L_k^model - L_k^test)^2
+
+over the calibration coupons i (TC0D and TC90D, every specimen's curve), x = (E_cord) or
+(E_cord, t_ply), subject to bounds (g_j(x) >= 0). The model curve is the virtual test
+(:func:`~workbench.coupon.virtual.simulate`) interpolated to the test's displacements by a
+cubic spline (linear in the nodal values, so the Jacobian interpolates the same way); test
+points beyond the model's maximum displacement are not used. For E alone the Jacobian is
+analytic (the virtual test's dL/dE); with the ply thickness lmfit differences it. lmfit
+reports the standard errors (from the Jacobian and the residual variance) and correlations.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..records import Provenance, Record
+from .model import CouponModel
+from .virtual import CouponResult, simulate
+
+CALIBRATION = ("TC0D", "TC90D")
+
+
+@dataclasses.dataclass(frozen=True)
+class CouponCurve(Record):
+    """One measured (or synthetic) load-displacement curve of a coupon specimen."""
+
+    coupon: str
+    specimen: str
+    displacement_m: np.ndarray
+    force_N: np.ndarray
+    synthetic: bool = False
+    thickness_m: float = float("nan")
+
+
+@dataclasses.dataclass(frozen=True)
+class CurveFit(Record):
+    """Residual statistics of one curve against the model (fig. 4.17's MR and STD)."""
+
+    coupon: str
+    specimen: str
+    residual_mean_N: float
+    residual_sd_N: float
+    n_points: int
+
+
+@dataclasses.dataclass(frozen=True)
+class InverseResult(Record):
+    cord_modulus_Pa: float
+    cord_modulus_stderr_Pa: float
+    ply_thickness_m: float
+    ply_thickness_stderr_m: float            # NaN when the thickness was held
+    correlation: dict[str, float]
+    objective_N2: float                      # f(x) of eq. 4.30 at the optimum
+    curve_fits: tuple[CurveFit, ...]
+    fitted: dict[str, CouponResult]          # TC0D / TC90D virtual tests at the optimum
+    n_simulations: int
+    wall_s: float
+    synthetic: bool
+    provenance: Provenance = dataclasses.field(default_factory=Provenance)
+
+    def interval95_Pa(self) -> tuple[float, float]:
+        """E +/- 1.96 standard errors."""
+        return (self.cord_modulus_Pa - 1.96 * self.cord_modulus_stderr_Pa,
+                self.cord_modulus_Pa + 1.96 * self.cord_modulus_stderr_Pa)
+
+
+def model_force(result: CouponResult, displacement_m: np.ndarray, sensitivity: bool = False):
+    """L^model at the test displacements (cubic spline through the converged steps)."""
+    from scipy.interpolate import CubicSpline
+
+    y = result.dforce_dmodulus_N_per_Pa if sensitivity else result.force_N
+    return CubicSpline(result.displacement_m, y)(displacement_m)
+
+
+def _usable(curve: CouponCurve, model: CouponModel) -> np.ndarray:
+    d = np.asarray(curve.displacement_m)
+    return (d >= 0.0) & (d <= model.max_displacement_m * (1 + 1e-9))
+
+
+def curve_fit_stats(result: CouponResult, curve: CouponCurve, model: CouponModel) -> CurveFit:
+    keep = _usable(curve, model)
+    res = model_force(result, curve.displacement_m[keep]) - curve.force_N[keep]
+    return CurveFit(coupon=curve.coupon, specimen=curve.specimen,
+                    residual_mean_N=float(res.mean()), residual_sd_N=float(res.std(ddof=1)),
+                    n_points=int(keep.sum()))
+
+
+def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
+                     initial_modulus_Pa: float = 2.0e9, fit_ply_thickness: bool = False,
+                     progress: bool = False) -> InverseResult:
+    """Minimise eq. 4.30 over the calibration coupons (``models`` keyed TC0D, TC90D)."""
+    import lmfit
+
+    t0 = time.perf_counter()
+    missing = [c for c in CALIBRATION if c not in models]
+    if missing:
+        raise InputError(f"inverse fit needs coupon models for {', '.join(missing)}")
+    by_coupon = {c: [cv for cv in curves if cv.coupon == c] for c in CALIBRATION}
+    lacking = [c for c, cv in by_coupon.items() if not cv]
+    if lacking:
+        raise InputError(f"no load-displacement curves for {', '.join(lacking)}")
+    data = {c: [(cv, _usable(cv, models[c])) for cv in by_coupon[c]] for c in CALIBRATION}
+    cache: dict[tuple, dict[str, CouponResult]] = {}
+    t_ply0 = models[CALIBRATION[0]].ply_thickness_m
+
+    def run(params) -> dict[str, CouponResult]:
+        E = params["E_GPa"].value * 1e9
+        t = params["t_ply_mm"].value * 1e-3 if fit_ply_thickness else t_ply0
+        key = (round(E, 3), round(t, 12))
+        if key not in cache:
+            cache[key] = {c: simulate(models[c].with_changes(ply_thickness_m=t), E,
+                                      progress=progress) for c in CALIBRATION}
+        return cache[key]
+
+    def residual(params):
+        sims = run(params)
+        return np.concatenate([model_force(sims[c], cv.displacement_m[k]) - cv.force_N[k]
+                               for c in CALIBRATION for cv, k in data[c]])
+
+    def jacobian(params):
+        sims = run(params)
+        dE = np.concatenate([model_force(sims[c], cv.displacement_m[k], sensitivity=True) * 1e9
+                             for c in CALIBRATION for cv, k in data[c]])
+        return dE[:, None]
+
+    params = lmfit.Parameters()
+    params.add("E_GPa", value=initial_modulus_Pa / 1e9)
+    if fit_ply_thickness:
+        params.add("t_ply_mm", value=t_ply0 * 1e3, min=0.2 * t_ply0 * 1e3, max=3 * t_ply0 * 1e3)
+    kws = {} if fit_ply_thickness else {"Dfun": jacobian}
+    out = lmfit.minimize(residual, params, method="leastsq", nan_policy="raise", **kws)
+    if not out.success or out.params["E_GPa"].stderr is None:
+        raise InputError(f"inverse fit did not converge ({out.message})")
+    best = run(out.params)
+    fits = tuple(curve_fit_stats(best[c], cv, models[c]) for c in CALIBRATION
+                 for cv, _ in data[c])
+    corr = {}
+    if fit_ply_thickness and out.params["E_GPa"].correl:
+        corr = {"E_cord/t_ply": float(out.params["E_GPa"].correl.get("t_ply_mm", np.nan))}
+    t_fit = out.params["t_ply_mm"] if fit_ply_thickness else None
+    return InverseResult(
+        cord_modulus_Pa=float(out.params["E_GPa"].value * 1e9),
+        cord_modulus_stderr_Pa=float(out.params["E_GPa"].stderr * 1e9),
+        ply_thickness_m=float(t_fit.value * 1e-3) if t_fit is not None else float(t_ply0),
+        ply_thickness_stderr_m=float(t_fit.stderr * 1e-3) if t_fit is not None and t_fit.stderr
+        else float("nan"),
+        correlation=corr, objective_N2=float(np.sum(out.residual**2)), curve_fits=fits,
+        fitted=best, n_simulations=2 * len(cache), wall_s=time.perf_counter() - t0,
+        synthetic=any(cv.synthetic for cv in curves),
+        provenance=Provenance(parameters={"fit_ply_thickness": fit_ply_thickness,
+                                          "initial_modulus_Pa": initial_modulus_Pa},
+                              synthetic=any(cv.synthetic for cv in curves)).merged(
+            *(m.provenance for m in models.values())))
+
+
+def read_curves(folder: str | Path) -> list[CouponCurve]:
+    """The coupon curves of a dataset folder (its dataset.toml lists each file's coupon)."""
+    from ..catalogue import load_dataset
+    from ..io.tensile import read_tensile
+
+    folder = Path(folder)
+    toml_path = folder / "dataset.toml"
+    if not toml_path.is_file():
+        raise InputError("no dataset.toml in the coupon data folder", path=folder)
+    ds = load_dataset(toml_path)
+    curves = []
+    for f in ds.files:
+        coupon = f.attributes.get("coupon")
+        if coupon is None:
+            raise InputError(f"[[files]] {f.path} lacks 'coupon' (TC0D, TC90D, TC45D, planar)",
+                             path=toml_path)
+        test = read_tensile(ds.path(f), dataset=ds)
+        if test.extension_m is None or test.force_N is None:
+            raise InputError("coupon file needs extension and load columns", path=ds.path(f))
+        curves.append(CouponCurve(coupon=coupon, specimen=test.specimen,
+                                  displacement_m=np.asarray(test.extension_m),
+                                  force_N=np.asarray(test.force_N), synthetic=test.synthetic,
+                                  thickness_m=float(test.thickness_m)))
+    return curves

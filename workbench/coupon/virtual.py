@@ -1,0 +1,130 @@
+"""Virtual tensile and planar tests of a coupon: clamped grips, displacement control.
+
+The grip faces x = -g/2 and x = +g/2 (g: grip separation) are clamped: every node there has
+u = 0, resp. u = (d, 0, 0), with the crosshead displacement d ramped to the model's maximum in
+``n_steps`` equal steps. The load L is the x-reaction on the moving grip. At each converged
+step the sensitivity dL/dE to the cord modulus comes for one back-substitution: the rebar
+residual is linear in E, so  dx_f/dE = -K_ff^-1 r_cords,f / E  and
+dL/dE = sum_grip (r_cords / E + K_cf dx_f/dE)  (the Jacobian of the inverse fit, eq. 4.30).
+
+Surface strain: axial engineering strain sqrt(1 + 2 E_xx) - 1 of the top-surface cells (the
+tread face, where DIC looks); sensor strain: that strain on the axis y = 0 at the model's
+sensor points (table 4.3: x = -15, 0, +15 mm from the gauge centre).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from ..records import Provenance, Record
+from .model import CouponModel, build_body
+
+
+@dataclasses.dataclass(frozen=True)
+class CouponResult(Record):
+    coupon: str
+    test: str                               # "uniaxial" (dog-bone) or "planar"
+    cord_modulus_Pa: float
+    displacement_m: np.ndarray              # crosshead, per converged step (0 first)
+    force_N: np.ndarray
+    dforce_dmodulus_N_per_Pa: np.ndarray
+    sensor_x_m: tuple[float, ...]
+    sensor_strain: dict[str, np.ndarray]    # "x=-15mm" -> axial strain per step
+    surface_x_m: np.ndarray                 # top-surface cell centres (reference)
+    surface_y_m: np.ndarray
+    surface_strain: np.ndarray              # axial strain there, at the last step
+    n_dofs: int
+    wall_s: float
+    solver: dict
+    provenance: Provenance = dataclasses.field(default_factory=Provenance)
+
+
+def _sensor_name(x_m: float) -> str:
+    return f"x={x_m * 1e3:+.0f}mm".replace("+0mm", "0mm")
+
+
+def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
+             progress: bool = False) -> CouponResult:
+    """Run the virtual test of ``model`` (cord modulus from its card unless given)."""
+    from ..fe.model import FEModel
+    from ..fe.solver import Dirichlet, LoadPath
+
+    t0 = time.perf_counter()
+    if cord_modulus_Pa is not None:
+        model = model.with_changes(cord_modulus_Pa=cord_modulus_Pa)
+    E = model.cord.parameters["E"]
+    body = build_body(model)
+    mesh = body.mesh
+    fe = FEModel(body)
+    fixed, moving = mesh.nodes("xmin"), mesh.nodes("xmax")
+    bcs = [Dirichlet(fixed, c) for c in range(3)]
+    bcs += [Dirichlet(moving, 0, model.max_displacement_m), Dirichlet(moving, 1),
+            Dirichlet(moving, 2)]
+    volume = float(model.thickness_m * model.gauge_width_m * model.grip_separation_m)
+    path = LoadPath(fe, bcs, volume_m3=volume, n_u=fe.n_u)
+    grip = fe.dof(moving, 0)
+    top = _top_cells(mesh)
+    axis = _axis_cells(mesh, top)
+    disp, force, dforce = [0.0], [0.0], [0.0]
+    sensors = {_sensor_name(x): [0.0] for x in model.sensor_x_m}
+    steps = np.arange(1, model.n_steps + 1) / model.n_steps
+    iterator = steps
+    if progress:
+        from tqdm import tqdm
+
+        iterator = tqdm(steps, desc=f"{model.name} virtual test", unit="step", leave=False)
+    for lam in iterator:
+        path.advance(float(lam))
+        r = path.residual_now()
+        disp.append(lam * model.max_displacement_m)
+        force.append(float(r[grip].sum()))
+        dforce.append(_force_sensitivity(path, fe, grip, E))
+        strain = _axial_strain(fe.green_strain(path.x)[:, 0, 0])
+        ax_x, ax_e = axis[0], strain[axis[1]].mean(axis=1)
+        for x_s in model.sensor_x_m:
+            sensors[_sensor_name(x_s)].append(float(np.interp(x_s, ax_x, ax_e)))
+    centres = mesh.cell_centres_m()[top]
+    return CouponResult(
+        coupon=model.name, test="uniaxial" if model.shape == "dogbone" else "planar",
+        cord_modulus_Pa=float(E), displacement_m=np.asarray(disp), force_N=np.asarray(force),
+        dforce_dmodulus_N_per_Pa=np.asarray(dforce), sensor_x_m=tuple(model.sensor_x_m),
+        sensor_strain={k: np.asarray(v) for k, v in sensors.items()},
+        surface_x_m=centres[:, 0], surface_y_m=centres[:, 1], surface_strain=strain[top],
+        n_dofs=fe.n_dofs, wall_s=time.perf_counter() - t0, solver=path.solve_log().summary(),
+        provenance=model.provenance.merged(cord_modulus_Pa=float(E), mesh=mesh.digest()))
+
+
+def _axial_strain(Exx: np.ndarray) -> np.ndarray:
+    """Engineering strain along x from the Green strain: sqrt(1 + 2 E_xx) - 1."""
+    return np.sqrt(1.0 + 2.0 * Exx) - 1.0
+
+
+def _top_cells(mesh) -> np.ndarray:
+    z = mesh.cell_centres_m()[:, 2]
+    return np.flatnonzero(np.isclose(z, z.max()))
+
+
+def _axis_cells(mesh, top):
+    """Top cells next to y = 0, grouped per x column: (x of columns, (n_x, k) cell indices)."""
+    c = mesh.cell_centres_m()[top]
+    ay = np.abs(c[:, 1])
+    near = top[np.isclose(ay, ay.min(), rtol=1e-6, atol=1e-12)]
+    xs = mesh.cell_centres_m()[near, 0]
+    order = np.argsort(xs, kind="stable")
+    near, xs = near[order], xs[order]
+    ux, inverse = np.unique(np.round(xs, 12), return_inverse=True)
+    k = len(near) // len(ux)
+    groups = np.array([near[inverse == i][:k] for i in range(len(ux))])
+    return ux, groups
+
+
+def _force_sensitivity(path, fe, grip, E) -> float:
+    """dL/dE at the converged state (module docstring)."""
+    dr = fe.residual_of_plies(path.x) / E
+    rhs = path._reduce(dr[path.free])
+    dx = np.zeros_like(dr)
+    dx[path.free] = -path._expand(path.linear.solve(rhs))
+    return float(dr[grip].sum() + (path._K[grip] @ dx).sum())
