@@ -201,15 +201,18 @@ def _chord_parameters(pts: np.ndarray) -> np.ndarray:
     return 2.0 * s / s[-1] - 1.0
 
 
-def fit_profile(samples: ProfileSamples, iterations: int = 30, tol_m: float = 1e-12) -> Profile:
+def fit_profile(samples: ProfileSamples) -> Profile:
     """Least-squares control points of the outer and inner chains (section 4.2).
 
     Unknowns are the control points; the constraints are built into the unknowns, so they hold
     exactly: the first control point of each chain has z = 0 (centre plane), and the last
     control point is one shared unknown (the bead tip). Each sample's xi starts at its
-    normalised chord length in its piece and is then corrected by projecting the sample onto
-    the current curve (Newton on (C(xi) - p) . C'(xi) = 0), alternating with the linear
-    least squares (``iterations`` rounds, until the largest xi change is below 1e-12).
+    normalised chord length in its piece (a linear least-squares problem for the control
+    points); then control points and the xi of every sample but a piece's first and last (kept
+    at -1 and 1) are refined together by Gauss-Newton, the xi eliminated per sample: each step
+    solves for the control-point change that minimises the residuals' components normal to
+    the curve, then moves each xi along the tangent (tangent-distance minimisation). Exact
+    cubic data are reproduced to round-off.
     """
     chains = (samples.outer, samples.inner)
     for name, chain in zip(("outer", "inner"), chains):
@@ -220,61 +223,68 @@ def fit_profile(samples: ProfileSamples, iterations: int = 30, tol_m: float = 1e
     n_in = 3 * len(samples.inner) + 1
     # global unknown index of each chain's control points; the inner tip is the outer tip
     index = (np.arange(n_out), np.concatenate([n_out + np.arange(n_in - 1), [n_out - 1]]))
-    n_unknown = n_out + n_in - 1
-    xis = [[_chord_parameters(p) for p in chain] for chain in chains]
-    for _ in range(iterations):
-        rows, rhs = [], []
-        for chain, idx, xi_chain in zip(chains, index, xis):
-            for k, (pts, xi) in enumerate(zip(chain, xi_chain)):
-                a = np.zeros((len(pts), n_unknown))
-                a[:, idx[3 * k:3 * k + 4]] = lagrange_shape(xi)
-                rows.append(a)
-                rhs.append(pts)
-        a, b = np.vstack(rows), np.vstack(rhs)
-        cp = np.empty((n_unknown, 2))
-        cp[:, 0] = np.linalg.lstsq(a, b[:, 0], rcond=None)[0]
-        free = np.setdiff1d(np.arange(n_unknown), [index[0][0], index[1][0]])   # z = 0 on centre
-        cp[:, 1] = 0.0
-        cp[free, 1] = np.linalg.lstsq(a[:, free], b[:, 1], rcond=None)[0]
-        change = 0.0
-        for c, (chain, idx, xi_chain) in enumerate(zip(chains, index, xis)):
-            for k, pts in enumerate(chain):
-                new = _project(cp[idx[3 * k:3 * k + 4]], pts, xi_chain[k])
-                change = max(change, float(np.max(np.abs(new - xi_chain[k]))))
-                xi_chain[k] = new
-        if change < tol_m:
+    n_cp = n_out + n_in - 1
+    pieces = [(idx[3 * k:3 * k + 4], pts) for chain, idx in zip(chains, index) for k, pts in enumerate(chain)]
+    cp_index = np.vstack([np.tile(ix, (len(p), 1)) for ix, p in pieces])       # (n, 4)
+    pts = np.vstack([p for _, p in pieces])
+    xi = np.concatenate([_chord_parameters(p) for _, p in pieces])
+    z_free = np.setdiff1d(np.arange(n_cp), [index[0][0], index[1][0]])        # z = 0 on centre
+    n = len(pts)
+    rows = np.arange(n)
+    ends = np.cumsum([0] + [len(p) for _, p in pieces])
+    moving = np.ones(n, dtype=bool)
+    moving[np.concatenate([ends[:-1], ends[1:] - 1])] = False                   # piece ends fixed
+
+    def design(xi):
+        a = np.zeros((n, n_cp))
+        np.add.at(a, (rows[:, None], cp_index), lagrange_shape(xi))
+        return a
+
+    a = design(xi)
+    cp = np.zeros((n_cp, 2))
+    cp[:, 0] = np.linalg.lstsq(a, pts[:, 0], rcond=None)[0]
+    cp[z_free, 1] = np.linalg.lstsq(a[:, z_free], pts[:, 1], rcond=None)[0]
+
+    def residual(cp, xi):
+        return np.einsum("ni,nic->nc", lagrange_shape(xi), cp[cp_index]) - pts
+
+    r = residual(cp, xi)
+    for _ in range(100):
+        a = design(xi)
+        t = np.einsum("ni,nic->nc", lagrange_shape_derivative(xi), cp[cp_index])
+        t2 = np.einsum("nc,nc->n", t, t)
+        nu = np.column_stack([-t[:, 1], t[:, 0]]) / np.sqrt(t2)[:, None]
+        nu[~moving] = 0.0                                     # fixed-xi samples: full residual
+        m = np.hstack([nu[:, :1] * a, nu[:, 1:] * a[:, z_free]])
+        rhs = -np.einsum("nc,nc->n", nu, r)
+        fixed = ~moving
+        m = np.vstack([m, np.hstack([a[fixed], np.zeros((fixed.sum(), len(z_free)))]),
+                       np.hstack([np.zeros((fixed.sum(), n_cp)), a[fixed][:, z_free]])])
+        rhs = np.concatenate([rhs, -r[fixed, 0], -r[fixed, 1]])
+        delta = np.linalg.lstsq(m, rhs, rcond=None)[0]
+        d_cp = np.zeros((n_cp, 2))
+        d_cp[:, 0] = delta[:n_cp]
+        d_cp[z_free, 1] = delta[n_cp:]
+        moved = r + np.einsum("ni,nic->nc", lagrange_shape(xi), d_cp[cp_index])
+        d_xi = np.where(moving, -np.einsum("nc,nc->n", t, moved) / t2, 0.0)
+        cost = np.sum(r**2)
+        for step in 0.5 ** np.arange(8):
+            cp_new, xi_new = cp + step * d_cp, np.clip(xi + step * d_xi, -1.0, 1.0)
+            r_new = residual(cp_new, xi_new)
+            if np.sum(r_new**2) < cost:
+                cp, xi, r = cp_new, xi_new, r_new
+                break
+        else:
+            break                                             # no descent left: converged
+        if cost - np.sum(r**2) <= 1e-10 * cost:
             break
-    res = np.concatenate([np.linalg.norm(
-        lagrange_shape(xi) @ cp[idx[3 * k:3 * k + 4]] - pts, axis=1)
-        for chain, idx, xi_chain in zip(chains, index, xis) for k, (pts, xi) in enumerate(zip(chain, xi_chain))])
+    res = np.linalg.norm(r, axis=1)
     return Profile(outer=LagrangeCurve(cp[index[0]]), inner=LagrangeCurve(cp[index[1]]),
                    rms_residual_m=float(np.sqrt(np.mean(res**2))), max_residual_m=float(res.max()),
                    provenance=Provenance(parameters={"source": samples.source,
                                                      "pieces_outer": len(samples.outer),
                                                      "pieces_inner": len(samples.inner)},
                                          synthetic=samples.synthetic))
-
-
-def _project(cp4: np.ndarray, pts: np.ndarray, xi: np.ndarray, steps: int = 4) -> np.ndarray:
-    """Foot points of ``pts`` on one Lagrange piece, by Newton steps from ``xi`` (clipped)."""
-    for _ in range(steps):
-        c = lagrange_shape(xi) @ cp4
-        d1 = lagrange_shape_derivative(xi) @ cp4
-        d2 = _second_derivative(xi) @ cp4
-        g = np.einsum("nc,nc->n", c - pts, d1)
-        h = np.einsum("nc,nc->n", d1, d1) + np.einsum("nc,nc->n", c - pts, d2)
-        xi = np.clip(xi - g / np.where(np.abs(h) > 1e-300, h, 1e-300), -1.0, 1.0)
-    return xi
-
-
-def _second_derivative(xi) -> np.ndarray:
-    """d2N_i/dxi2 (each N_i is a cubic: N_i'' = 2 (3 xi - sum of its other roots) / denom)."""
-    xi = np.atleast_1d(np.asarray(xi, dtype=float))
-    d2 = np.empty((len(xi), 4))
-    for i, a in enumerate(XI_NODES):
-        others = [b for b in XI_NODES if b != a]
-        d2[:, i] = 2.0 * (3.0 * xi - sum(others)) / np.prod([a - b for b in others])
-    return d2
 
 
 # ----------------------------------------------------------------------------- PHB contour
@@ -364,8 +374,12 @@ def phb_contour(r_c_m: float, r_w_m: float, beta_c_rad: float, r_end_m: float,
         return y[2] - np.pi
     turned.terminal = True
 
+    def above_crown(_s, y):          # r_w too close to r_c: the meridian bends outward
+        return y[0] - r_c_m * (1 + 1e-9)
+    above_crown.terminal, above_crown.direction = True, 1
+
     s_max = 4.0 * (r_c_m - r_end_m) + 4.0 * r_c_m
-    sol = solve_ivp(rhs, (0.0, s_max), [r_c_m, 0.0, 0.0], events=(reached, turned), rtol=1e-11,
+    sol = solve_ivp(rhs, (0.0, s_max), [r_c_m, 0.0, 0.0], events=(reached, turned, above_crown), rtol=1e-11,
                     atol=1e-13, dense_output=True, method="DOP853")
     if not sol.t_events[0].size:
         raise InputError(f"PHB contour with r_w = {r_w_m * 1e3:.2f} mm turns back before "
@@ -394,7 +408,7 @@ def solve_r_w(r_c_m: float, beta_c_rad: float, r_end_m: float, *, z_end_m: float
                 "half_width": c.max_half_width_m}[name] - target
 
     lo = r_end_m + 1e-6 * r_c_m
-    grid = np.linspace(lo, r_c_m * (1 - 1e-6), 80)
+    grid = np.linspace(lo, r_c_m * (1 - 1e-6), 40)
     values = []
     for g in grid:
         try:
@@ -511,7 +525,7 @@ def carcass_line(est: SectionEstimates, n_points: int = 400) -> tuple[np.ndarray
     from scipy.optimize import brentq
 
     target = est.section_width_m / 2
-    grid = np.linspace(est.blend_radius_m * 1.001, r_c * 0.999, 60)
+    grid = np.linspace(est.blend_radius_m * 1.001, r_c * 0.999, 16)
     vals = []
     for g in grid:
         try:

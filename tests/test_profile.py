@@ -1,0 +1,87 @@
+"""Profile curves: cubic Lagrange shape functions, least-squares fit with the section 4.2
+constraints, profile CSV, and the profile generated from the tire's dimensions."""
+
+import numpy as np
+import pytest
+
+from workbench.errors import InputError
+from workbench.tire.profile import (LagrangeCurve, ProfileSamples, XI_NODES, fit_profile,
+                                    lagrange_shape, lagrange_shape_derivative, read_profile_csv,
+                                    write_profile_csv)
+
+
+def test_shape_functions_interpolate_and_sum_to_one():
+    n = lagrange_shape(XI_NODES)
+    assert np.allclose(n, np.eye(4), atol=1e-14)
+    xi = np.linspace(-1, 1, 17)
+    assert np.allclose(lagrange_shape(xi).sum(axis=1), 1.0, atol=1e-14)
+    assert np.allclose(lagrange_shape_derivative(xi).sum(axis=1), 0.0, atol=1e-13)
+    h = 1e-6   # derivative against central differences
+    fd = (lagrange_shape(xi + h) - lagrange_shape(xi - h)) / (2 * h)
+    assert np.allclose(lagrange_shape_derivative(xi), fd, atol=1e-8)
+
+
+def _known_chains():
+    """Outer: 2 pieces, inner: 1 piece; centre points at z = 0, tips shared (m)."""
+    outer = np.array([[0.23, 0.0], [0.229, 0.03], [0.225, 0.06], [0.215, 0.085],
+                      [0.20, 0.10], [0.17, 0.105], [0.15, 0.095]])
+    inner = np.array([[0.225, 0.0], [0.215, 0.05], [0.19, 0.09], [0.15, 0.095]])
+    return LagrangeCurve(outer), LagrangeCurve(inner)
+
+
+def _samples(curve, n, rng=None, noise=0.0):
+    pieces = []
+    for k in range(curve.n_pieces):
+        tau = k + np.sort(np.concatenate([[0, 1], (rng or np.random.default_rng(1)).uniform(0, 1, n - 2)]))
+        p = curve.evaluate(tau)
+        if noise:
+            p = p + rng.normal(0, noise, p.shape)
+        pieces.append(p)
+    return tuple(pieces)
+
+
+def test_fit_reproduces_known_cubic_chain_exactly():
+    outer, inner = _known_chains()
+    samples = ProfileSamples(outer=_samples(outer, 12), inner=_samples(inner, 15))
+    prof = fit_profile(samples)
+    assert prof.max_residual_m < 1e-9
+    assert np.allclose(prof.outer.control_points_m, outer.control_points_m, atol=1e-8)
+    assert np.allclose(prof.inner.control_points_m, inner.control_points_m, atol=1e-8)
+
+
+def test_fit_constraints_hold_exactly_and_noisy_points_recover_control_points():
+    rng = np.random.default_rng(42)
+    outer, inner = _known_chains()
+    samples = ProfileSamples(outer=_samples(outer, 60, rng, 2e-5), inner=_samples(inner, 60, rng, 2e-5))
+    prof = fit_profile(samples)
+    assert prof.outer.control_points_m[0, 1] == 0.0          # centre plane: z = 0
+    assert prof.inner.control_points_m[0, 1] == 0.0
+    assert np.array_equal(prof.outer.control_points_m[-1], prof.inner.control_points_m[-1])  # bead tip
+    assert 1e-5 < prof.rms_residual_m < 3e-5                    # the noise, not a misfit
+    # piece ends (junctions, bead tip) are recovered; interior control points may slide along the
+    # curve (a reparametrisation), so the shape is checked: true curve to fitted curve distance
+    for fit, true in ((prof.outer, outer), (prof.inner, inner)):
+        ends = slice(None, None, 3)
+        assert np.abs(fit.control_points_m[ends] - true.control_points_m[ends]).max() < 4e-5
+        dense = fit.polyline(20000)
+        gap = np.min(np.linalg.norm(true.polyline(50)[:, None] - dense[None], axis=2), axis=1)
+        assert gap.max() < 4e-5 and np.median(gap) < 1e-5
+
+
+def test_profile_csv_round_trip_and_errors(tmp_path):
+    outer, inner = _known_chains()
+    samples = ProfileSamples(outer=_samples(outer, 8), inner=_samples(inner, 8))
+    path = write_profile_csv(samples, tmp_path / "p.csv")
+    back = read_profile_csv(path)
+    assert len(back.outer) == 2 and len(back.inner) == 1
+    assert np.allclose(np.vstack(back.outer), np.vstack(samples.outer), atol=1e-8)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("profile,piece,r,z_mm\nouter,1,1,2\n")
+    with pytest.raises(InputError, match="length unit"):
+        read_profile_csv(bad)
+    bad.write_text("profile,piece,r_mm,z_mm\nouter,1,1,2\nmiddle,1,1,2\n")
+    with pytest.raises(InputError, match=r"bad.csv:3: profile must be 'outer' or 'inner'"):
+        read_profile_csv(bad)
+    few = ProfileSamples(outer=(np.zeros((3, 2)) + [[0, 0], [1, 1], [2, 2]],), inner=_samples(inner, 8))
+    with pytest.raises(InputError, match="needs >= 4"):
+        fit_profile(few)

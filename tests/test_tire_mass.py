@@ -1,0 +1,34 @@
+"""Tire mass from region volumes and card densities against the weighed 7.03 lbf (table 4.5)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from workbench.tire.mass import WEIGHED_MASS_KG, tire_mass
+from workbench.tire.mesh import SectionMesh, read_mesh_spec, section_mesh
+from workbench.tire.section import load_section
+
+MODEL = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"
+
+
+def test_revolved_volume_of_a_ring_is_exact():
+    # a 10 mm x 5 mm rectangle (r 0.20..0.21 m) and the same cell sheared: both an annulus
+    for nodes in (np.array([[0.20, 0.0], [0.21, 0.0], [0.21, 0.005], [0.20, 0.005]]),
+                  np.array([[0.20, 0.0], [0.21, 0.001], [0.21, 0.006], [0.20, 0.005]])):
+        m = SectionMesh(nodes, np.array([[0, 1, 2, 3]]), np.array([0]), np.array([0]), np.array([0]),
+                        {}, {}, {}, ())
+        assert m.revolved_volumes_m3()[0] == pytest.approx(np.pi * (0.21**2 - 0.20**2) * 0.005, rel=1e-12)
+
+
+def test_hoosier_mass_within_10_percent_with_the_rubber_bead_split():
+    section = load_section(MODEL)
+    mass = tire_mass(section, section_mesh(section, read_mesh_spec(MODEL)))
+    assert WEIGHED_MASS_KG == pytest.approx(3.1888, abs=1e-4)                # 7.03 lbf
+    assert abs(mass.relative_difference) < 0.10
+    assert mass.mass_kg == pytest.approx(sum(mass.parts.values()))
+    assert mass.bead_steel_kg == mass.parts["bead_coil"]
+    assert mass.densities_kg_per_m3["bead_coil"] == 7898.0 and mass.densities_kg_per_m3["tread"] == 1122.0
+    # two steel coils of about 6 x 6 mm at r ~ 130 mm: 0.3 to 0.6 kg
+    assert 0.3 < mass.bead_steel_kg < 0.6
+    assert mass.rubber_kg > 4 * mass.bead_steel_kg

@@ -1,0 +1,81 @@
+"""The Hoosier LC0 section from fe_models/hoosier_lc0/tire.toml: generated profile, segments,
+through-thickness bands, rebar cord angles."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from workbench.errors import InputError
+from workbench.tire.profile import carcass_line
+from workbench.tire.section import BANDS, SEGMENTS, load_section
+
+MODEL = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"
+IN = 0.0254
+
+
+@pytest.fixture(scope="module")
+def section():
+    return load_section(MODEL)
+
+
+def test_generated_profile_has_the_tire_dimensions(section):
+    outer = section.profile.outer.polyline(200)
+    assert outer[:, 0].max() == pytest.approx(9.0 * IN, abs=0.1e-3)            # 18 in diameter
+    assert outer[:, 1].max() == pytest.approx(4.25 * IN, abs=0.5e-3)           # 8.5 in section width
+    heel = section.profile.outer.control_points_m[-4]
+    assert heel[1] == pytest.approx(3.5 * IN, abs=0.5e-3)                       # bead at the 7 in rim
+    assert section.profile.inner.control_points_m[-1, 0] == pytest.approx(5.0 * IN, abs=0.5e-3)
+    assert section.profile.rms_residual_m < 0.2e-3
+    assert section.provenance.synthetic                                        # generated, not measured
+
+
+def test_phb_carcass_line_follows_netting_theory_above_the_blend(section):
+    line, phb = carcass_line(section.estimates)
+    assert phb.r_c_m == pytest.approx(section.crown_radius_m, rel=1e-3)
+    assert phb.r_w_m < phb.r_c_m and phb.r_w_m > section.estimates.blend_radius_m
+    assert np.allclose(line[:len(phb.r_m), 0], phb.r_m) and np.allclose(line[:len(phb.r_m), 1], phb.z_m)
+
+
+def test_segments_are_ordered_and_where_the_estimates_put_them(section):
+    b = section.segment_bounds_t
+    assert b[0] == 0.0 and b[-1] == 1.0 and all(x < y for x, y in zip(b[:-1], b[1:]))
+    _, outer_edge = section.lines([b[1]])
+    assert outer_edge[0, 1] == pytest.approx(3.0 * IN, abs=0.1e-3)             # tread edge: 6 in
+    inner_tu, _ = section.lines([b[2]])
+    r_base = section.profile.inner.control_points_m[-1, 0]
+    assert (inner_tu[0, 0] - r_base) / section.section_height_m == pytest.approx(0.40, abs=1e-4)
+
+
+def test_band_thicknesses(section):
+    est = section.estimates
+    t = np.linspace(0, 1, 201)
+    d = section.band_distances(t)
+    assert np.all(np.diff(d, axis=1) > 0)
+    assert np.allclose(d[:, 1], est.carcass_thickness_m)
+    seg = section.segment_of(t)
+    lower = seg >= SEGMENTS.index("sidewall_middle")
+    assert np.allclose((d[:, 3] - d[:, 2])[lower], est.turnup_thickness_m)
+    crown = d[0, -1]
+    assert crown == pytest.approx(est.crown_thickness_m, rel=0.02)
+
+
+def test_rebar_layers_follow_the_bias_law(section):
+    assert [(r.name, r.band, r.sign) for r in section.rebar] == [
+        ("ply1", "carcass", 1), ("ply2", "carcass", -1), ("turnup1", "turnup", -1), ("turnup2", "turnup", 1)]
+    mid = section.rebar_midline(section.rebar[0], 50)
+    tangent = np.gradient(mid, axis=0)
+    d = section.cord_directions(mid[:, 0], tangent, +1)
+    assert np.allclose(np.linalg.norm(d, axis=1), 1.0)
+    # sin(beta) = hoop component; sin(beta)/r constant = sin(60 deg)/r_c
+    assert np.allclose(d[:, 2] / mid[:, 0], np.sin(np.radians(60)) / section.crown_radius_m)
+    assert d[0, 2] == pytest.approx(np.sin(np.radians(60)), abs=2e-3)         # crown: 30 deg to the hoop
+
+
+def test_bad_model_folder(tmp_path):
+    with pytest.raises(InputError, match="no tire.toml"):
+        load_section(tmp_path)
+    text = (MODEL / "tire.toml").read_text().replace('crown = "4.7 mm"', 'crown = "4.7"')
+    (tmp_path / "tire.toml").write_text(text)
+    with pytest.raises(InputError, match=r"tire.toml: 'crown': .*has no unit"):
+        load_section(tmp_path)
