@@ -5,11 +5,10 @@
    correlation (B-spline prefilter, ZNCC seed, guided propagation, IC-GN). Best of three wall-clock
    runs, with the CPU time and the machine's load average printed beside it (this 2-core machine
    is shared: a loaded machine gives a lower figure).
-   Both grey-level interpolations: the exact bicubic B-spline (default) and ``bspline-x4``.
 2. Interpolation bias behind the choice of bicubic B-splines: the displacement error a rigid
    sub-pixel shift gets from interpolating a noise-free speckle image, estimated as the
    Gauss-Newton step of the interpolation residual, ``sum(e gx) / sum(gx^2)``, for the
-   B-spline (scipy.ndimage on prefiltered coefficients), its quarter-pixel bilinear form and
+   B-spline (four exact bilinear cv2.remap lookups of the prefiltered coefficients) and for
    cv2.remap INTER_CUBIC.
 
 Run: .venv/bin/python benchmarks/dic_speed.py
@@ -27,14 +26,14 @@ from workbench.dic.interpolation import BSplineImage, worker_count
 from workbench.dic.speckle import AffineMotion, SpecklePattern
 
 
-def speed(interpolation: str, repeats: int = 3) -> None:
+def speed(repeats: int = 3) -> None:
     size = 1024
     pattern = SpecklePattern(size, size, seed=1)
     reference = pattern.render(noise_sd=1.0, noise_seed=1)
     motion = AffineMotion(translation_px=(3.3, -2.2), gradient=((0.01, 0.002), (0.0, -0.004)),
                           centre_px=(size / 2, size / 2))
     deformed = pattern.render(motion, noise_sd=1.0, noise_seed=2)
-    settings = CorrelationSettings(subset_px=31, step_px=8, interpolation=interpolation)
+    settings = CorrelationSettings(subset_px=31, step_px=8)
     grid = make_grid(reference.shape, settings)
     subsets = int(grid.valid.sum())
     walls, cpus = [], []
@@ -48,8 +47,7 @@ def speed(interpolation: str, repeats: int = 3) -> None:
     ok = result.status == OK
     u_true, v_true = motion.displacement(result.x_px, result.y_px)
     best = int(np.argmin(walls))
-    print(f"DIC speed, {interpolation} (synthetic 1024x1024 pair, 31 px subsets, step 8, "
-          f"{worker_count()} cores): "
+    print(f"DIC speed (synthetic 1024x1024 pair, 31 px subsets, step 8, {worker_count()} cores): "
           f"{subsets} subsets, {ok.sum()} correlated, mean IC-GN iterations "
           f"{result.iterations[ok].mean():.2f}")
     print(f"  subsets per second: {subsets / walls[best]:.0f} (best of {repeats}; "
@@ -65,23 +63,22 @@ def interpolation_bias() -> None:
     pattern = SpecklePattern(256, 256, seed=3)
     y, x = np.mgrid[0:256, 0:256].astype(np.float64)
     image = pattern.intensity(x, y)                  # noise-free, not quantised
-    spline, quarter = BSplineImage(image), BSplineImage(image, "bspline-x4")
+    spline = BSplineImage(image)
     inner = (slice(32, 224), slice(32, 224))
     print("interpolation bias of a rigid x-shift (px), noise-free speckle:")
-    print("  shift   bspline    bspline-x4  cv2.remap INTER_CUBIC")
+    print("  shift   B-spline   cv2.remap INTER_CUBIC")
     for shift in (0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9):
         truth = pattern.intensity(x + shift, y)
         gx = np.gradient(truth, axis=1)
         rows = []
-        for sampled in (spline.values(x + shift, y), quarter.values(x + shift, y),
+        for sampled in (spline.values(x + shift, y),
                         cv2.remap(image.astype(np.float32), (x + shift).astype(np.float32),
                                   y.astype(np.float32), cv2.INTER_CUBIC)):
             e = (sampled - truth)[inner]
             rows.append(float((e * gx[inner]).sum() / (gx[inner] ** 2).sum()))
-        print(f"  {shift:5.2f}  {rows[0]:+.5f}   {rows[1]:+.5f}    {rows[2]:+.5f}")
+        print(f"  {shift:5.2f}  {rows[0]:+.5f}   {rows[1]:+.5f}")
 
 
 if __name__ == "__main__":
-    speed("bspline")
-    speed("bspline-x4")
+    speed()
     interpolation_bias()

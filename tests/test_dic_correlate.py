@@ -46,11 +46,10 @@ def test_bspline_interpolant_exact_at_pixels_and_its_gradient():
                - (3 + 5.25 - 5.0625 + 0.01 * 10.5 * 20.25)) < 2e-4
 
 
-@pytest.mark.parametrize("interpolation", ["bspline", "bspline-x4"])
 @pytest.mark.parametrize("shift", [(0.2, -0.1), (0.5, 0.35), (0.8, -0.65)])
-def test_subpixel_translation_bias_and_sd(pattern, reference, shift, interpolation):
+def test_subpixel_translation_bias_and_sd(pattern, reference, shift):
     deformed = pattern.render(AffineMotion(translation_px=shift), 1.0, noise_seed=200)
-    settings = CorrelationSettings(subset_px=31, step_px=8, interpolation=interpolation)
+    settings = CorrelationSettings(subset_px=31, step_px=8)
     corr = correlate(reference, deformed, make_grid(reference.shape, settings), settings)
     ok = corr.status == OK
     assert ok.sum() > 700
@@ -60,16 +59,13 @@ def test_subpixel_translation_bias_and_sd(pattern, reference, shift, interpolati
     assert corr.corr[ok].min() > 0.99
 
 
-@pytest.mark.parametrize("gradient, name, interpolation", [
-    (((0.01, 0.0), (0.0, 0.0)), "1 % stretch x", "bspline"),
-    (((0.0, 0.0), (0.0, 0.01)), "1 % stretch y", "bspline"),
-    (((0.01, 0.0), (0.0, 0.0)), "1 % stretch x", "bspline-x4"),
-    (((0.0, 0.05), (0.0, 0.0)), "simple shear 0.05", "bspline")])
-def test_homogeneous_strain_errors(pattern, reference, gradient, name, interpolation):
+@pytest.mark.parametrize("gradient, name", [(((0.01, 0.0), (0.0, 0.0)), "1 % stretch x"),
+                                            (((0.0, 0.0), (0.0, 0.01)), "1 % stretch y"),
+                                            (((0.0, 0.05), (0.0, 0.0)), "simple shear 0.05")])
+def test_homogeneous_strain_errors(pattern, reference, gradient, name):
     motion = AffineMotion(gradient=gradient, centre_px=CENTRE)
     deformed = pattern.render(motion, 1.0, noise_seed=300)
-    settings = CorrelationSettings(31, 8, interpolation=interpolation)
-    _, field = analyse_pair(reference, deformed, settings, strain_window=15)
+    _, field = analyse_pair(reference, deformed, CorrelationSettings(31, 8), strain_window=15)
     ok = ~field.failed
     assert ok.sum() > 700, name
     for measured, true in zip((field.exx, field.eyy, field.exy), motion.green_lagrange()):
@@ -111,16 +107,14 @@ def test_mask_roi_and_bad_inputs(reference):
         correlate(reference, reference[:200], grid, settings)
     with pytest.raises(InputError, match="odd"):
         CorrelationSettings(subset_px=30)
-    with pytest.raises(InputError, match="unknown interpolation 'keys'"):
-        CorrelationSettings(interpolation="keys")
 
 
-def test_quarter_pixel_interpolant_follows_the_bspline(reference):
-    exact = BSplineImage(reference)
-    fast = BSplineImage(reference, "bspline-x4")
-    rng = np.random.default_rng(1)
-    x, y = rng.uniform(20, 230, 5000), rng.uniform(20, 230, 5000)
-    diff = fast.values(x, y) - exact.values(x, y)
-    assert np.sqrt((diff ** 2).mean()) < 0.5        # grey levels, vs noise SD 1
-    knots = fast.values(np.arange(20.0, 40.0), np.full(20, 50.0))
-    assert np.allclose(knots, reference[50, 20:40], atol=1e-3)   # exact at the pixels
+def test_bspline_by_bilinear_lookups_equals_scipy_spline(reference):
+    from scipy import ndimage
+
+    spline = BSplineImage(reference)
+    rng = np.random.default_rng(2)
+    x, y = rng.uniform(0, 255, 20000), rng.uniform(0, 255, 20000)   # borders included
+    scipy_values = ndimage.map_coordinates(spline.coeffs.astype(float), (y, x), order=3,
+                                           prefilter=False, mode="mirror")
+    assert np.abs(spline.values(x, y) - scipy_values).max() < 0.01      # grey levels

@@ -86,9 +86,6 @@ def _correlation_options(a) -> None:
     a.add_argument("--mask", help="mask image, non-zero where the specimen is")
     a.add_argument("--seed-point", action="append", metavar="X,Y",
                    help="seed position in px (repeatable; default the ROI centre)")
-    a.add_argument("--interpolation", choices=("bspline", "bspline-x4"), default="bspline",
-                   help="grey levels of the deformed image: exact bicubic B-spline (default) or "
-                        "its quarter-pixel samples joined bilinearly (faster, 64 MB/megapixel)")
     a.add_argument("--min-corr", type=float, default=0.9,
                    help="ZNCC below which a point fails (default 0.9)")
     a.add_argument("--scale", type=float, help="mm per pixel: adds x_mm, y_mm, u_mm, v_mm")
@@ -110,8 +107,7 @@ def _numbers(text: str, count: int, what: str, kind=float) -> list:
 def _settings(args):
     from ..dic.correlate import CorrelationSettings
 
-    return CorrelationSettings(subset_px=args.subset, step_px=args.step, min_corr=args.min_corr,
-                               interpolation=args.interpolation)
+    return CorrelationSettings(subset_px=args.subset, step_px=args.step, min_corr=args.min_corr)
 
 
 def _scale_m(args) -> float | None:

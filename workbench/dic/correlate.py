@@ -36,7 +36,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record
-from .interpolation import INTERPOLATIONS, BSplineImage, worker_count
+from .interpolation import BSplineImage, worker_count
 
 #: status codes of a grid point, index = code
 STATUS = ("ok", "masked", "textureless", "outside image", "not converged", "low correlation",
@@ -58,7 +58,6 @@ class CorrelationSettings(Record):
     min_corr: float = 0.9          # ZNCC below this: failed
     min_contrast: float = 2.0      # grey-level SD of a subset below this: textureless
     max_seeds: int = 8             # ZNCC seeds tried before giving up on a region
-    interpolation: str = "bspline"  # of the deformed image: "bspline" or "bspline-x4"
 
     def __post_init__(self):
         if self.subset_px < 7 or self.subset_px % 2 == 0:
@@ -67,9 +66,6 @@ class CorrelationSettings(Record):
             raise InputError(f"subset step must be >= 1 px, got {self.step_px}")
         if not 0.0 < self.min_corr < 1.0:
             raise InputError(f"minimum correlation must be between 0 and 1, got {self.min_corr}")
-        if self.interpolation not in INTERPOLATIONS:
-            raise InputError(f"unknown interpolation '{self.interpolation}' "
-                             f"(known: {', '.join(INTERPOLATIONS)})")
 
     @property
     def half(self) -> int:
@@ -184,6 +180,18 @@ def _warp_matrices(p: np.ndarray) -> np.ndarray:
     return w
 
 
+def _inverse_warps(p: np.ndarray) -> np.ndarray:
+    """W(p)^-1 in closed form: [A t; 0 1]^-1 = [A^-1, -A^-1 t; 0 1] with A 2x2."""
+    a, b, c, d = 1 + p[:, 1], p[:, 2], p[:, 4], 1 + p[:, 5]
+    det = a * d - b * c
+    w = np.zeros((len(p), 3, 3))
+    w[:, 0, 0], w[:, 0, 1], w[:, 1, 0], w[:, 1, 1] = d / det, -b / det, -c / det, a / det
+    w[:, 0, 2] = -(w[:, 0, 0] * p[:, 0] + w[:, 0, 1] * p[:, 3])
+    w[:, 1, 2] = -(w[:, 1, 0] * p[:, 0] + w[:, 1, 1] * p[:, 3])
+    w[:, 2, 2] = 1
+    return w
+
+
 def _parameters(w: np.ndarray) -> np.ndarray:
     return np.stack([w[:, 0, 2], w[:, 0, 0] - 1, w[:, 0, 1], w[:, 1, 2], w[:, 1, 0],
                      w[:, 1, 1] - 1], axis=1)
@@ -261,7 +269,7 @@ def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.
         rows[:, 0, 2] += cx_a
         rows[:, 1, 2] += cy_a
         xy = rows @ lattice                                                     # (N, 2, n)
-        g = target.values(xy[:, 0], xy[:, 1], threads=1)  # outside points: mirrored, failed below
+        g = target.values(xy[:, 0], xy[:, 1])  # outside points: mirrored, and failed below
         gd = g - g.mean(axis=1, keepdims=True)
         dg = np.sqrt(np.einsum("ij,ij->i", gd, gd, dtype=np.float64))
         contrast = dg > 1e-6 * df_a
@@ -269,7 +277,7 @@ def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.
         resid = fd_a - ratio[:, None].astype(np.float32) * gd
         b = np.concatenate([(sx_a * resid) @ lin, (sy_a * resid) @ lin], axis=1).astype(np.float64)
         dp = -np.einsum("nij,nj->ni", hinv_a, b)
-        w = np.matmul(w, np.linalg.inv(_warp_matrices(dp)))
+        w = np.matmul(w, _inverse_warps(dp))
         converged = np.sqrt(((dp * scale) ** 2).sum(axis=1)) < settings.tolerance_px
         stop = converged | ~inside | ~contrast
         if it == settings.max_iterations:
@@ -355,30 +363,28 @@ def integer_guess(reference: np.ndarray, deformed: np.ndarray, cx: int, cy: int,
 
 
 def _subset_sd(image: np.ndarray, cx: np.ndarray, cy: np.ndarray, half: int) -> np.ndarray:
-    """Grey-level SD of each subset (integral images); subsets off the image count as flat."""
+    """Grey-level SD of each subset (integral images); subsets off the image are left to IC-GN."""
+    import cv2
+
     height, width = image.shape
     inside = (cx - half >= 0) & (cx + half < width) & (cy - half >= 0) & (cy + half < height)
     sd = np.full(cx.shape, np.inf)
-    im = np.asarray(image, dtype=np.float64)
     n = (2 * half + 1) ** 2
     x0, x1 = cx[inside] - half, cx[inside] + half + 1
     y0, y1 = cy[inside] - half, cy[inside] + half + 1
-    sums = []
-    for values in (im, im * im):
-        integral = np.zeros((height + 1, width + 1))
-        integral[1:, 1:] = values.cumsum(0).cumsum(1)
-        sums.append(integral[y1, x1] - integral[y0, x1] - integral[y1, x0] + integral[y0, x0])
+    sums = [integral[y1, x1] - integral[y0, x1] - integral[y1, x0] + integral[y0, x0]
+            for integral in cv2.integral2(np.asarray(image, dtype=np.float64), sdepth=cv2.CV_64F)]
     sd[inside] = np.sqrt(np.maximum(sums[1] / n - (sums[0] / n) ** 2, 0.0))
     return sd
 
 
-def _seed_order(valid: np.ndarray, pending: np.ndarray) -> list[tuple[int, int]]:
-    """Pending valid points, nearest the centre of the pending region first."""
+def _seed_order(valid: np.ndarray, pending: np.ndarray, limit: int) -> list[tuple[int, int]]:
+    """Up to ``limit`` pending valid points, nearest the centre of the pending region first."""
     rows, cols = np.nonzero(valid & pending)
     if rows.size == 0:
         return []
     d = (rows - rows.mean()) ** 2 + (cols - cols.mean()) ** 2
-    order = np.argsort(d, kind="stable")
+    order = np.argsort(d, kind="stable")[:limit]
     return [(int(rows[i]), int(cols[i])) for i in order]
 
 
@@ -401,7 +407,7 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
 
     rows, cols = valid.shape
     ref_spline = ref_spline or BSplineImage(reference)
-    def_spline = def_spline or BSplineImage(deformed, settings.interpolation)
+    def_spline = def_spline or BSplineImage(deformed)
     n = rows * cols
     p = np.full((n, 6), np.nan)
     corr = np.full(n, np.nan)
@@ -435,7 +441,8 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
     tried = 0
     while pending.any() and tried < settings.max_seeds:
         if not (status == OK).any() or not _frontier(status, pending, rows, cols).any():
-            candidates = seed_list or _seed_order(valid, pending.reshape(rows, cols))
+            candidates = seed_list or _seed_order(valid, pending.reshape(rows, cols),
+                                                  settings.max_seeds)
             seed_list = []
             seeded = False
             for r, c in candidates:

@@ -106,7 +106,7 @@ def _incremental_step(state: _State, k: int, settings, prov) -> Correlation:
     here = np.where(alive[..., None], state.pos, np.stack([state.x, state.y], -1))
     cx, cy = np.rint(here[..., 0]), np.rint(here[..., 1])
     offset_x, offset_y = here[..., 0] - cx, here[..., 1] - cy
-    target = BSplineImage(state.images[k], settings.interpolation)
+    target = BSplineImage(state.images[k])
     p, corr, status, iters = correlate_points(
         state.images[k - 1], state.images[k], cx.astype(np.int64), cy.astype(np.int64), alive,
         settings, initial=state.history[-1] if state.history else None,
