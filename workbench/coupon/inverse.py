@@ -63,6 +63,8 @@ class InverseResult(Record):
     n_simulations: int
     wall_s: float
     synthetic: bool
+    cord_area_m2: float = float("nan")
+    cord_spacing_m: float = float("nan")
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def interval95_Pa(self) -> tuple[float, float]:
@@ -154,6 +156,8 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
         correlation=corr, objective_N2=float(np.sum(out.residual**2)), curve_fits=fits,
         fitted=best, n_simulations=2 * len(cache), wall_s=time.perf_counter() - t0,
         synthetic=any(cv.synthetic for cv in curves),
+        cord_area_m2=models[CALIBRATION[0]].cord.parameters["area_m2"],
+        cord_spacing_m=models[CALIBRATION[0]].cord.parameters["spacing_m"],
         provenance=Provenance(parameters={"fit_ply_thickness": fit_ply_thickness,
                                           "initial_modulus_Pa": initial_modulus_Pa},
                               synthetic=any(cv.synthetic for cv in curves)).merged(
@@ -184,3 +188,23 @@ def read_curves(folder: str | Path) -> list[CouponCurve]:
                                   force_N=np.asarray(test.force_N), synthetic=test.synthetic,
                                   thickness_m=float(test.thickness_m)))
     return curves
+
+
+def predict(models: dict[str, CouponModel], fit: InverseResult,
+            coupons: tuple[str, ...] = ("TC45D", "planar"),
+            progress: bool = False) -> dict[str, CouponResult]:
+    """Virtual tests of the prediction coupons with the fitted cord modulus (section 4.4.3)."""
+    return {c: simulate(models[c].with_changes(ply_thickness_m=fit.ply_thickness_m),
+                        fit.cord_modulus_Pa, progress=progress) for c in coupons if c in models}
+
+
+def read_models(folder: str | Path) -> dict[str, CouponModel]:
+    """Every coupon model (``*.toml`` with a [coupon] table) in a folder, keyed by name."""
+    from .model import read_coupon
+
+    folder = Path(folder)
+    paths = sorted(folder.glob("*.toml"))
+    if not paths:
+        raise InputError("no coupon models (*.toml) in folder", path=folder)
+    models = [read_coupon(p) for p in paths]
+    return {m.name: m for m in models}

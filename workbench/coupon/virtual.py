@@ -47,8 +47,9 @@ def _sensor_name(x_m: float) -> str:
 
 
 def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
-             progress: bool = False) -> CouponResult:
-    """Run the virtual test of ``model`` (cord modulus from its card unless given)."""
+             progress: bool = False, vtu_path=None) -> CouponResult:
+    """Run the virtual test of ``model`` (cord modulus from its card unless given); write the
+    final deformed state to ``vtu_path`` when given."""
     from ..fe.model import FEModel
     from ..fe.solver import Dirichlet, LoadPath
 
@@ -86,6 +87,8 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
         ax_x, ax_e = axis[0], strain[axis[1]].mean(axis=1)
         for x_s in model.sensor_x_m:
             sensors[_sensor_name(x_s)].append(float(np.interp(x_s, ax_x, ax_e)))
+    if vtu_path is not None:
+        fe.write_vtu(path.x, vtu_path)
     centres = mesh.cell_centres_m()[top]
     return CouponResult(
         coupon=model.name, test="uniaxial" if model.shape == "dogbone" else "planar",

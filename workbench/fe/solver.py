@@ -10,10 +10,12 @@ to a requested load factor
 1. predicts with the last tangent: ``dx_f = -K_ff^-1 K_fc du_c`` (the linearised response to the
    boundary increment; writing the new boundary values alone would invert the elements next to
    it), with ``K_fc du_c`` from the stored full tangent;
-2. iterates Newton ``K_ff dx_f = -r_f`` with a backtracking line search on ||r_f|| (a step that
-   inverts an element counts as a failed trial);
-3. on divergence (no convergence in ``max_iterations``, inverted elements) halves the increment,
-   down to ``min_increment``; then raises :class:`~workbench.errors.SolverError` naming the
+2. iterates Newton ``K_ff dx_f = -r_f`` with a backtracking line search, halving the step when
+   it inverts an element or multiplies ||r_f|| by more than ``growth`` (a strict decrease
+   stalls Newton near the coupons' snap-through of the scissoring plies);
+3. on divergence (no convergence in ``max_iterations``, inverted elements) goes back to the
+   last converged state, re-evaluates its tangent and halves the increment, down to
+   ``min_increment``; then raises :class:`~workbench.errors.SolverError` naming the
    step, the load factor and the residual.
 
 Convergence: ||r_u,free|| <= rtol * max(||r_u,fixed||, force_floor_N) and, for the pressure
@@ -65,12 +67,13 @@ class Extra:
 
 @dataclasses.dataclass(frozen=True)
 class NewtonOptions:
-    rtol: float = 1e-7
+    rtol: float = 1e-6
     force_floor_N: float = 1e-6
     max_iterations: int = 12
     line_search_steps: int = 5
     min_increment: float = 1.0 / 1024
     first_increment: float = 1.0            # first trial increment as a fraction of a step
+    growth: float = 4.0                     # line search: accept ||r|| up to growth x before
 
 
 @dataclasses.dataclass(frozen=True)
@@ -257,6 +260,7 @@ class LoadPath:
                 increment = min(2 * increment, target - self.load_factor) or increment
                 continue
             self.x, self.load_factor = saved
+            self._K = None      # the next predictor starts from the converged state's tangent
             increment /= 2
             self.cutbacks += 1
             if increment < self.options.min_increment * max(target, 1e-12):
@@ -306,7 +310,8 @@ class LoadPath:
                 trial[self.free] += alpha * dx
                 try:
                     r_trial = self._residual(trial, lam)
-                    if np.linalg.norm(self._reduce(r_trial[self.free])) <= norm0 or alpha < 0.1:
+                    if np.linalg.norm(self._reduce(r_trial[self.free])) <= o.growth * norm0 \
+                            or alpha < 0.1:
                         break
                 except ValueError as exc:
                     if not _is_inverted(exc):

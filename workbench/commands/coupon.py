@@ -1,0 +1,108 @@
+"""``workbench coupon simulate|invert|plot``: coupon virtual tests and the cord-modulus fit."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..units import parse_quantity
+from . import add_json_flag, emit, table
+
+DEFAULT_MODELS = Path("fe_models/coupons")
+DEFAULT_DATA = Path("lab_data/hoosier_lc0/coupons")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("coupon", help="coupon virtual tests and inverse cord-modulus estimation")
+    s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    a = s.add_parser("simulate", help="virtual tensile / planar test of one coupon model")
+    a.add_argument("model", help="coupon model TOML (fe_models/coupons/tc0d.toml)")
+    a.add_argument("--cord-modulus", help="cord modulus with unit (default: the cord card's)")
+    a.add_argument("--refine", type=float, default=1.0, help="mesh refinement factor")
+    a.add_argument("--vtu", help="write the final deformed state here (ParaView)")
+    add_json_flag(a)
+    a.set_defaults(func=_simulate)
+    a = s.add_parser("invert", help="fit the cord modulus to TC0D + TC90D (eqs. 4.30-4.31)")
+    a.add_argument("--data", default=str(DEFAULT_DATA), help="coupon dataset folder")
+    a.add_argument("--models", default=str(DEFAULT_MODELS), help="coupon model folder")
+    a.add_argument("--fit-ply-thickness", action="store_true", help="fit the ply thickness too")
+    a.add_argument("--initial-modulus", default="2 GPa", help="start value with unit")
+    add_json_flag(a)
+    a.set_defaults(func=_invert)
+    a = s.add_parser("plot", help="plot the dataset's curves (and model curves) to a PNG")
+    a.add_argument("--data", default=str(DEFAULT_DATA), help="coupon dataset folder")
+    a.add_argument("--models", default=str(DEFAULT_MODELS), help="coupon model folder")
+    a.add_argument("--cord-modulus", help="overlay virtual tests at this modulus (with unit)")
+    a.add_argument("--out", default="reports/coupon_curves.png", help="PNG to write")
+    add_json_flag(a)
+    a.set_defaults(func=_plot)
+
+
+def _simulate(args) -> int:
+    from ..coupon.model import read_coupon
+    from ..coupon.virtual import simulate
+
+    model = read_coupon(args.model).refined(args.refine)
+    E = parse_quantity(args.cord_modulus, "pressure") if args.cord_modulus else None
+    result = simulate(model, E, progress=True, vtu_path=args.vtu)
+    out = {"coupon": result.coupon, "test": result.test, "cord_modulus_Pa": result.cord_modulus_Pa,
+           "displacement_m": result.displacement_m, "force_N": result.force_N,
+           "sensor_strain": result.sensor_strain, "n_dofs": result.n_dofs,
+           "wall_s": result.wall_s, "solver": result.solver}
+    return emit(args, out, lambda r: f"{r['coupon']} ({r['test']}), cord modulus "
+                f"{r['cord_modulus_Pa'] / 1e6:.0f} MPa, {r['n_dofs']} DOFs, {r['wall_s']:.1f} s\n"
+                + table([[d * 1e3, f] + [v[i] for v in r["sensor_strain"].values()]
+                         for i, (d, f) in enumerate(zip(r["displacement_m"], r["force_N"]))],
+                        ["displacement_mm", "force_N"] + [f"strain {k}" for k in r["sensor_strain"]]))
+
+
+def _invert(args) -> int:
+    from ..coupon.inverse import fit_cord_modulus, predict, read_curves, read_models
+
+    models = read_models(args.models)
+    curves = read_curves(args.data)
+    fit = fit_cord_modulus(models, curves, parse_quantity(args.initial_modulus, "pressure"),
+                           fit_ply_thickness=args.fit_ply_thickness, progress=True)
+    preds = predict(models, fit, progress=True)
+    out = {"cord_modulus_Pa": {"value": fit.cord_modulus_Pa, "stderr": fit.cord_modulus_stderr_Pa,
+                               "interval95": list(fit.interval95_Pa())},
+           "ply_thickness_m": {"value": fit.ply_thickness_m, "stderr": fit.ply_thickness_stderr_m},
+           "correlation": fit.correlation, "objective": fit.objective_N2,
+           "curve_fits": fit.curve_fits, "synthetic": fit.synthetic,
+           "n_simulations": fit.n_simulations, "wall_s": fit.wall_s,
+           "predictions": {}}
+    for name, res in preds.items():
+        key = "extension_m" if res.test == "planar" else "displacement_m"
+        out["predictions"][name] = {key: res.displacement_m, "force_N": res.force_N,
+                                    "sensor_strain": res.sensor_strain}
+
+    def text(r):
+        lines = [f"cord modulus {r['cord_modulus_Pa']['value'] / 1e6:.1f} +/- "
+                 f"{r['cord_modulus_Pa']['stderr'] / 1e6:.1f} MPa (1 SE)"
+                 + ("   [synthetic data]" if r["synthetic"] else ""),
+                 f"objective (eq. 4.30) {r['objective']:.4g} N^2, {r['n_simulations']} virtual "
+                 f"tests, {r['wall_s']:.0f} s"]
+        lines.append(table([[c.coupon, c.specimen, c.residual_mean_N, c.residual_sd_N, c.n_points]
+                            for c in r["curve_fits"]],
+                           ["coupon", "specimen", "MR_N", "STD_N", "points"]))
+        for name, p in r["predictions"].items():
+            lines.append(f"prediction {name}: force at max displacement {p['force_N'][-1]:.2f} N")
+        return "\n".join(lines)
+
+    return emit(args, out, text)
+
+
+def _plot(args) -> int:
+    from ..coupon.inverse import read_curves, read_models
+    from ..coupon.virtual import simulate
+    from ..report.coupon import plot_curves
+
+    curves = read_curves(args.data)
+    sims = {}
+    if args.cord_modulus:
+        E = parse_quantity(args.cord_modulus, "pressure")
+        models = read_models(args.models)
+        sims = {c: simulate(m, E, progress=True) for c, m in models.items()
+                if any(cv.coupon == c for cv in curves)}
+    path = plot_curves(curves, sims, args.out)
+    return emit(args, {"figure": str(path), "curves": len(curves)},
+                f"wrote {path} ({len(curves)} curves)")
