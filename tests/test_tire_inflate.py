@@ -1,0 +1,69 @@
+"""Inflation of the Hoosier LC0 model against netting (PHB) theory (section 5.1).
+
+The axisymmetric wedge at 10 psi: the inflated carcass mid-surface lies within 2 % of the PHB
+contour on the tread and sidewall (the study: 1.4 %), the crown grows outward by a fraction of a
+millimetre to a few millimetres, and the result gives the issue's JSON. Heavy: the 3D ring's
+inflation equals the wedge's, and the shape hardly depends on the pressure (section 5.1).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from workbench.errors import SolverError
+from workbench.fe.solver import NewtonOptions
+from workbench.tire.virtual import PSI_PA, inflate
+
+MODEL = "fe_models/hoosier_lc0"
+
+
+@pytest.fixture(scope="module")
+def wedge_10psi(tmp_path_factory):
+    return inflate(MODEL, 10 * PSI_PA, kind="wedge", out_dir=tmp_path_factory.mktemp("inflate"))
+
+
+def test_wedge_midsurface_matches_phb(wedge_10psi):
+    r = wedge_10psi
+    assert r.phb_max_rel_diff < 0.02
+    assert r.compared.sum() >= 15 and not r.compared[-1]        # bead excluded
+    growth = r.r_m[0] - r.r0_m[0]
+    assert 1e-4 < growth < 5e-3
+    assert r.r_w_m < r.r_c_m
+    assert all(f.endswith((".vtu", ".png")) for f in r.files) and len(r.files) == 2
+
+
+def test_inflate_summary_is_the_issue_json(wedge_10psi):
+    s = json.loads(json.dumps(wedge_10psi.summary()))
+    assert set(s) == {"pressure_Pa", "midsurface", "phb_max_rel_diff"}
+    assert set(s["midsurface"]) == {"r_m", "z_m"}
+    assert s["pressure_Pa"] == pytest.approx(68947.57, rel=1e-6)
+    assert len(s["midsurface"]["r_m"]) == len(s["midsurface"]["z_m"]) > 20
+    assert s["midsurface"]["z_m"][0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_unconverged_inflation_raises_and_writes_nothing(tmp_path):
+    with pytest.raises(SolverError, match=r"inflate: .*pressure .* Pa.*residual"):
+        inflate(MODEL, 10 * PSI_PA, kind="wedge", steps=1, out_dir=tmp_path,
+                options=NewtonOptions(max_iterations=1, min_increment=0.5))
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.heavy
+def test_3d_inflation_equals_wedge(wedge_10psi):
+    ring = inflate(MODEL, 10 * PSI_PA, kind="3d", mesh_overrides={
+        "contact_half_angle_rad": np.radians(20), "contact_element_angle_rad": np.radians(5),
+        "coarse_element_angle_rad": np.radians(30)})
+    growth = np.abs(wedge_10psi.r_m - wedge_10psi.r0_m).max()
+    assert np.abs(ring.r_m - wedge_10psi.r_m).max() < 0.02 * growth + 2e-5
+    assert np.abs(ring.z_m - wedge_10psi.z_m).max() < 0.02 * growth + 2e-5
+    assert ring.phb_max_rel_diff == pytest.approx(wedge_10psi.phb_max_rel_diff, abs=0.002)
+
+
+@pytest.mark.heavy
+def test_shape_hardly_depends_on_pressure(wedge_10psi):
+    low = inflate(MODEL, 8 * PSI_PA, kind="wedge")
+    high = inflate(MODEL, 12 * PSI_PA, kind="wedge")
+    span = wedge_10psi.r_m[0] - wedge_10psi.r_m[-1]
+    assert np.abs(high.r_m - low.r_m).max() < 0.02 * span
+    assert max(low.phb_max_rel_diff, high.phb_max_rel_diff) < 0.02
