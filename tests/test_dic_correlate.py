@@ -96,8 +96,10 @@ def test_mask_roi_and_bad_inputs(reference):
     grid = make_grid(reference.shape, settings, roi_px=(20, 20, 236, 236), mask=mask)
     assert grid.x_px[0] == 35 and grid.y_px[0] == 35
     assert not grid.valid[0, 0] and grid.valid[3, 3]
-    corr = correlate(reference, reference, grid, settings)
+    # a seed on the masked border is skipped for the default ones, not a silent failure
+    corr = correlate(reference, reference, grid, settings, seeds_px=[(30.0, 30.0)])
     assert (corr.status[~grid.valid] == MASKED).all()
+    assert (corr.status[grid.valid] == OK).all()
     assert np.allclose(corr.u_px[grid.valid], 0, atol=1e-3)
     with pytest.raises(InputError, match="not inside the 256x256 image"):
         make_grid(reference.shape, settings, roi_px=(0, 0, 300, 100))

@@ -33,7 +33,10 @@ def field_from_correlation(corr: Correlation, strain_window: int = 15,
     grads = plane_fit_gradients(corr.u_px, corr.v_px, corr.settings.step_px, strain_window)
     exx, eyy, exy = strain_tensor(grads, measure)
     failed = np.asarray(corr.status) != 0
-    nan = lambda a: np.where(failed, np.nan, a).ravel()  # noqa: E731
+
+    def nan(a):
+        return np.where(failed, np.nan, a).ravel()
+
     params = dict(corr.provenance.parameters, strain_window=strain_window, strain_measure=measure,
                   scale_m_per_px=scale_m_per_px)
     field = DICField(exx=nan(exx), eyy=nan(eyy), exy=nan(exy), corr=np.asarray(corr.corr).ravel(),

@@ -441,8 +441,8 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
     tried = 0
     while pending.any() and tried < settings.max_seeds:
         if not (status == OK).any() or not _frontier(status, pending, rows, cols).any():
-            candidates = seed_list or _seed_order(valid, pending.reshape(rows, cols),
-                                                  settings.max_seeds)
+            candidates = seed_list + _seed_order(valid, pending.reshape(rows, cols),
+                                                 settings.max_seeds)
             seed_list = []
             seeded = False
             for r, c in candidates:

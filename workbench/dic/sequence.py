@@ -35,7 +35,10 @@ def track_sequence(images: list[np.ndarray], settings: CorrelationSettings = Cor
                    roi_px: tuple[int, int, int, int] | None = None, mask: np.ndarray | None = None,
                    scale_m_per_px: float | None = None,
                    provenance: Provenance | None = None, progress: bool = False) -> list[DICField]:
-    """Fields of frames 1..n-1 relative to frame 0, on frame 0's subset grid."""
+    """Fields of frames 1..n-1 relative to frame 0, on frame 0's subset grid.
+
+    ``roi_px`` and ``mask`` are those of frame 0 (the material points); later frames need none.
+    """
     from tqdm import tqdm
 
     from ..errors import InputError
@@ -76,6 +79,12 @@ class _State:
     images: list
     reference: BSplineImage
     history: list = dataclasses.field(default_factory=list)   # shapes p of earlier frames
+    # incremental reference only:
+    pos: np.ndarray | None = None      # current positions (rows x cols x 2), NaN once lost
+    grad: np.ndarray | None = None     # total displacement gradient (rows x cols x 2 x 2)
+    alive: np.ndarray | None = None    # points still tracked
+    lost: np.ndarray | None = None     # status a lost point failed with
+    spline: BSplineImage | None = None  # the previous frame, the reference of the next
 
 
 def _guess(history: list[np.ndarray]) -> np.ndarray | None:
@@ -96,7 +105,7 @@ def _total_step(state: _State, k: int, settings, prov) -> Correlation:
 
 
 def _incremental_step(state: _State, k: int, settings, prov) -> Correlation:
-    if k == 1:
+    if state.pos is None:
         state.pos = np.stack([state.x, state.y], -1).astype(float)
         state.grad = np.zeros(state.x.shape + (2, 2))   # total displacement gradient
         state.alive = state.valid.copy()
