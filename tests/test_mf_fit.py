@@ -53,7 +53,7 @@ def test_usual_order_and_data_driven_stages(fitted):
     names = [(s.force, s.stage) for s in fit.stages]
     assert names == [("fy", "shape"), ("fy", "load"), ("fy", "camber"), ("fy", "camber x load"),
                      ("fy", "pressure"), ("fy", "all"), ("mz", "shape"), ("mz", "load"),
-                     ("mz", "camber"), ("mz", "pressure"), ("mz", "all"),
+                     ("mz", "camber"), ("mz", "camber x load"), ("mz", "pressure"), ("mz", "all"),
                      ("fx", "shape"), ("fx", "load"), ("fx", "all")]   # one pressure, IA in Fx data
     fx_all = fit.stages[-1]
     assert "PPX1" not in fx_all.varied and "PKX3" not in fx_all.varied   # 1 pressure, 2 loads
@@ -89,3 +89,27 @@ def test_model_curve_on_the_machines_slip_ratio(fitted):
         assert c.sx_per_sr == pytest.approx((0.2286 - c.load_N / 3e5) / (0.2286 - c.load_N / 1e5), rel=1e-3)
         with pytest.raises(InputError, match="sx_per_sr"):
             model_curve(fit.parameters, dd["mean"])
+
+
+@pytest.mark.heavy
+def test_full_ttc_matrix(tmp_path):
+    """A Round-style cornering matrix (4 pressures x 5 loads x 3 IA = 60 conditions): every
+    dependence of the staged fit is exercised and the truth is met within 2 % (about 30 s)."""
+    from workbench.validation.flat_track import analyse_files
+
+    spec = SyntheticRunSpec(pressures_Pa=tuple(p * PSI for p in (8, 10, 12, 14)),
+                            loads_N=(222.0, 445.0, 667.0, 890.0, 1112.0), ia_deg=(0.0, 2.0, 4.0), seed=5)
+    gen = generate_run(spec)
+    ft = analyse_files([write_dat(gen, tmp_path / "matrix.dat", "SI")], fnomin_N=800.0, nompres_Pa=10 * PSI)
+    assert len(ft.runs[0].segmentation.conditions) == 60
+    stages = {(s.force, s.stage) for s in ft.fit.stages}
+    assert {("fy", "pressure squared"), ("mz", "load squared"), ("mz", "camber x load")} <= stages
+    truth, got = gen.tire.values(), ft.fit.parameters.values()
+    for c in ft.runs[0].fit_curves:
+        x = np.linspace(c.slip.min(), c.slip.max(), 201)
+        args = (c.load_N, x, c.ia_deg, c.pressure_Pa)
+        assert _rms_rel(sae_fy(got, 61, *args), sae_fy(truth, 61, *args)) < 0.02
+        assert _rms_rel(sae_mz(got, 61, *args), sae_mz(truth, 61, *args)) < 0.02
+    assert ft.fit.admissible
+    assert ft.unloaded_radius_m == pytest.approx(0.2286, rel=1e-3)
+    assert ft.vertical_stiffness_N_per_m == pytest.approx(1e5, rel=0.01)

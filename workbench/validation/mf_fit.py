@@ -49,11 +49,15 @@ STAGES: dict[str, dict[int, list[tuple[str, tuple[str, ...], str | None, int]]]]
     "mz": {
         61: [("shape", ("QBZ1", "QCZ1", "QDZ1", "QEZ1", "QEZ4", "QHZ1", "QDZ6"), None, 1),
              ("load", ("QBZ2", "QDZ2", "QEZ2", "QHZ2", "QDZ7"), "load", 2),
+             ("load squared", ("QBZ3", "QEZ3"), "load", 3),
              ("camber", ("QBZ4", "QDZ3", "QDZ8", "QHZ3"), "ia", 2),
+             ("camber x load", ("QDZ9", "QHZ4"), "ia+load", 2),
              ("pressure", ("PPZ1", "PPZ2"), "pressure", 2)],
         52: [("shape", ("QBZ1", "QCZ1", "QDZ1", "QEZ1", "QEZ4", "QHZ1", "QDZ6"), None, 1),
              ("load", ("QBZ2", "QDZ2", "QEZ2", "QHZ2", "QDZ7"), "load", 2),
-             ("camber", ("QBZ4", "QDZ3", "QDZ8", "QHZ3"), "ia", 2)]},
+             ("load squared", ("QBZ3", "QEZ3"), "load", 3),
+             ("camber", ("QBZ4", "QDZ3", "QDZ8", "QHZ3"), "ia", 2),
+             ("camber x load", ("QDZ9", "QHZ4"), "ia+load", 2)]},
     "fx": {
         61: [("shape", ("PCX1", "PDX1", "PEX1", "PEX4", "PKX1", "PHX1", "PVX1"), None, 1),
              ("load", ("PDX2", "PEX2", "PKX2", "PHX2", "PVX2"), "load", 2),
