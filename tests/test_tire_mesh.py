@@ -135,3 +135,15 @@ def test_vtu_and_fe_hand_over(meshes, tmp_path):
     assert n_host == sum(len(h.cells) for h in wedge.rebar)
     for name, region, card, thickness, dirs in plies:
         assert "/" in region and len(fe.region_cells(region)) == len(dirs)
+
+
+def test_fe_body(meshes):
+    section, _, _, wedge, _ = meshes
+    body = wedge.to_fe_body(section)
+    assert set(body.materials) == set(body.mesh.region_names)
+    assert body.materials["bead_coil"].parameters["E"] == 2e11
+    assert body.materials["tread/carcass"].model == "yeoh"
+    ply = body.plies[0]
+    # k = E A / (s t): 3415 MPa x 0.2826 mm^2 / (0.838 mm x 1.3 mm)
+    assert ply.stiffness_Pa == pytest.approx(3415e6 * 0.2826e-6 / (0.838e-3 * 1.3e-3))
+    assert len(body.plies) == 16

@@ -28,7 +28,8 @@ each belongs to.
 Rebar (:class:`RebarHosts`): per layer the host cells, the cord direction per cell (2D:
 (d_r, d_z, d_theta); 3D: Cartesian at the cell's mid angle), the layer thickness and its card.
 The FE layer's ``RebarPly`` takes a region and per-cell directions: :meth:`RevolvedMesh.to_fe`
-splits each region's host cells into regions ``<region>/<band>`` and returns the plies' data.
+splits each region's host cells into regions ``<region>/<band>`` and returns the plies' data;
+:meth:`RevolvedMesh.to_fe_body` builds the ``workbench.fe.model.Body`` (cards per region, plies).
 """
 
 from __future__ import annotations
@@ -383,6 +384,18 @@ class RevolvedMesh:
                     dirs = h.directions[np.searchsorted(h.cells, cells)]
                     plies.append((h.name, name, h.card_path, h.thickness_m, dirs))
         return mesh, {n: n.split("/")[0] for n in names}, plies
+
+    def to_fe_body(self, section: TireSection):
+        """A ``workbench.fe.model.Body``: the split mesh of :meth:`to_fe`, each region's card
+        from ``tire.toml`` and one ``RebarPly`` per (layer, host region) with the cord card."""
+        from ..fe.model import Body, RebarPly
+        from ..materials.card import read_card
+
+        mesh, base, plies = self.to_fe()
+        cards = {r: section.card(r) for r in set(base.values())}
+        rebar = tuple(RebarPly(region=region, card=read_card(card), thickness_m=t, directions=d)
+                      for _name, region, card, t, d in plies)
+        return Body(mesh=mesh, materials={n: cards[b] for n, b in base.items()}, plies=rebar)
 
     def write_vtu(self, path: str | Path) -> Path:
         import meshio

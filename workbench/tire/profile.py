@@ -202,6 +202,15 @@ def _chord_parameters(pts: np.ndarray) -> np.ndarray:
 
 
 def fit_profile(samples: ProfileSamples) -> Profile:
+    """Least-squares fit of the profile chains (see :func:`_fit_profile`), on one BLAS thread:
+    the matrices are small, and threaded BLAS on a shared 2-core machine is 50x slower here."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _fit_profile(samples)
+
+
+def _fit_profile(samples: ProfileSamples) -> Profile:
     """Least-squares control points of the outer and inner chains (section 4.2).
 
     Unknowns are the control points; the constraints are built into the unknowns, so they hold
