@@ -78,14 +78,6 @@ class BSplineImage:
         return self._gradients
 
 
-def _bspline_weights(t):
-    """The four cubic B-spline weights of the knots at offsets -1, 0, 1, 2 for position t."""
-    t2 = t * t
-    t3 = t2 * t
-    return ((1 - t) ** 3 / 6, (3 * t3 - 6 * t2 + 4) / 6, (-3 * t3 + 3 * t2 + 3 * t + 1) / 6,
-            t3 / 6)
-
-
 def _remap(samples: np.ndarray, mx: np.ndarray, my: np.ndarray) -> np.ndarray:
     """Bilinear interpolation of an image at float32 maps: exact in OpenCV 5 (no 1/32 grid)."""
     import cv2
@@ -102,10 +94,15 @@ def _bspline_by_bilinear(coeffs: np.ndarray, mx: np.ndarray, my: np.ndarray) -> 
     the tensor product, four bilinear lookups, each exact in ``cv2.remap``.
     """
     def split(v):
+        # w_-1 = (1-t)^3/6, w_0 = 2/3 - t^2 + t^3/2, w_2 = t^3/6; the weights sum to one
         i = np.floor(v)
-        w = _bspline_weights(v - i)
-        g0, g1 = w[0] + w[1], w[2] + w[3]
-        return g0, g1, i - 1 + w[1] / g0, i + 1 + w[3] / g1
+        t = v - i
+        t2 = t * t
+        s = 1 - t
+        w0 = 2.0 / 3.0 - t2 + 0.5 * t2 * t
+        g0 = s * s * s / 6 + w0
+        g1 = 1 - g0
+        return g0, g1, i - 1 + w0 / g0, i + 1 + t2 * t / (6 * g1)
 
     gx0, gx1, hx0, hx1 = split(mx)
     gy0, gy1, hy0, hy1 = split(my)
