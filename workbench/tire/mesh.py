@@ -101,8 +101,30 @@ class RebarHosts:
     card_path: str
 
 
+class _Cells:
+    """Sizes and VTU cell data shared by the section and revolved meshes."""
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.nodes_m)
+
+    @property
+    def n_cells(self) -> int:
+        return len(self.cells)
+
+    def _vtu_data(self) -> tuple[dict, dict]:
+        """Cell data (region, cord direction of each rebar layer, zero off its hosts) and point
+        data (a 0/1 flag per node set)."""
+        cd = {"region": [self.cell_region.astype(np.int32)]}
+        for h in self.rebar:
+            d = np.zeros((self.n_cells, 3))
+            d[h.cells] = h.directions
+            cd[f"cord_{h.name}"] = [d]
+        return cd, _flags(self.node_sets, self.n_nodes)
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
-class SectionMesh:
+class SectionMesh(_Cells):
     """Quadrilateral cross-section mesh (see the module docstring)."""
 
     nodes_m: np.ndarray              # (n, 2): r, z
@@ -115,14 +137,6 @@ class SectionMesh:
     face_cells: dict[str, np.ndarray]    # (k,) the cell of each face
     rebar: tuple[RebarHosts, ...]
     region_names: tuple[str, ...] = REGIONS
-
-    @property
-    def n_nodes(self) -> int:
-        return len(self.nodes_m)
-
-    @property
-    def n_cells(self) -> int:
-        return len(self.cells)
 
     def corner_jacobians(self) -> np.ndarray:
         """det J of the bilinear map at each cell's four corners: (m, 4)."""
@@ -150,13 +164,9 @@ class SectionMesh:
         import meshio
 
         pts = np.column_stack([self.nodes_m, np.zeros(self.n_nodes)])
-        cd = {"region": [self.cell_region.astype(np.int32)], "band": [self.cell_band.astype(np.int32)]}
-        for h in self.rebar:
-            d = np.zeros((self.n_cells, 3))
-            d[h.cells] = h.directions
-            cd[f"cord_{h.name}"] = [d]
-        return _write(meshio.Mesh(pts, [("quad", self.cells)], cell_data=cd,
-                                  point_data=_flags(self.node_sets, self.n_nodes)), path)
+        cd, pd = self._vtu_data()
+        cd["band"] = [self.cell_band.astype(np.int32)]
+        return _write(meshio.Mesh(pts, [("quad", self.cells)], cell_data=cd, point_data=pd), path)
 
 
 def _flags(node_sets, n):
@@ -294,7 +304,7 @@ def ring_angles(spec: MeshSpec) -> np.ndarray:
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class RevolvedMesh:
+class RevolvedMesh(_Cells):
     """Hexahedral mesh revolved from a :class:`SectionMesh` (see the module docstring)."""
 
     section: SectionMesh
@@ -313,14 +323,6 @@ class RevolvedMesh:
     face_cells: dict[str, np.ndarray]
     rebar: tuple[RebarHosts, ...]
     region_names: tuple[str, ...] = REGIONS
-
-    @property
-    def n_nodes(self) -> int:
-        return len(self.nodes_m)
-
-    @property
-    def n_cells(self) -> int:
-        return len(self.cells)
 
     def node(self, section_node, position) -> np.ndarray:
         return np.asarray(position) * self.section.n_nodes + np.asarray(section_node)
@@ -400,12 +402,7 @@ class RevolvedMesh:
     def write_vtu(self, path: str | Path) -> Path:
         import meshio
 
-        cd = {"region": [self.cell_region.astype(np.int32)]}
-        for h in self.rebar:
-            d = np.zeros((self.n_cells, 3))
-            d[h.cells] = h.directions
-            cd[f"cord_{h.name}"] = [d]
-        pd = _flags(self.node_sets, self.n_nodes)
+        cd, pd = self._vtu_data()
         pd["ring"] = self.node_ring.astype(np.int32)
         pd["upstream"] = self.upstream_node.astype(np.int32)
         return _write(meshio.Mesh(self.nodes_m, [("hexahedron", self.cells)], cell_data=cd,
