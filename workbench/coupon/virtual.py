@@ -22,6 +22,10 @@ import numpy as np
 from ..records import Provenance, Record
 from .model import CouponModel, build_body
 
+#: Newton tolerance of the virtual tests: force residual 1e-5 of the grip reaction, far below
+#: any load cell's noise
+RTOL = 1e-5
+
 
 @dataclasses.dataclass(frozen=True)
 class CouponResult(Record):
@@ -51,7 +55,9 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
     """Run the virtual test of ``model`` (cord modulus from its card unless given); write the
     final deformed state to ``vtu_path`` when given."""
     from ..fe.model import FEModel
-    from ..fe.solver import Dirichlet, LoadPath
+    from ..fe.solver import Dirichlet, LoadPath, NewtonOptions
+
+    NEWTON = NewtonOptions(rtol=RTOL)
 
     t0 = time.perf_counter()
     if cord_modulus_Pa is not None:
@@ -65,7 +71,7 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
     bcs += [Dirichlet(moving, 0, model.max_displacement_m), Dirichlet(moving, 1),
             Dirichlet(moving, 2)]
     volume = float(model.thickness_m * model.gauge_width_m * model.grip_separation_m)
-    path = LoadPath(fe, bcs, volume_m3=volume, n_u=fe.n_u)
+    path = LoadPath(fe, bcs, volume_m3=volume, n_u=fe.n_u, options=NEWTON)
     grip = fe.dof(moving, 0)
     top = _top_cells(mesh)
     axis = _axis_cells(mesh, top)

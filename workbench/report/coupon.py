@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from . import Figure, Section, escape, html_table
 
 #: the study's table 4.2 (in^2, in, psi) in SI

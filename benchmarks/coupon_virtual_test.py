@@ -1,0 +1,33 @@
+"""One coupon virtual test at about 20 k DOFs: DOFs, Newton iterations, time per iteration split
+into assembly (residual + tangent) and linear solve (pardiso), wall time. Target: < 20 s.
+
+    .venv/bin/python benchmarks/coupon_virtual_test.py [REFINE]
+"""
+
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from workbench.coupon.model import read_coupon  # noqa: E402
+from workbench.coupon.virtual import simulate  # noqa: E402
+
+
+def main(refine: float = 2.2) -> None:
+    for name in ("tc90d", "tc0d"):
+        model = read_coupon(ROOT / "fe_models" / "coupons" / f"{name}.toml").refined(refine)
+        t0 = time.perf_counter()
+        result = simulate(model)
+        wall = time.perf_counter() - t0
+        s = result.solver
+        print(f"{result.coupon}: {s['n_dofs']} DOFs, {model.n_steps} load steps, "
+              f"{s['newton_iterations']} Newton iterations ({s['cutbacks']} cut-backs), "
+              f"assembly {s['assembly_s_per_iteration']:.3f} s/it, "
+              f"linear solve {s['solve_s_per_iteration']:.3f} s/it, wall {wall:.1f} s, "
+              f"load at {result.displacement_m[-1] * 1e3:.1f} mm: {result.force_N[-1]:.2f} N")
+
+
+if __name__ == "__main__":
+    main(float(sys.argv[1]) if len(sys.argv) > 1 else 2.2)

@@ -1,0 +1,61 @@
+"""Inverse cord-modulus estimation on synthetic curves (heavy: about 15 virtual tests).
+
+Truth: the study's cord modulus (3415 MPa). The test curves are virtual tests at the truth on a
+coarse mesh with seeded load noise; the fit must recover E within 2 % at 1 % noise, and with
+5 % noise the truth must lie inside the reported 95 % interval. The analytic dL/dE of the
+virtual test must agree with a finite difference.
+"""
+
+import numpy as np
+import pytest
+
+from workbench.coupon.inverse import CouponCurve, fit_cord_modulus, model_force
+from workbench.coupon.model import read_coupon
+from workbench.coupon.virtual import simulate
+
+pytestmark = pytest.mark.heavy
+REFINE = 0.5
+TRUTH = 3.415e9
+
+
+@pytest.fixture(scope="module")
+def setup():
+    models = {c: read_coupon(f"fe_models/coupons/{f}.toml").refined(REFINE)
+              for c, f in (("TC0D", "tc0d"), ("TC90D", "tc90d"))}
+    truth = {c: simulate(m) for c, m in models.items()}
+    return models, truth
+
+
+def _curves(truth, noise, seed):
+    rng = np.random.default_rng(seed)
+    out = []
+    for c, res in truth.items():
+        d = np.linspace(0, res.displacement_m[-1], 81)
+        f = model_force(res, d)
+        for k in range(3):
+            out.append(CouponCurve(c, f"{c}-{k + 1}", d, f + rng.normal(0, noise * np.abs(f) + 0.02),
+                                   synthetic=True))
+    return out
+
+
+def test_force_sensitivity_matches_finite_difference(setup):
+    models, truth = setup
+    res = truth["TC90D"]
+    other = simulate(models["TC90D"], TRUTH * 1.02)
+    fd = (other.force_N - res.force_N) / (0.02 * TRUTH)
+    assert np.allclose(res.dforce_dmodulus_N_per_Pa[1:], fd[1:], rtol=0.03)
+
+
+def test_modulus_recovered_within_2_percent(setup):
+    models, truth = setup
+    fit = fit_cord_modulus(models, _curves(truth, 0.01, seed=7))
+    assert abs(fit.cord_modulus_Pa / TRUTH - 1) < 0.02
+    assert 0 < fit.cord_modulus_stderr_Pa < 0.02 * TRUTH
+    assert len(fit.curve_fits) == 6
+
+
+def test_truth_inside_95_percent_interval_at_5_percent_noise(setup):
+    models, truth = setup
+    fit = fit_cord_modulus(models, _curves(truth, 0.05, seed=11))
+    lo, hi = fit.interval95_Pa()
+    assert lo < TRUTH < hi
