@@ -7,7 +7,8 @@ from workbench.dic.analysis import analyse_pair
 from workbench.dic.correlate import (MASKED, OK, TEXTURELESS, CorrelationSettings, correlate,
                                      make_grid)
 from workbench.dic.interpolation import BSplineImage
-from workbench.dic.speckle import AffineMotion, SpecklePattern
+from workbench.dic.speckle import AffineMotion, ShearWave, SpecklePattern
+from workbench.dic.strain import plane_fit_gradients, strain_tensor
 from workbench.errors import InputError
 
 SIZE = 256
@@ -72,6 +73,28 @@ def test_homogeneous_strain_errors(pattern, reference, gradient, name):
         values = measured[np.isfinite(measured)]
         assert abs(values.mean() - true) <= 100e-6, name     # mean error <= 100 microstrain
         assert values.std() <= 300e-6, name                  # SD <= 300 microstrain
+
+
+def test_heterogeneous_shear_wave(pattern, reference):
+    """exy = (A k / 2) cos(k y) across the image: the profile, not just a mean.
+
+    Against the same plane fits applied to the exact displacements, the only smoothing left
+    is the subset's: a first-order shape function reads the subset mean of the wave,
+    sin(k h) / (k h) = 0.978 of it for h = 15 px, k = 2 pi / 256 px.
+    """
+    wave = ShearWave(amplitude_px=1.0, wavelength_px=256.0)
+    deformed = pattern.render(wave, 1.0, noise_seed=500)
+    corr, field = analyse_pair(reference, deformed, CorrelationSettings(31, 8), strain_window=7)
+    u, v = wave.displacement(corr.x_px, corr.y_px)
+    u, v = np.where(corr.failed, np.nan, u), np.where(corr.failed, np.nan, v)
+    exact = strain_tensor(plane_fit_gradients(u, v, 8.0, 7))[2].ravel()
+    ok = np.isfinite(field.exy) & np.isfinite(exact)
+    assert ok.sum() > 600
+    gain = (field.exy[ok] @ exact[ok]) / (exact[ok] @ exact[ok])
+    kh = 2 * np.pi / 256.0 * 15
+    assert abs(gain - np.sin(kh) / kh) < 0.005
+    assert np.abs(field.exy[ok] - gain * exact[ok]).max() < 300e-6
+    assert abs(field.exx[ok].mean()) < 100e-6
 
 
 def test_textureless_region_is_flagged_not_guessed(pattern, reference):

@@ -58,6 +58,32 @@ class AffineMotion(Record):
 
 
 @dataclasses.dataclass(frozen=True)
+class ShearWave(Record):
+    """A heterogeneous shear field: u(X, Y) = A sin(2 pi Y / L), v = 0.
+
+    ``du/dy = A k cos(k Y)`` with ``k = 2 pi / L``; Green-Lagrange ``Exx = 0``,
+    ``Eyy = (du/dy)^2 / 2``, ``Exy = (du/dy) / 2``: shear strain varying across the image.
+    """
+
+    amplitude_px: float
+    wavelength_px: float
+
+    def displacement(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        k = 2 * math.pi / self.wavelength_px
+        return self.amplitude_px * np.sin(k * y), np.zeros_like(y)
+
+    def inverse(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Exact: v = 0 keeps Y = y, then X = x - u(Y)."""
+        return x - self.displacement(x, y)[0], y
+
+    def green_lagrange(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(Exx, Eyy, Exy) at reference points."""
+        k = 2 * math.pi / self.wavelength_px
+        uy = self.amplitude_px * k * np.cos(k * np.asarray(y, dtype=float))
+        return np.zeros_like(uy), 0.5 * uy * uy, 0.5 * uy
+
+
+@dataclasses.dataclass(frozen=True)
 class SpecklePattern(Record):
     """The dots of one pattern, drawn once and shared by every frame rendered from it."""
 
@@ -108,7 +134,7 @@ class SpecklePattern(Record):
         lo, hi = self.grey_levels
         return lo + (hi - lo) * (1.0 - np.exp(-total))
 
-    def render(self, motion: AffineMotion | None = None, noise_sd: float = 0.0,
+    def render(self, motion: AffineMotion | ShearWave | None = None, noise_sd: float = 0.0,
                noise_seed: int = 0) -> np.ndarray:
         """The 8-bit image of the pattern displaced by ``motion`` (None: the reference).
 
