@@ -91,10 +91,9 @@ def test_model_curve_on_the_machines_slip_ratio(fitted):
             model_curve(fit.parameters, dd["mean"])
 
 
-@pytest.mark.heavy
 def test_full_ttc_matrix(tmp_path):
     """A Round-style cornering matrix (4 pressures x 5 loads x 3 IA = 60 conditions): every
-    dependence of the staged fit is exercised and the truth is met within 2 % (about 30 s)."""
+    dependence of the staged fit is exercised and the truth is met within 2 % (about 8 s)."""
     from workbench.validation.flat_track import analyse_files
 
     spec = SyntheticRunSpec(pressures_Pa=tuple(p * PSI for p in (8, 10, 12, 14)),

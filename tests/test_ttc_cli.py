@@ -103,9 +103,9 @@ def test_plot_and_compare(files, fitted, capsys, tmp_path):
     if not tir.exists():        # test_fit_writes_tir not run first (-k selection)
         assert main(fitted[0]) == 0
         capsys.readouterr()
-    r = _json(capsys, ["ttc", "plot", str(corner), "--out", str(tmp_path), "--tir", str(tir), "--json"])
+    r = _json(capsys, ["ttc", "plot", str(drive), "--out", str(tmp_path), "--tir", str(tir), "--json"])
     paths = [tmp_path / f["path"] for f in r["figures"]]
-    assert len(paths) == 9 and all(p.stat().st_size > 10_000 for p in paths)
+    assert len(paths) == 1 + 2 and all(p.stat().st_size > 10_000 for p in paths)   # raw + 2 loads
     assert all("SYNTHETIC" in f["caption"] for f in r["figures"])
     r = _json(capsys, ["ttc", "compare", str(corner), str(corner), "--json"])
     assert len(r["comparisons"]) == 8

@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import sys
+import types
 from typing import Callable, Sequence
 
 import numpy as np
@@ -172,7 +173,16 @@ def start_parameters(curves: Sequence[SlipSweep], fittyp: int = 61, fnomin_N: fl
 def fit_magic_formula(curves: Sequence[SlipSweep], start: MFParameters | None = None,
                       fittyp: int = 61, progress: bool = False, **start_kw) -> MFFit:
     """Fit MF pure-slip coefficients to ``curves`` (see the module docstring); ``progress``
-    shows the stages on stderr (tqdm)."""
+    shows the stages on stderr (tqdm). BLAS runs single-threaded here: the Jacobians are a few
+    hundred by a few tens, where threads cost more than they give (20 ms against 1.4 ms per SVD
+    measured on this 2-core machine under load)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _fit(curves, start, fittyp, progress, **start_kw)
+
+
+def _fit(curves, start, fittyp, progress, **start_kw) -> MFFit:
     import lmfit
     from tqdm import tqdm
 
@@ -243,7 +253,12 @@ def _fit_stage(lmfit, params: MFParameters, force: str, data: list[SlipSweep], f
                rng: OperatingRange, checks: tuple[str, ...]):
     base = params.values()
     model = _model(force)
-    scale = [c.load_N * (params.unloaded_radius_m if force == "mz" else 1.0) for c in data]
+    # all curves as one set of points (the MF functions broadcast over load, IA and pressure)
+    each = lambda value: np.concatenate([np.full(len(c.slip), value(c), float) for c in data])  # noqa: E731
+    stacked = types.SimpleNamespace(slip=np.concatenate([c.slip for c in data]), load_N=each(lambda c: c.load_N),
+                                    ia_deg=each(lambda c: c.ia_deg), pressure_Pa=each(lambda c: c.pressure_Pa))
+    weight = 1.0 / (stacked.load_N * (params.unloaded_radius_m if force == "mz" else 1.0))
+    target = np.concatenate([_data(force, c) for c in data])
     lp = lmfit.Parameters()
     for k in free:
         lo, hi = BOUNDS.get(k, (-50.0, 50.0))
@@ -251,10 +266,9 @@ def _fit_stage(lmfit, params: MFParameters, force: str, data: list[SlipSweep], f
 
     def residual(lpv):
         v = {**base, **lpv.valuesdict()}
-        r = [(model(v, params.fittyp, c) - _data(force, c)) / s for c, s in zip(data, scale)]
         c = admissibility(v, params.fittyp, rng, checks)
-        r.append(PENALTY_WEIGHT * np.maximum(np.fromiter(c.values(), float), 0.0))
-        return np.concatenate(r)
+        return np.concatenate([(model(v, params.fittyp, stacked) - target) * weight,
+                               PENALTY_WEIGHT * np.maximum(np.fromiter(c.values(), float), 0.0)])
 
     res = lmfit.minimize(residual, lp, method="least_squares", nan_policy="raise")
     return params.with_coefficients(**{k: float(res.params[k].value) for k in free}), res
