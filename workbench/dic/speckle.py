@@ -76,12 +76,6 @@ class ShearWave(Record):
         """Exact: v = 0 keeps Y = y, then X = x - u(Y)."""
         return x - self.displacement(x, y)[0], y
 
-    def green_lagrange(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(Exx, Eyy, Exy) at reference points."""
-        k = 2 * math.pi / self.wavelength_px
-        uy = self.amplitude_px * k * np.cos(k * np.asarray(y, dtype=float))
-        return np.zeros_like(uy), 0.5 * uy * uy, 0.5 * uy
-
 
 @dataclasses.dataclass(frozen=True)
 class SpecklePattern(Record):
