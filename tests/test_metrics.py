@@ -57,3 +57,19 @@ def test_compare_needs_the_same_condition():
         compare(_curve(f, load=890.0), _curve(f))
     a, b = _curve(f, load=890.0), _curve(f)
     assert pair_curves([a, b], [b]) == [(b, b)]
+
+
+def test_curve_and_comparison_records_round_trip_json():
+    from workbench.validation.compare import Comparison
+    f = -1500 * np.tanh(SA / 4)
+    c = _curve(f, mz_Nm=0.01 * f, source="simulated", label="FE rolling")
+    back = SlipSweep.from_json(c.to_json())
+    assert np.array_equal(back.slip, c.slip) and np.array_equal(back.mz_Nm, c.mz_Nm)
+    assert (back.source, back.direction, back.test) == ("simulated", "mean", "cornering")
+    cmp = compare(_curve(1.05 * f), _curve(f))
+    again = Comparison.from_json(cmp.to_json())
+    assert again.area_error_percent == cmp.area_error_percent
+    assert np.array_equal(again.residual_N, cmp.residual_N)
+    with pytest.raises(ValueError, match="direction"):
+        SlipSweep(test="cornering", pressure_Pa=1.0, load_N=1.0, ia_deg=0.0, direction="sideways",
+                  slip_quantity="slip_angle_deg", slip=SA, force_N=f)

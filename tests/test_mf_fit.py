@@ -112,3 +112,12 @@ def test_full_ttc_matrix(tmp_path):
     assert ft.fit.admissible
     assert ft.unloaded_radius_m == pytest.approx(0.2286, rel=1e-3)
     assert ft.vertical_stiffness_N_per_m == pytest.approx(1e5, rel=0.01)
+
+
+def test_fit_record_round_trips_json(fitted):
+    from workbench.validation.mf_fit import MFFit
+    _, _, fit, _ = fitted
+    back = MFFit.from_json(fit.to_json())
+    assert back.parameters.coefficients == fit.parameters.coefficients
+    assert back.constraints == fit.constraints and back.operating_range == fit.operating_range
+    assert [s.stage for s in back.stages] == [s.stage for s in fit.stages]

@@ -80,8 +80,11 @@ class Segmentation(Record):
     warmup_end_s: float
     conditions: tuple[Condition, ...]
     sweeps: tuple[Sweep, ...]
-    sample_condition: np.ndarray = dataclasses.field(metadata={"json": False})  # -1: none
-    sample_sweep: np.ndarray = dataclasses.field(metadata={"json": False})      # -1: none
+    # per sample: condition and sweep index, -1 for none (not in JSON: as long as the run)
+    sample_condition: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, int),
+                                                     metadata={"json": False})
+    sample_sweep: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, int),
+                                                 metadata={"json": False})
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
 
