@@ -85,3 +85,31 @@ def test_profile_csv_round_trip_and_errors(tmp_path):
     few = ProfileSamples(outer=(np.zeros((3, 2)) + [[0, 0], [1, 1], [2, 2]],), inner=_samples(inner, 8))
     with pytest.raises(InputError, match="needs >= 4"):
         fit_profile(few)
+
+
+def test_sample_points_from_a_photo_of_a_cut_section(tmp_path):
+    import cv2
+
+    from workbench.tire.profile import samples_from_photo
+
+    # a synthetic "photo": two chains with a flat bead base, filled dark on a light background
+    outer = LagrangeCurve(np.array([[0.2286, 0.0], [0.228, 0.03], [0.225, 0.06], [0.215, 0.085],
+                                    [0.20, 0.10], [0.17, 0.105], [0.135, 0.09],
+                                    [0.135, 0.087], [0.135, 0.083], [0.135, 0.079]]))
+    inner = LagrangeCurve(np.array([[0.2239, 0.0], [0.215, 0.05], [0.19, 0.09], [0.16, 0.097],
+                                    [0.15, 0.09], [0.14, 0.082], [0.135, 0.079]]))
+    mm, cx, top = 0.2, 30.0, 20.0
+    poly = np.vstack([outer.polyline(300), inner.polyline(300)[::-1]])
+    px = np.column_stack([cx + poly[:, 1] * 1e3 / mm, top + (0.2286 - poly[:, 0]) * 1e3 / mm])
+    img = np.full((560, 600), 230, np.uint8)
+    cv2.fillPoly(img, [np.round(px * 16).astype(np.int32)], 40, lineType=cv2.LINE_AA, shift=4)
+    cv2.imwrite(str(tmp_path / "cut.png"), img)
+    prof = fit_profile(samples_from_photo(tmp_path / "cut.png", mm, cx, 0.2286, 7, 5))
+    for fit, true in ((prof.outer, outer), (prof.inner, inner)):
+        dense = fit.polyline(4000)
+        gap = np.min(np.linalg.norm(true.polyline(40)[:, None] - dense[None], axis=2), axis=1)
+        assert gap.max() < 2.0 * mm * 1e-3                       # within 2 pixels
+    assert np.abs(prof.inner.control_points_m[-1] - [0.135, 0.079]).max() < 2 * mm * 1e-3
+    (tmp_path / "blank.png").write_bytes(cv2.imencode(".png", np.full((50, 50), 200, np.uint8))[1].tobytes())
+    with pytest.raises(InputError):
+        samples_from_photo(tmp_path / "blank.png", mm, cx, 0.2286)

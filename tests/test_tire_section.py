@@ -79,3 +79,35 @@ def test_bad_model_folder(tmp_path):
     (tmp_path / "tire.toml").write_text(text)
     with pytest.raises(InputError, match=r"tire.toml: 'crown': .*has no unit"):
         load_section(tmp_path)
+
+
+def test_section_from_a_photo_of_the_cut_section(section, tmp_path):
+    import shutil
+
+    import cv2
+
+    from workbench.tire.mass import tire_mass
+    from workbench.tire.mesh import read_mesh_spec, section_mesh
+
+    model = tmp_path / "model"
+    shutil.copytree(MODEL, model)
+    mm, cx = 0.2, 40.0
+    outer, inner = section.profile.outer.polyline(200), section.profile.inner.polyline(200)
+    r_top = 9.0 * IN
+    poly = np.vstack([outer, inner[::-1]])
+    px = np.column_stack([cx + poly[:, 1] * 1e3 / mm, 20 + (r_top - poly[:, 0]) * 1e3 / mm])
+    img = np.full((600, 640), 230, np.uint8)
+    cv2.fillPoly(img, [np.round(px * 16).astype(np.int32)], 40, lineType=cv2.LINE_AA, shift=4)
+    cv2.imwrite(str(model / "cut.png"), img)
+    toml = (model / "tire.toml").read_text().replace(
+        "[profile]\n", f'[profile]\nphoto = "cut.png"\nmm_per_px = {mm}\ncentre_x_px = {cx}\n')
+    (model / "tire.toml").write_text(toml)
+    from_photo = load_section(model)
+    assert not from_photo.provenance.synthetic and str(model / "cut.png") in from_photo.provenance.inputs
+    dense = from_photo.profile.outer.polyline(1000)
+    gap = np.min(np.linalg.norm(outer[::10, None] - dense[None], axis=2), axis=1)
+    assert gap.max() < 2 * mm * 1e-3
+    spec = read_mesh_spec(model)
+    m_photo = tire_mass(from_photo, section_mesh(from_photo, spec)).mass_kg
+    m_gen = tire_mass(section, section_mesh(section, spec)).mass_kg
+    assert m_photo == pytest.approx(m_gen, rel=0.03)

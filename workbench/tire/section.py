@@ -41,7 +41,7 @@ from ..materials.card import MaterialCard, read_card
 from ..records import Provenance, Record, sha256_file
 from ..units import parse_quantity
 from .profile import (Profile, SectionEstimates, fit_profile, generate_profile_samples,
-                      read_profile_csv)
+                      read_profile_csv, samples_from_photo)
 
 BANDS = ("carcass", "filler", "turnup", "cover")
 SEGMENTS = ("tread", "sidewall_top", "sidewall_middle", "sidewall_root", "bead")
@@ -260,6 +260,15 @@ def load_section(model_dir: str | Path) -> TireSection:
         csv = model_dir / prof["csv"]
         samples = read_profile_csv(csv)
         inputs[str(csv)] = sha256_file(csv)
+    elif "photo" in prof:
+        photo = model_dir / prof["photo"]
+        for key in ("mm_per_px", "centre_x_px"):
+            if not isinstance(prof.get(key), (int, float)):
+                raise InputError(f"[profile] photo needs a number '{key}'", path=where)
+        samples = samples_from_photo(photo, float(prof["mm_per_px"]), float(prof["centre_x_px"]),
+                                     est.overall_diameter_m / 2, int(prof.get("pieces_outer", 8)),
+                                     int(prof.get("pieces_inner", 5)))
+        inputs[str(photo)] = sha256_file(photo)
     else:
         samples = generate_profile_samples(est, int(prof.get("pieces_outer", 8)),
                                            int(prof.get("pieces_inner", 5)))
