@@ -56,13 +56,14 @@ def _simulate(args) -> int:
 
 
 def _invert(args) -> int:
-    from ..coupon.inverse import fit_cord_modulus, predict, read_curves, read_models
+    from ..coupon.inverse import (curve_fit_stats, fit_cord_modulus, predict, read_curves,
+                                  read_models)
 
     models = read_models(args.models)
     curves = read_curves(args.data)
     fit = fit_cord_modulus(models, curves, parse_quantity(args.initial_modulus, "pressure"),
                            fit_ply_thickness=args.fit_ply_thickness, progress=True)
-    preds = predict(models, fit, progress=True)
+    preds = predict(models, fit, curves, progress=True)
     out = {"cord_modulus_Pa": {"value": fit.cord_modulus_Pa, "stderr": fit.cord_modulus_stderr_Pa,
                                "interval95": list(fit.interval95_Pa())},
            "ply_thickness_m": {"value": fit.ply_thickness_m, "stderr": fit.ply_thickness_stderr_m},
@@ -73,7 +74,9 @@ def _invert(args) -> int:
     for name, res in preds.items():
         key = "extension_m" if res.test == "planar" else "displacement_m"
         out["predictions"][name] = {key: res.displacement_m, "force_N": res.force_N,
-                                    "sensor_strain": res.sensor_strain}
+                                    "sensor_strain": res.sensor_strain,
+                                    "curve_fits": [curve_fit_stats(res, cv, models[name])
+                                                   for cv in curves if cv.coupon == name]}
 
     def text(r):
         lines = [f"cord modulus {r['cord_modulus_Pa']['value'] / 1e6:.1f} +/- "
@@ -85,7 +88,9 @@ def _invert(args) -> int:
                             for c in r["curve_fits"]],
                            ["coupon", "specimen", "MR_N", "STD_N", "points"]))
         for name, p in r["predictions"].items():
-            lines.append(f"prediction {name}: force at max displacement {p['force_N'][-1]:.2f} N")
+            lines.append(f"prediction {name}: force at max displacement {p['force_N'][-1]:.2f} N"
+                         + "".join(f"; {c.specimen} MR {c.residual_mean_N:.2f} N, STD "
+                                   f"{c.residual_sd_N:.2f} N" for c in p["curve_fits"]))
         return "\n".join(lines)
 
     return emit(args, out, text)

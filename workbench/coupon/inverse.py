@@ -3,7 +3,8 @@
     min_x f(x) = sum_i (Error_i)_{L-delta},   (Error)_{L-delta} = sum_k (L_k^model - L_k^test)^2
 
 over the calibration coupons i (TC0D and TC90D, every specimen's curve), x = (E_cord) or
-(E_cord, t_ply), subject to bounds (g_j(x) >= 0). The model curve is the virtual test
+(E_cord, t_ply), subject to bounds (g_j(x) >= 0). Each coupon type is modelled with the mean
+thickness its specimens' files report. The model curve is the virtual test
 (:func:`~workbench.coupon.virtual.simulate`) interpolated to the test's displacements by a
 cubic spline (linear in the nodal values, so the Jacobian interpolates the same way); test
 points beyond the model's maximum displacement are not used. For E alone the Jacobian is
@@ -94,6 +95,13 @@ def curve_fit_stats(result: CouponResult, curve: CouponCurve, model: CouponModel
                     n_points=int(keep.sum()))
 
 
+def measured_thickness(model: CouponModel, curves: list[CouponCurve]) -> CouponModel:
+    """The model with the mean thickness its specimens' files report (the tread takes the
+    difference; plies as modelled); unchanged when no file gives one."""
+    t = [cv.thickness_m for cv in curves if np.isfinite(cv.thickness_m)]
+    return model.with_changes(thickness_m=float(np.mean(t))) if t else model
+
+
 def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
                      initial_modulus_Pa: float = 2.0e9, fit_ply_thickness: bool = False,
                      progress: bool = False) -> InverseResult:
@@ -108,6 +116,7 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
     lacking = [c for c, cv in by_coupon.items() if not cv]
     if lacking:
         raise InputError(f"no load-displacement curves for {', '.join(lacking)}")
+    models = {c: measured_thickness(models[c], by_coupon[c]) for c in CALIBRATION}
     data = {c: [(cv, _usable(cv, models[c])) for cv in by_coupon[c]] for c in CALIBRATION}
     cache: dict[tuple, dict[str, CouponResult]] = {}
     t_ply0 = models[CALIBRATION[0]].ply_thickness_m
@@ -190,12 +199,17 @@ def read_curves(folder: str | Path) -> list[CouponCurve]:
     return curves
 
 
-def predict(models: dict[str, CouponModel], fit: InverseResult,
+def predict(models: dict[str, CouponModel], fit: InverseResult, curves=(),
             coupons: tuple[str, ...] = ("TC45D", "planar"),
             progress: bool = False) -> dict[str, CouponResult]:
-    """Virtual tests of the prediction coupons with the fitted cord modulus (section 4.4.3)."""
-    return {c: simulate(models[c].with_changes(ply_thickness_m=fit.ply_thickness_m),
-                        fit.cord_modulus_Pa, progress=progress) for c in coupons if c in models}
+    """Virtual tests of the prediction coupons with the fitted cord modulus (section 4.4.3),
+    each with its specimens' mean measured thickness when ``curves`` give one."""
+    out = {}
+    for c in (c for c in coupons if c in models):
+        model = measured_thickness(models[c], [cv for cv in curves if cv.coupon == c])
+        out[c] = simulate(model.with_changes(ply_thickness_m=fit.ply_thickness_m),
+                          fit.cord_modulus_Pa, progress=progress)
+    return out
 
 
 def read_models(folder: str | Path) -> dict[str, CouponModel]:
