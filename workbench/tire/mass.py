@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
 
 from ..records import Provenance, Record
 from .mesh import SectionMesh

@@ -94,13 +94,6 @@ class LagrangeCurve(Record):
         idx = 3 * k[:, None] + np.arange(4)
         return np.einsum("ni,nic->nc", n, cp[idx])
 
-    def tangent(self, tau) -> np.ndarray:
-        """d(point)/d(tau) at ``tau``: (len(tau), 2)."""
-        k, xi = self._split(tau)
-        d = lagrange_shape_derivative(xi) * 2.0      # dxi/dtau = 2
-        idx = 3 * k[:, None] + np.arange(4)
-        return np.einsum("ni,nic->nc", d, self.control_points_m[idx])
-
     def _split(self, tau):
         tau = np.clip(np.atleast_1d(np.asarray(tau, dtype=float)), 0.0, self.n_pieces)
         k = np.minimum(np.floor(tau).astype(int), self.n_pieces - 1)
