@@ -134,3 +134,19 @@ def test_warmup_and_test_options(files, capsys):
     assert min(c["blocks_s"][0][0] for c in r["conditions"]) >= 45.0
     assert main(["ttc", "inspect", str(corner), "--test", "drive-brake"]) == 2
     assert "no sweep" in capsys.readouterr().err
+
+
+def test_fit_from_a_start_file(files, fitted, capsys, tmp_path):
+    _, corner, _, _ = files
+    argv, tir = fitted
+    if not tir.exists():
+        assert main(argv) == 0
+        capsys.readouterr()
+    out = tmp_path / "refit.tir"
+    r = _json(capsys, ["ttc", "fit", str(corner), "--start", str(tir), "--tir", str(out), "--json"])
+    p = read_tir(out)
+    assert p.fnomin_N == pytest.approx(180 * LBF)          # the start's reference values
+    assert max(e["rms_relative"] for e in r["curve_errors"]) < 0.02
+    assert r["vertical_stiffness_N_per_m"] == pytest.approx(1e5, rel=0.01)
+    assert main(["ttc", "fit", str(corner), "--start", str(tir), "--fittyp", "52", "--tir", str(out)]) == 2
+    assert "FITTYP 61" in capsys.readouterr().err

@@ -50,7 +50,9 @@ def register(sub) -> None:
     a.add_argument("files", nargs="+", metavar="FILE")
     _run_options(a)
     a.add_argument("--tir", required=True, help="write the fitted parameters to this .tir file")
-    a.add_argument("--fittyp", type=int, choices=(61, 52), default=61)
+    a.add_argument("--fittyp", type=int, choices=(61, 52), help="61 (MF 6.1, default) or 52")
+    a.add_argument("--start", help="start from this .tir (its FITTYP, FNOMIN, NOMPRES, "
+                   "UNLOADED_RADIUS and coefficients)")
     a.add_argument("--fnomin", help="nominal load, e.g. '200 lbf' (default: median load)")
     a.add_argument("--nompres", help="nominal pressure, e.g. '10 psi' (default: median)")
     a.add_argument("--unloaded-radius", help="UNLOADED_RADIUS, e.g. '9 in' (default: RL against "
@@ -203,6 +205,13 @@ def _fit(args) -> int:
     from ..validation.tir import write_tir
 
     kw = {}
+    if args.start:
+        from ..validation.tir import read_tir
+        start = read_tir(args.start)
+        if args.fittyp and args.fittyp != start.fittyp:
+            raise InputError(f"--fittyp {args.fittyp} but the start file has FITTYP {start.fittyp}",
+                             path=args.start)
+        kw.update(start=start, unloaded_radius_m=start.unloaded_radius_m)
     if args.unloaded_radius:
         kw["unloaded_radius_m"] = parse_quantity(args.unloaded_radius, "length")
     if args.fnomin:
@@ -210,7 +219,7 @@ def _fit(args) -> int:
     if args.nompres:
         kw["nompres_Pa"] = parse_quantity(args.nompres, "pressure")
     ft = analyse_files(args.files, file_axes=args.file_axes, segment_kw=_segment_kw(args),
-                       fittyp=args.fittyp, progress=True, **kw)
+                       fittyp=args.fittyp or 61, progress=True, **kw)
     fit = ft.fit
     comments = tuple(f"fitted by workbench ttc fit to {Path(f).name}" for f in args.files)
     write_tir(fit.parameters, args.tir, comments)
@@ -228,6 +237,8 @@ def _fit(args) -> int:
         bad = [k for k, v in r["constraints"].items() if v > 1e-9]
         return (table(rows, ["force", "P kPa", "Fz N", "IA deg", "RMS N", "RMS % of peak"])
                 + f"\nadmissible: {'yes' if r['admissible'] else 'NO: ' + ', '.join(bad)}"
+                + f"\nUNLOADED_RADIUS {r['unloaded_radius_m']:.5g} m, VERTICAL_STIFFNESS "
+                + f"{r['vertical_stiffness_N_per_m']:.5g} N/m (NaN: not measured)"
                 + f"\nwrote {r['tir']}")
 
     return emit(args, result, text)

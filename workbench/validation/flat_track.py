@@ -5,7 +5,7 @@ Magic Formula to the pure-slip direction-averaged curves (cornering; drive/brake
 SAE slip ratio). ``analyse_dataset(dataset)`` does the same for a catalogue dataset of format
 "ttc" (its ``[test] axes`` and ``synthetic`` flag apply).
 
-The ``.tir``'s UNLOADED_RADIUS and VERTICAL_STIFFNESS come from the data unless given: the
+The ``.tir``'s UNLOADED_RADIUS (unless given) and VERTICAL_STIFFNESS come from the data: the
 loaded radius RL against the load over all steady samples is a straight line
 RL = R0 - Fz / kz (least squares), so R0 is its intercept and kz = -1 / slope.
 """
@@ -94,11 +94,15 @@ def analyse_files(paths: Sequence[str | Path], fit: bool = True, dataset=None,
     if not curves:
         raise InputError("no pure-slip condition with both sweep directions to fit: "
                          + ", ".join(str(p) for p in paths))
-    if fit_kw.get("unloaded_radius_m") is None:
+    given = fit_kw.get("unloaded_radius_m")
+    try:
         r0, kz = vertical_line(runs)
-        fit_kw["unloaded_radius_m"] = r0
-    else:
-        r0, kz = fit_kw["unloaded_radius_m"], float("nan")
+    except InputError:
+        if given is None:
+            raise
+        r0, kz = float("nan"), float("nan")
+    r0 = r0 if given is None else given
+    fit_kw["unloaded_radius_m"] = r0
     result = fit_magic_formula(curves, **fit_kw)
     if np.isfinite(kz):   # measured: into [VERTICAL] of the .tir
         sections = {**result.parameters.sections,

@@ -193,7 +193,10 @@ def _fit(curves, start, fittyp, progress, **start_kw) -> MFFit:
         if c.test == "drive-brake" and c.slip_quantity != "sx_sae":
             raise InputError(f"drive/brake curve '{c.label}' uses {c.slip_quantity}; the Magic "
                              "Formula's kappa is the SAE slip ratio: give sx_sae curves (SL channel)")
-    params = start or start_parameters(curves, fittyp, **start_kw)
+    if start is not None:   # its FITTYP; reference values overridden where given
+        params = dataclasses.replace(start, **{k: v for k, v in start_kw.items() if v is not None})
+    else:
+        params = start_parameters(curves, fittyp, **start_kw)
     fittyp = params.fittyp
     rng = OperatingRange(load_N=(min(c.load_N for c in curves), max(c.load_N for c in curves)),
                          ia_deg=(min(c.ia_deg for c in curves), max(c.ia_deg for c in curves)),
