@@ -210,32 +210,38 @@ def _quantity(table: dict, key: str, dimension: str, where: Path, default_unit: 
         raise InputError(f"'{key}': {exc.message}", path=where) from None
 
 
+#: SectionEstimates field -> (tire.toml table, key, dimension)
+ESTIMATE_KEYS = {
+    "overall_diameter_m": ("dimensions", "overall_diameter", "length"),
+    "section_width_m": ("dimensions", "section_width", "length"),
+    "tread_width_m": ("dimensions", "tread_width", "length"),
+    "rim_diameter_m": ("dimensions", "rim_diameter", "length"),
+    "rim_width_m": ("dimensions", "rim_width", "length"),
+    "crown_angle_rad": ("carcass", "crown_angle", "angle"),
+    "carcass_thickness_m": ("carcass", "thickness", "length"),
+    "turnup_thickness_m": ("carcass", "turnup_thickness", "length"),
+    "turnup_end_fraction": ("carcass", "turnup_end_fraction", "dimensionless"),
+    "blend_radius_m": ("carcass", "blend_radius", "length"),
+    "crown_thickness_m": ("thickness", "crown", "length"),
+    "shoulder_thickness_m": ("thickness", "shoulder", "length"),
+    "sidewall_thickness_m": ("thickness", "sidewall", "length"),
+    "shoulder_length_m": ("thickness", "shoulder_taper", "length"),
+    "bead_cover_m": ("thickness", "bead_cover", "length"),
+    "coil_width_m": ("bead", "coil_width", "length"),
+    "coil_height_m": ("bead", "coil_height", "length"),
+    "filler_apex_height_m": ("bead", "filler_apex_height", "length"),
+}
+
+
 def read_estimates(data: dict, where: Path) -> SectionEstimates:
     """The [dimensions], [carcass], [thickness] and [bead] tables of tire.toml -> SI."""
-    def table(name):
+    values = {}
+    for field, (name, key, dimension) in ESTIMATE_KEYS.items():
         if name not in data:
             raise InputError(f"missing table [{name}]", path=where)
-        return data[name]
-    dim, car, th, bead = table("dimensions"), table("carcass"), table("thickness"), table("bead")
-    return SectionEstimates(
-        overall_diameter_m=_quantity(dim, "overall_diameter", "length", where),
-        section_width_m=_quantity(dim, "section_width", "length", where),
-        tread_width_m=_quantity(dim, "tread_width", "length", where),
-        rim_diameter_m=_quantity(dim, "rim_diameter", "length", where),
-        rim_width_m=_quantity(dim, "rim_width", "length", where),
-        crown_angle_rad=_quantity(car, "crown_angle", "angle", where),
-        carcass_thickness_m=_quantity(car, "thickness", "length", where),
-        turnup_thickness_m=_quantity(car, "turnup_thickness", "length", where),
-        turnup_end_fraction=_quantity(car, "turnup_end_fraction", "dimensionless", where, "1"),
-        crown_thickness_m=_quantity(th, "crown", "length", where),
-        shoulder_thickness_m=_quantity(th, "shoulder", "length", where),
-        sidewall_thickness_m=_quantity(th, "sidewall", "length", where),
-        shoulder_length_m=_quantity(th, "shoulder_taper", "length", where),
-        bead_cover_m=_quantity(th, "bead_cover", "length", where),
-        coil_width_m=_quantity(bead, "coil_width", "length", where),
-        coil_height_m=_quantity(bead, "coil_height", "length", where),
-        filler_apex_height_m=_quantity(bead, "filler_apex_height", "length", where),
-        blend_radius_m=_quantity(car, "blend_radius", "length", where))
+        values[field] = _quantity(data[name], key, dimension, where,
+                                  "1" if dimension == "dimensionless" else None)
+    return SectionEstimates(**values)
 
 
 def read_tire_toml(model_dir: str | Path) -> dict:
