@@ -202,6 +202,7 @@ def _curves(args) -> int:
 
 def _fit(args) -> int:
     from ..validation.flat_track import analyse_files
+    from ..validation.magic_formula import violations
     from ..validation.tir import write_tir
 
     kw = {}
@@ -222,6 +223,9 @@ def _fit(args) -> int:
                        fittyp=args.fittyp or 61, progress=True, **kw)
     fit = ft.fit
     comments = tuple(f"fitted by workbench ttc fit to {Path(f).name}" for f in args.files)
+    bad = violations(fit.constraints)
+    if bad:
+        comments += ("NOT PHYSICALLY ADMISSIBLE: " + ", ".join(f"{k} = {v:.3g}" for k, v in bad.items()),)
     write_tir(fit.parameters, args.tir, comments)
     result = {"tir": str(args.tir), "fittyp": fit.parameters.fittyp,
               "synthetic": fit.parameters.provenance.synthetic, "admissible": fit.admissible,
@@ -241,7 +245,8 @@ def _fit(args) -> int:
                 + f"{r['vertical_stiffness_N_per_m']:.5g} N/m (NaN: not measured)"
                 + f"\nwrote {r['tir']}")
 
-    return emit(args, result, text)
+    emit(args, result, text)
+    return 0 if fit.admissible else 1   # written and labelled, but not called good
 
 
 def _compare(args) -> int:
