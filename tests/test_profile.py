@@ -79,8 +79,11 @@ def test_profile_csv_round_trip_and_errors(tmp_path):
     bad.write_text("profile,piece,r,z_mm\nouter,1,1,2\n")
     with pytest.raises(InputError, match="length unit"):
         read_profile_csv(bad)
-    bad.write_text("profile,piece,r_mm,z_mm\nouter,1,1,2\nmiddle,1,1,2\n")
-    with pytest.raises(InputError, match=r"bad.csv:3: profile must be 'outer' or 'inner'"):
+    bad.write_text("# a comment\nprofile,piece,r_mm,z_mm\nouter,1,1,2\nmiddle,1,1,2\n")
+    with pytest.raises(InputError, match=r"bad.csv:4: profile must be 'outer' or 'inner'"):
+        read_profile_csv(bad)
+    bad.write_text("profile,piece,r_psi,z_mm\nouter,1,1,2\n")
+    with pytest.raises(InputError, match=r"bad.csv:1: unit 'psi' is a pressure, expected a length"):
         read_profile_csv(bad)
     few = ProfileSamples(outer=(np.zeros((3, 2)) + [[0, 0], [1, 1], [2, 2]],), inner=_samples(inner, 8))
     with pytest.raises(InputError, match="needs >= 4"):

@@ -111,3 +111,21 @@ def test_section_from_a_photo_of_the_cut_section(section, tmp_path):
     m_photo = tire_mass(from_photo, section_mesh(from_photo, spec)).mass_kg
     m_gen = tire_mass(section, section_mesh(section, spec)).mass_kg
     assert m_photo == pytest.approx(m_gen, rel=0.03)
+
+
+def test_section_from_a_profile_csv_equals_the_generated_one(section, tmp_path):
+    import shutil
+
+    from workbench.tire.profile import generate_profile_samples, write_profile_csv
+
+    model = tmp_path / "model"
+    shutil.copytree(MODEL, model)
+    write_profile_csv(generate_profile_samples(section.estimates, 8, 5), model / "profile.csv")
+    toml = (model / "tire.toml").read_text().replace("[profile]\n", '[profile]\ncsv = "profile.csv"\n')
+    (model / "tire.toml").write_text(toml)
+    from_csv = load_section(model)
+    ends = slice(None, None, 3)       # junctions; interior control points may slide along the curve
+    assert np.allclose(from_csv.profile.outer.control_points_m[ends],
+                       section.profile.outer.control_points_m[ends], atol=1e-6)
+    assert np.allclose(from_csv.segment_bounds_t, section.segment_bounds_t, atol=1e-4)
+    assert from_csv.provenance.synthetic                      # the CSV's header says it is generated

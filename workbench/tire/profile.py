@@ -11,7 +11,8 @@ point, so n pieces use 3 n + 1. Both chains run from the centre plane (first con
 z = 0, section 4.2) to the bead tip, where they share their last control point. By the
 workbench's convention the last outer piece is the bead base (heel to toe, the seat on the rim).
 
-*Profile CSV* (points as measured on a cut section, ordered from the centre plane to the bead)::
+*Profile CSV* (points as measured on a cut section, ordered from the centre plane to the bead;
+``#`` lines are comments, and one that says "synthetic" labels the points as not measured)::
 
     profile,piece,r_mm,z_mm
     outer,1,228.6,0.0
@@ -141,22 +142,25 @@ def read_profile_csv(path: str | Path) -> ProfileSamples:
 
     path = Path(path)
     try:
-        lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+        text = path.read_text().splitlines()
     except FileNotFoundError:
         raise InputError("profile file not found", path=path) from None
+    lines = [(n, ln) for n, ln in enumerate(text, start=1) if ln.strip() and not ln.startswith("#")]
+    synthetic = any(ln.startswith("#") and "synthetic" in ln.lower() for ln in text)
     if len(lines) < 2:
         raise InputError("no sample points (expected a header line and rows)", path=path)
-    header = [h.strip() for h in lines[0].split(",")]
+    head_line, head = lines[0]
+    header = [h.strip() for h in head.split(",")]
     cols = {split_unit(h)[0]: (i, split_unit(h)[1]) for i, h in enumerate(header)}
     for need in ("profile", "piece", "r", "z"):
         if need not in cols:
             raise InputError(f"missing column '{need}' (have {', '.join(header)}; expected "
-                             "profile,piece,r_mm,z_mm)", path=path, line=1)
+                             "profile,piece,r_mm,z_mm)", path=path, line=head_line)
     for q in ("r", "z"):
         if cols[q][1] is None:
-            raise InputError(f"column '{q}' needs a length unit suffix, e.g. {q}_mm", path=path, line=1)
+            raise InputError(f"column '{q}' needs a length unit suffix, e.g. {q}_mm", path=path, line=head_line)
     groups: dict[tuple[str, int], list] = {}
-    for n, ln in enumerate(lines[1:], start=2):
+    for n, ln in lines[1:]:
         cells = [c.strip() for c in ln.split(",")]
         if len(cells) < len(header):
             raise InputError(f"expected {len(header)} fields, found {len(cells)}", path=path, line=n)
@@ -169,6 +173,8 @@ def read_profile_csv(path: str | Path) -> ProfileSamples:
             z = to_si(float(cells[cols["z"][0]]), cols["z"][1], "length")
         except ValueError:
             raise InputError("piece must be an integer and r, z numbers", path=path, line=n) from None
+        except InputError as exc:                       # a unit of the wrong dimension
+            raise InputError(exc.message, path=path, line=head_line) from None
         groups.setdefault((which, piece), []).append((r, z))
     out = {}
     for which in ("outer", "inner"):
@@ -176,7 +182,7 @@ def read_profile_csv(path: str | Path) -> ProfileSamples:
         if pieces != list(range(1, len(pieces) + 1)) or not pieces:
             raise InputError(f"{which} pieces must be numbered 1..n, found {pieces}", path=path)
         out[which] = tuple(np.asarray(groups[(which, p)]) for p in pieces)
-    return ProfileSamples(outer=out["outer"], inner=out["inner"], source=str(path))
+    return ProfileSamples(outer=out["outer"], inner=out["inner"], source=str(path), synthetic=synthetic)
 
 
 def write_profile_csv(samples: ProfileSamples, path: str | Path) -> Path:
