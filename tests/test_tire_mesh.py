@@ -103,6 +103,9 @@ def test_ring_structure_and_circumferential_refinement(meshes):
                        np.linalg.norm(m3.nodes_m[:, [0, 2]], axis=1))
     assert np.all(m3.upstream(+1)[up] == np.arange(m3.n_nodes))
     assert len(ring_angles(spec)) == len(th)
+    wedge = meshes[3]                                   # open sector: no upstream past its face
+    assert np.all(wedge.upstream_node[wedge.node_sets["wedge_face_0"]] == wedge.node_sets["wedge_face_1"])
+    assert np.all(wedge.upstream_node[wedge.node_sets["wedge_face_1"]] == -1)
 
 
 def test_rebar_directions_in_3d(meshes):
