@@ -466,6 +466,17 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
             if not seeded:
                 break
         _propagate(p, corr, status, pending, cxf, cyf, rows, cols, solve)
+    rest = np.flatnonzero(pending)
+    solved = np.flatnonzero(status == OK)
+    if rest.size and solved.size:
+        # cut off from every seed (e.g. beyond points that left the image): one try from the
+        # nearest solved point, so each gets its own reason for failing, or a result
+        from scipy.spatial import cKDTree
+
+        _, near = cKDTree(np.column_stack([cxf[solved], cyf[solved]])).query(
+            np.column_stack([cxf[rest], cyf[rest]]))
+        solve(rest, _extrapolate(p[solved[near]], cxf[rest] - cxf[solved[near]],
+                                 cyf[rest] - cyf[solved[near]]), final=True)
     bar.close()
     shape = (rows, cols)
     return p.reshape(rows, cols, 6), corr.reshape(shape), status.reshape(shape), iters.reshape(shape)
@@ -497,13 +508,16 @@ def _propagate(p, corr, status, pending, cxf, cyf, rows, cols, solve) -> None:
             score = np.where(inside & (status[nb] == OK), corr[nb], -np.inf)
             better = score > best
             best[better], source[better] = score[better], nb[better]
-        q = p[source]
-        dx = (cxf[sel] - cxf[source]).astype(float)
-        dy = (cyf[sel] - cyf[source]).astype(float)
-        p0 = q.copy()
-        p0[:, 0] += q[:, 1] * dx + q[:, 2] * dy
-        p0[:, 3] += q[:, 4] * dx + q[:, 5] * dy
-        solve(sel, p0, final=True)
+        solve(sel, _extrapolate(p[source], cxf[sel] - cxf[source], cyf[sel] - cyf[source]),
+              final=True)
+
+
+def _extrapolate(q: np.ndarray, dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
+    """Shapes q carried to points (dx, dy) away: u += du/dx dx + du/dy dy, same for v."""
+    p0 = q.copy()
+    p0[:, 0] += q[:, 1] * dx + q[:, 2] * dy
+    p0[:, 3] += q[:, 4] * dx + q[:, 5] * dy
+    return p0
 
 
 def correlate(reference: np.ndarray, deformed: np.ndarray, grid: SubsetGrid,
