@@ -42,3 +42,19 @@ def test_materials_plot(tmp_path, capsys):
     assert code == 0
     figs = json.loads(capsys.readouterr().out)["figures"]
     assert len(figs) == 3 and all((tmp_path / f.split("/")[-1]).stat().st_size > 10_000 for f in figs)
+
+
+def test_reproduce_flat_track_stage(tmp_path, capsys):
+    out = tmp_path / "rep"
+    code = main(["reproduce", "hoosier_lc0", "--out", str(out), "--lab-data", str(ROOT / "lab_data"),
+                 "--stages", "flat_track", "--json"])
+    assert code == 0
+    s = json.loads(capsys.readouterr().out)["stages"]["flat_track"]
+    assert s["synthetic"] and s["mf_admissible"]
+    assert max(e["rms_relative"] for e in s["mf_curve_errors"]) < 0.02
+    assert {c["test"] for c in s["comparisons"]} == {"cornering", "drive-brake"}
+    assert "[LATERAL_COEFFICIENTS]" in (out / s["tir"]).read_text()
+    page = (out / "index.html").read_text()
+    assert "SYNTHETIC DATA" in page
+    for img in ("cornering_run_raw_sweeps.png", "drive_brake_run_comparison_0.png"):
+        assert f"figures/{img}" in page and (out / "figures" / img).is_file()

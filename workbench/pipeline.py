@@ -86,8 +86,32 @@ def rubber_stage(ctx: Context) -> StageResult | None:
     return StageResult("rubber", section, summary, tuple(fits))
 
 
+def flat_track_stage(ctx: Context) -> StageResult | None:
+    """TTC runs: conditions, study and direction-averaged curves, metrics, MF fit and .tir."""
+    from .report.ttc import ttc_section
+    from .validation.compare import summary_row
+    from .validation.flat_track import analyse_dataset
+    from .validation.tir import write_tir
+
+    ds = ctx.dataset("flat_track")
+    if ds is None:
+        return None
+    ft = analyse_dataset(ds)
+    figdir = ctx.outdir / "figures"
+    figdir.mkdir(parents=True, exist_ok=True)
+    section = ttc_section(figdir, flat_track=ft)
+    section = dataclasses.replace(section, figures=tuple(
+        dataclasses.replace(f, path=f"{figdir.name}/{f.path}") for f in section.figures))
+    tir = write_tir(ft.fit.parameters, ctx.outdir / "flat_track" / f"{ctx.study}_fit.tir")
+    summary = {"dataset": ds.id, "synthetic": ds.synthetic, "tir": str(tir.relative_to(ctx.outdir)),
+               "mf_admissible": ft.fit.admissible,
+               "mf_curve_errors": [to_plain(e) for e in ft.fit.curve_errors],
+               "comparisons": [summary_row(c) for comps in ft.comparisons for c in comps]}
+    return StageResult("flat_track", section, summary)
+
+
 #: the stages, in the order of the workflow; later issues add theirs here
-STAGES: list[Callable[[Context], StageResult | None]] = [rubber_stage]
+STAGES: list[Callable[[Context], StageResult | None]] = [rubber_stage, flat_track_stage]
 
 
 def stage_names() -> list[str]:
