@@ -83,7 +83,7 @@ def yeoh_coefficients(card: MaterialCard) -> list[float]:
 class FEModel:
     """The SfePy problem of a :class:`Body`: residual and tangent of the full state vector."""
 
-    def __init__(self, body: Body, fused: bool = True, rebar_order: int = INTEGRAL_ORDER):
+    def __init__(self, body: Body, fused: bool = True):
         from .sfepy_env import sfepy
 
         sfepy()
@@ -137,8 +137,7 @@ class FEModel:
             card, reg = body.materials[names[0]], union(f"M{i}", names)
             if card.is_hyperelastic and fused:
                 cells = np.sort(np.concatenate([mesh.region_cells(n) for n in names]))
-                plies = [pl for pl in body.plies if pl.region in names
-                         and rebar_order == INTEGRAL_ORDER]
+                plies = [pl for pl in body.plies if pl.region in names]
                 absorbed.update(pl.region for pl in plies)
                 mat = self._cell_material(f"m{i}", mesh, cells, plies, {
                     "coef": np.array(yeoh_coefficients(card)[:3]),
@@ -171,8 +170,7 @@ class FEModel:
                                  "material (give it as a ply)")
         rest = [pl for pl in body.plies if pl.region not in absorbed]
         if rest:
-            balance.append(self._rebar_term(body, rest, regions, union,
-                                            Integral("ir", order=rebar_order), v, u))
+            balance.append(self._rebar_term(body, rest, regions, union, integral, v, u))
         eqs = [Equation("balance", sum(balance[1:], balance[0]))]
         if volume:
             eqs.append(Equation("volume", sum(volume[1:], volume[0])))
