@@ -69,7 +69,8 @@ _TEMPERATURE = {"K": (1.0, 0.0), "degC": (1.0, 273.15), "C": (1.0, 273.15),
 
 _ALIASES = {"lbs": "lb", "psig": "psi", "inches": "in", "sec.": "s", "newton": "N", "N.m": "N-m",
             "lb-ft": "ft-lb", "lbf-ft": "ft-lb", "mm²": "mm^2", "in²": "in^2", "°": "deg",
-            "degrees": "deg", "°C": "degC", "°F": "degF", "mm/mm%": "%", "none": "1", "": "1"}
+            "degrees": "deg", "°C": "degC", "°F": "degF",
+            "deg C": "degC", "deg F": "degF", "deg c": "degC", "deg f": "degF", "mm/mm%": "%", "none": "1", "": "1"}
 
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 

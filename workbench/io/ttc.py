@@ -20,8 +20,7 @@ is SAE J670 by default (the study's, section 2.1), ISO-W with ``axes="iso-w"``. 
 the signs (in SAE J670) and refuses a file whose FZ is positive under load or whose FY follows
 SA, instead of guessing.
 
-Calspan spells temperatures "deg C" / "deg F"; the reader maps exactly these two spellings to
-degC / degF (:data:`TTC_SPELLINGS`); every other unit goes through :mod:`workbench.units` as is.
+Calspan spells temperatures "deg C" / "deg F"; :mod:`workbench.units` knows those spellings.
 
 Slip ratios, both named: ``sr_loaded`` = omega R_L / v - 1 (SR, the one the machine controls,
 study eq. 6.4) and ``sx_sae`` = omega R_e / v - 1 (SL, study eq. 6.3).
@@ -68,8 +67,6 @@ REQUIRED = ("ET", "V", "N", "SA", "IA", "RL", "RE", "P", "FX", "FY", "FZ", "MX",
             "RST", "TSTI", "TSTC", "TSTO", "AMBTMP", "SR")
 OPTIONAL = ("SL", "RUN")
 AXES = ("sae", "iso-w")
-#: unit spellings of Calspan's exports that the unit table spells differently
-TTC_SPELLINGS = {"deg C": "degC", "deg F": "degF", "deg c": "degC", "deg f": "degF"}
 #: channels whose sign flips from SAE J670 to ISO-W (y and z axes reversed)
 _ISO_FLIP = ("SA", "FY", "FZ", "MZ")
 #: file units (canonical) of each unit system, for the record's ``unit_system`` label
@@ -273,7 +270,7 @@ def _to_si(path: Path, raw: dict[str, np.ndarray], units: dict[str, str]):
         if ttc not in raw:
             continue
         field, dim = CHANNELS[ttc]
-        unit = TTC_SPELLINGS.get(units[ttc].strip(), units[ttc])
+        unit = units[ttc]
         try:
             found = dimension_of(unit)
         except InputError:
