@@ -49,11 +49,14 @@ def test_synth_run_plot(pair, tmp_path, capsys):
 def test_sequence_incremental(tmp_path, capsys):
     folder = tmp_path / "seq"
     assert main(["dic", "synth", str(folder), "--size", "160x160", "--gradient", "0.08,0,0,0",
-                 "--frames", "3"]) == 0
+                 "--frames", "3", "--length-per-px", "0.02 mm"]) == 0
     capsys.readouterr()
     r = _json(capsys, ["dic", "sequence", str(folder), "--reference", "incremental",
                        "--out", str(tmp_path / "fields"), "--strain-window", "9"])
     assert [f["image"] for f in r["frames"]] == ["frame_001.png", "frame_002.png"]
+    # the scale came from the dataset's metadata ([test] length_per_px)
+    assert read_dic_export(tmp_path / "fields" / "FIELDS_frame_002.csv").scale_m_per_px == \
+        pytest.approx(2e-5)
     for k, f in enumerate(r["frames"], start=1):
         e = 0.04 * k
         assert abs(f["mean_strain"]["exx"] - (e + e * e / 2)) < 300e-6
@@ -75,7 +78,8 @@ def test_bad_inputs_exit_2_with_one_line(pair, tmp_path, capsys):
         (["dic", "run", str(pair / "ref.png"), str(text), "--out", out], "not a readable image"),
         (["dic", "run", str(pair / "ref.png"), str(pair / "def.png"), "--roi", "0,0,500,50",
           "--out", out], "not inside the 192x160 image"),
-        (["dic", "run", str(flat), str(flat), "--out", out], "no subset correlated (357 textureless)"),
+        (["dic", "run", str(flat), str(flat), "--out", out],
+         "no subset correlated (357 textureless)"),
         (["dic", "plot", str(pair / "truth.csv"), "--mm", "--out", str(tmp_path / "a.png")],
          "--mm needs a scale"),
         (["dic", "run", str(pair / "ref.png"), str(pair / "def.png"), "--roi", "1,2,3",

@@ -40,7 +40,8 @@ def test_commercial_export_units_from_header_or_dataset(tmp_path):
     p.write_text("X [mm], Y [mm], U [mm], V [mm], exx, eyy, exy\n"
                  "1.0, 2.0, 0.01, 0.0, 0.01, -0.005, 0.0\n2.0, 2.0, 0.02, , 0.01, -0.005, 0.0\n")
     f = read_dic_export(p)
-    assert f.x_px is None and np.allclose(f.x_m, [1e-3, 2e-3]) and f.failed.tolist() == [False, True]
+    assert f.x_px is None and np.allclose(f.x_m, [1e-3, 2e-3])
+    assert f.failed.tolist() == [False, True]
     assert np.isnan(f.corr).all()
     bare = tmp_path / "bare.csv"
     bare.write_text("x,y,u,v,exx,eyy,exy\n10,20,0.5,0.1,0.01,0,0\n")

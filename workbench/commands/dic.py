@@ -73,6 +73,8 @@ def register(sub) -> None:
                    help="images, the motion growing linearly from none to the full (default 2)")
     a.add_argument("--noise", type=float, default=1.0, help="noise SD in grey levels (default 1)")
     a.add_argument("--seed", type=int, default=0, help="seed of the pattern and the noise")
+    a.add_argument("--length-per-px", help="camera scale to record in dataset.toml, e.g. "
+                                           "'0.05 mm' (used by run/sequence without --scale)")
     add_json_flag(a)
     a.set_defaults(func=_synth)
 
@@ -138,16 +140,34 @@ def _common(args, shape, paths):
     roi = tuple(_numbers(args.roi, 4, "--roi", int)) if args.roi else None
     mask = read_mask(args.mask, shape) if args.mask else None
     seeds = [tuple(_numbers(s, 2, "--seed-point")) for s in args.seed_point or []]
-    prov = Provenance.of_files(paths, synthetic=_synthetic(paths[0]))
-    return roi, mask, seeds, prov
+    dataset = _image_dataset(paths[0])
+    prov = Provenance.of_files(paths, synthetic=bool(dataset and dataset.synthetic))
+    scale = _scale_m(args)
+    if scale is None and dataset is not None and "length_per_px" in dataset.test:
+        scale = _metadata_scale(dataset)
+    return roi, mask, seeds, prov, scale
 
 
-def _synthetic(image: Path) -> bool:
-    """True when the image's folder is a dataset that says it is synthetic."""
+def _image_dataset(image: Path):
+    """The dataset whose folder holds the image (its dataset.toml), or None."""
     from ..catalogue import load_dataset
 
     toml_path = Path(image).resolve().parent / "dataset.toml"
-    return toml_path.is_file() and load_dataset(toml_path).synthetic
+    return load_dataset(toml_path) if toml_path.is_file() else None
+
+
+def _metadata_scale(dataset) -> float:
+    """``[test] length_per_px = "0.05 mm"`` of a dataset: its camera's calibration, in m/px."""
+    from ..units import parse_quantity
+
+    toml_path = Path(dataset.root) / "dataset.toml"
+    try:
+        scale = parse_quantity(dataset.test["length_per_px"], "length")
+    except InputError as exc:
+        raise InputError(f"[test] length_per_px: {exc}", path=toml_path) from None
+    if not scale > 0:
+        raise InputError("[test] length_per_px must be positive", path=toml_path)
+    return scale
 
 
 def _summary(field) -> dict:
@@ -171,10 +191,10 @@ def _run(args) -> int:
     if ref.shape != de.shape:
         raise InputError(f"is {de.shape[1]}x{de.shape[0]} px, reference {ref_path.name} is "
                          f"{ref.shape[1]}x{ref.shape[0]}", path=def_path)
-    roi, mask, seeds, prov = _common(args, ref.shape, [ref_path, def_path])
+    roi, mask, seeds, prov, scale = _common(args, ref.shape, [ref_path, def_path])
     start = time.perf_counter()
     corr, field = analyse_pair(ref, de, _settings(args), args.strain_window, roi, mask,
-                               _scale_m(args), seeds or None, prov, progress=True)
+                               scale, seeds or None, prov, progress=True)
     seconds = time.perf_counter() - start
     if field.failed.all():
         raise InputError(f"no subset correlated ({_status_text(corr.status_counts())}): "
@@ -203,12 +223,12 @@ def _sequence(args) -> int:
         if im.shape != images[0].shape:
             raise InputError(f"is {im.shape[1]}x{im.shape[0]} px, {files[0].name} is "
                              f"{images[0].shape[1]}x{images[0].shape[0]}", path=f)
-    roi, mask, _, prov = _common(args, images[0].shape, files)
+    roi, mask, _, prov, scale = _common(args, images[0].shape, files)
     if args.seed_point:
         raise InputError("--seed-point is not used by sequences (seeds come from frame 0)")
     start = time.perf_counter()
     fields = track_sequence(images, _settings(args), args.reference, args.strain_window, roi,
-                            mask, _scale_m(args), prov, progress=True)
+                            mask, scale, prov, progress=True)
     seconds = time.perf_counter() - start
     out = Path(args.out)
     frames = []
@@ -247,14 +267,15 @@ def _compare(args) -> int:
     field = _read_fields(args)
     fe = _read_fe(Path(args.fe))
     ox, oy = _numbers(args.origin_mm, 2, "--origin-mm")
-    frame = ImageFrame(origin_m=(ox * 1e-3, oy * 1e-3), rotation_rad=math.radians(args.rotation_deg),
-                       flip_y=not args.no_flip_y)
+    frame = ImageFrame(origin_m=(ox * 1e-3, oy * 1e-3),
+                       rotation_rad=math.radians(args.rotation_deg), flip_y=not args.no_flip_y)
     quantities = tuple(q for q in ("exx", "eyy", "exy") if q in fe.values)
     if args.quantity not in quantities:
         raise InputError(f"FE field has no '{args.quantity}' (has {', '.join(fe.values)})",
                          path=args.fe)
     comparison = compare_with_fe(field, fe, frame, quantities)
-    sensors = [tuple(v * 1e-3 for v in _numbers(t, 2, "--sensors")) for t in args.sensors.split(";")]
+    sensors = [tuple(v * 1e-3 for v in _numbers(t, 2, "--sensors"))
+               for t in args.sensors.split(";")]
     readings = sensor_readings(comparison, sensors, args.quantity, args.sensor_radius_mm * 1e-3)
     result = {"summary": comparison.summary, "sensors": readings, "quantity": args.quantity,
               "synthetic": field.provenance.synthetic or fe.provenance.synthetic}
@@ -311,6 +332,10 @@ def _synth(args) -> int:
     if args.frames < 2:
         raise InputError(f"--frames must be >= 2, got {args.frames}")
     translate = _numbers(args.translate, 2, "--translate")
+    if args.length_per_px is not None:
+        from ..units import parse_quantity
+
+        parse_quantity(args.length_per_px, "length")   # a unit is required, checked here
     ux, uy, vx, vy = _numbers(args.gradient, 4, "--gradient")
     pattern = SpecklePattern(width, height, seed=args.seed)
     out = Path(args.out)
@@ -331,7 +356,8 @@ def _synth(args) -> int:
                                   "at inverse-mapped coordinates, seeded noise, 8-bit)",
                         "date": datetime.date.today().isoformat()},
             "test": {"translation_px": translate, "gradient": [ux, uy, vx, vy],
-                     "noise_sd_grey": args.noise, "seed": args.seed},
+                     "noise_sd_grey": args.noise, "seed": args.seed,
+                     **({"length_per_px": args.length_per_px} if args.length_per_px else {})},
             "files": [{"path": "truth.csv", "frame": names[-1]}],
             "images": [{"path": n, "sha256": sha256_file(out / n)} for n in names]}
     write_dataset_toml(out, meta)

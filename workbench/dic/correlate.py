@@ -61,7 +61,8 @@ class CorrelationSettings(Record):
 
     def __post_init__(self):
         if self.subset_px < 7 or self.subset_px % 2 == 0:
-            raise InputError(f"subset size must be an odd number of pixels >= 7, got {self.subset_px}")
+            raise InputError("subset size must be an odd number of pixels >= 7, "
+                             f"got {self.subset_px}")
         if self.step_px < 1:
             raise InputError(f"subset step must be >= 1 px, got {self.step_px}")
         if not 0.0 < self.min_corr < 1.0:
@@ -107,7 +108,8 @@ def make_grid(image_shape: tuple[int, int], settings: CorrelationSettings,
     xs = np.arange(x0 + h, x1 - h, settings.step_px)
     ys = np.arange(y0 + h, y1 - h, settings.step_px)
     if xs.size == 0 or ys.size == 0:
-        raise InputError(f"ROI {x0},{y0},{x1},{y1} is smaller than one {settings.subset_px} px subset")
+        raise InputError(f"ROI {x0},{y0},{x1},{y1} is smaller than one {settings.subset_px} px "
+                         "subset")
     valid = np.ones((ys.size, xs.size), dtype=bool)
     if mask is not None:
         mask = np.asarray(mask).astype(bool)
@@ -157,7 +159,8 @@ class Correlation(Record):
 
     def status_counts(self) -> dict[str, int]:
         codes = np.asarray(self.status, dtype=int).ravel()
-        return {name: int((codes == k).sum()) for k, name in enumerate(STATUS) if (codes == k).any()}
+        return {name: int((codes == k).sum()) for k, name in enumerate(STATUS)
+                if (codes == k).any()}
 
 
 # --------------------------------------------------------------------------- IC-GN on a batch
@@ -295,7 +298,8 @@ def _icgn_chunk(ref: BSplineImage, target: BSplineImage, cx: np.ndarray, cy: np.
                                          np.where(converged[stop], OK, NOT_CONVERGED)))
         keep = ~stop
         act, w, cx_a, cy_a = act[keep], w[keep], cx_a[keep], cy_a[keep]
-        sx_a, sy_a, fd_a, df_a, hinv_a = sx_a[keep], sy_a[keep], fd_a[keep], df_a[keep], hinv_a[keep]
+        sx_a, sy_a, fd_a = sx_a[keep], sy_a[keep], fd_a[keep]
+        df_a, hinv_a = df_a[keep], hinv_a[keep]
     status[(status == OK) & ~(corr >= settings.min_corr)] = LOW_CORR
     return p_out, corr, status, iters
 
@@ -426,7 +430,8 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
         ok = ss == OK
         commit = sel if final else sel[ok]
         keep = slice(None) if final else ok
-        p[commit], corr[commit], status[commit], iters[commit] = ps[keep], cs[keep], ss[keep], its[keep]
+        p[commit], corr[commit] = ps[keep], cs[keep]
+        status[commit], iters[commit] = ss[keep], its[keep]
         if not final:  # a failed start from a previous frame leaves the point to propagation
             corr[sel[~ok]] = cs[~ok]
         pending[commit] = False
@@ -479,7 +484,8 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
                                  cyf[rest] - cyf[solved[near]]), final=True)
     bar.close()
     shape = (rows, cols)
-    return p.reshape(rows, cols, 6), corr.reshape(shape), status.reshape(shape), iters.reshape(shape)
+    return (p.reshape(rows, cols, 6), corr.reshape(shape), status.reshape(shape),
+            iters.reshape(shape))
 
 
 def _frontier(status, pending, rows, cols) -> np.ndarray:
@@ -530,8 +536,9 @@ def correlate(reference: np.ndarray, deformed: np.ndarray, grid: SubsetGrid,
     """
     reference, deformed = np.asarray(reference), np.asarray(deformed)
     if reference.shape != deformed.shape:
-        raise InputError(f"images differ in size: reference {reference.shape[1]}x{reference.shape[0]},"
-                         f" deformed {deformed.shape[1]}x{deformed.shape[0]}")
+        raise InputError("images differ in size: reference "
+                         f"{reference.shape[1]}x{reference.shape[0]}, deformed "
+                         f"{deformed.shape[1]}x{deformed.shape[0]}")
     yy, xx = np.meshgrid(grid.y_px, grid.x_px, indexing="ij")
     seeds = None
     if seeds_px:
@@ -543,7 +550,8 @@ def correlate(reference: np.ndarray, deformed: np.ndarray, grid: SubsetGrid,
     return correlation_record(xx, yy, p, corr, status, iters, settings, provenance)
 
 
-def correlation_record(x_px, y_px, p, corr, status, iters, settings, provenance=None) -> Correlation:
+def correlation_record(x_px, y_px, p, corr, status, iters, settings,
+                       provenance=None) -> Correlation:
     """Pack grid arrays into a :class:`Correlation`, NaN-ing the shapes of failed points."""
     p = np.where((status == OK)[..., None], p, np.nan)
     return Correlation(x_px=np.asarray(x_px, float), y_px=np.asarray(y_px, float), u_px=p[..., 0],

@@ -132,6 +132,7 @@ def _incremental_step(state: _State, k: int, settings, prov) -> Correlation:
     state.alive = ok
     state.history = [np.where(ok[..., None], p, np.nan)]
     state.spline = target
-    total = np.stack([state.pos[..., 0] - state.x, state.grad[..., 0, 0], state.grad[..., 0, 1],
-                      state.pos[..., 1] - state.y, state.grad[..., 1, 0], state.grad[..., 1, 1]], -1)
+    g = state.grad
+    total = np.stack([state.pos[..., 0] - state.x, g[..., 0, 0], g[..., 0, 1],
+                      state.pos[..., 1] - state.y, g[..., 1, 0], g[..., 1, 1]], -1)
     return correlation_record(state.x, state.y, total, corr, status, iters, settings, prov)

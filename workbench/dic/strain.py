@@ -2,10 +2,12 @@
 
 Displacement gradients at each grid point come from fitting planes ``u = a0 + a1 dx + a2 dy``
 (and the same for v) to the valid points of a ``window`` x ``window`` neighbourhood of the
-grid (pointwise least squares: Pan, Asundi, Xie & Gao 2009, Opt. Lasers Eng. 47, 865-874), all points at once through window sums (no loop over points). With ``F = I + grad u``:
+grid (pointwise least squares: Pan, Asundi, Xie & Gao 2009, Opt. Lasers Eng. 47, 865-874),
+all points at once through window sums (no loop over points). With ``F = I + grad u``:
 
 - Green-Lagrange   ``E = (F^T F - I) / 2``:
-  ``Exx = ux + (ux^2 + vx^2)/2``, ``Eyy = vy + (uy^2 + vy^2)/2``, ``Exy = (uy + vx + ux uy + vx vy)/2``
+  ``Exx = ux + (ux^2 + vx^2)/2``, ``Eyy = vy + (uy^2 + vy^2)/2``,
+  ``Exy = (uy + vx + ux uy + vx vy)/2``
 - engineering (small strain) ``eps = (grad u + grad u^T) / 2``
 - logarithmic (Hencky, Lagrangian) ``ln U = ln(C) / 2``, ``C = F^T F``
 
@@ -73,7 +75,8 @@ def plane_fit_gradients(u: np.ndarray, v: np.ndarray, step_px: float, window: in
                      dvdy=out[1][..., 2])
 
 
-def strain_tensor(g: Gradients, measure: str = "green-lagrange") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def strain_tensor(g: Gradients, measure: str = "green-lagrange"
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(exx, eyy, exy) of a strain measure from displacement gradients."""
     ux, uy, vx, vy = g.dudx, g.dudy, g.dvdx, g.dvdy
     if measure == "green-lagrange":
