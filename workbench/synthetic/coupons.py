@@ -122,7 +122,8 @@ def generate(outdir: str | Path, seed: int = 20261213, noise: float = 0.01,
                       "cord_spacing_m": cord["spacing_m"], "seed": seed,
                       "load_noise_fraction": noise, "load_noise_floor_N": LOAD_FLOOR_N,
                       "extension_noise_sd_m": EXTENSION_SD_M, "thickness_sd_m": THICKNESS_SD_M,
-                      "angle_spread_deg": ANGLE_SPREAD_DEG, "mesh_refinement": refine},
+                      "angle_spread_deg": ANGLE_SPREAD_DEG,
+                      "mesh": {c: dict(m.mesh) for c, m in models.items()}},
             "files": files}
     return write_dataset_toml(outdir, meta)
 
