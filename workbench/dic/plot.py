@@ -93,7 +93,7 @@ def plot_comparison(comparison: FEComparison, quantity: str, path: str | Path) -
     if quantity not in comparison.dic:
         raise InputError(f"comparison has no '{quantity}' (has {', '.join(comparison.dic)})")
     x, y = comparison.x_m * 1e3, comparison.y_m * 1e3
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), dpi=110)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6), dpi=110)
     panels = (("DIC", comparison.dic[quantity]), ("FE", comparison.fe[quantity]),
               ("DIC - FE", comparison.difference[quantity]))
     both = np.concatenate([p[1][np.isfinite(p[1])] for p in panels[:2]])
@@ -107,7 +107,8 @@ def plot_comparison(comparison: FEComparison, quantity: str, path: str | Path) -
             continue
         levels = shared if name != "DIC - FE" else 21
         cs = ax.tricontourf(x[ok], y[ok], vals[ok], levels=levels, cmap="jet")
-        fig.colorbar(cs, ax=ax)
+        bar = fig.colorbar(cs, ax=ax, orientation="horizontal", pad=0.25)
+        bar.ax.locator_params(nbins=5)
         ax.set_aspect("equal")
         ax.set_title(f"{name} {quantity}")
         ax.set_xlabel("x (mm)")
