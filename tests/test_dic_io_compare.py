@@ -123,3 +123,25 @@ def test_fe_field_and_dic_field_reject_inconsistent_input():
         FESurfaceField(x_m=np.zeros(3), y_m=np.zeros(3), values={"exx": np.zeros(2)})
     f = FESurfaceField(x_m=np.zeros(2), y_m=np.ones(2), values={"exx": np.zeros(2)})
     assert FESurfaceField.from_json(f.to_json()).values["exx"].tolist() == [0.0, 0.0]
+
+
+def test_image_reader_grey_colour_16bit_and_errors(tmp_path):
+    import cv2
+
+    from workbench.dic.images import read_image, read_mask, sequence_files
+
+    grey = (np.arange(64 * 48) % 251).reshape(48, 64).astype(np.uint8)
+    cv2.imwrite(str(tmp_path / "a.png"), grey)
+    cv2.imwrite(str(tmp_path / "b.png"), np.dstack([grey] * 3))
+    cv2.imwrite(str(tmp_path / "c.tif"), grey.astype(np.uint16) * 200)
+    assert np.array_equal(read_image(tmp_path / "a.png"), grey)
+    assert np.allclose(read_image(tmp_path / "b.png"), grey, atol=1)      # colour -> grey
+    assert read_image(tmp_path / "c.tif").max() == 250 * 200               # 16-bit kept
+    assert [p.name for p in sequence_files(tmp_path)] == ["a.png", "b.png", "c.tif"]
+    with pytest.raises(InputError, match="mask is 64x48, images are 32x32"):
+        read_mask(tmp_path / "a.png", (32, 32))
+    with pytest.raises(InputError, match="image file not found"):
+        read_image(tmp_path / "missing.png")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(InputError, match="needs at least two images"):
+        sequence_files(tmp_path / "empty")

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..records import write_atomic
 
 #: image suffixes a sequence folder is read from
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".bmp", ".jpg", ".jpeg", ".pgm")
@@ -63,6 +64,4 @@ def write_image(path: str | Path, image: np.ndarray) -> Path:
     ok, data = cv2.imencode(path.suffix or ".png", np.asarray(image, dtype=np.uint8))
     if not ok:
         raise InputError("cannot encode image", path=path)
-    from ..records import write_atomic
-
     return write_atomic(path, data.tobytes())
