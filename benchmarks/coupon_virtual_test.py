@@ -15,7 +15,7 @@ from workbench.coupon.model import read_coupon  # noqa: E402
 from workbench.coupon.virtual import simulate  # noqa: E402
 
 
-def main(refine: float = 2.2) -> None:
+def main(refine: float = 1.45) -> None:
     for name in ("tc90d", "tc0d"):
         model = read_coupon(ROOT / "fe_models" / "coupons" / f"{name}.toml").refined(refine)
         t0 = time.perf_counter()
@@ -30,4 +30,4 @@ def main(refine: float = 2.2) -> None:
 
 
 if __name__ == "__main__":
-    main(float(sys.argv[1]) if len(sys.argv) > 1 else 2.2)
+    main(float(sys.argv[1]) if len(sys.argv) > 1 else 1.45)

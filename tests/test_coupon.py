@@ -85,9 +85,12 @@ def test_unbuilt_formulation_raises_not_built():
         yeoh_coefficients(card)
 
 
-def test_cli_simulate_json_shape(capsys):
+def test_cli_simulate_json_shape(capsys, tmp_path):
+    import meshio
+
+    vtu = tmp_path / "tc90d.vtu"
     code = main(["coupon", "simulate", f"{MODELS}/tc90d.toml", "--refine", "0.3",
-                 "--cord-modulus", "3.4GPa", "--json"])
+                 "--cord-modulus", "3.4GPa", "--vtu", str(vtu), "--json"])
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     assert set(out) >= {"displacement_m", "force_N", "sensor_strain"}
@@ -100,3 +103,8 @@ def test_cli_simulate_json_shape(capsys):
     s = out["sensor_strain"]
     assert s["x=-15mm"][-1] == pytest.approx(s["x=+15mm"][-1], rel=0.02)
     assert s["x=0mm"][-1] >= s["x=+15mm"][-1]
+    # the final state in VTU: the moving grip displaced by the maximum displacement
+    state = meshio.read(vtu)
+    u = state.point_data["displacement_m"]
+    assert u[:, 0].max() == pytest.approx(out["displacement_m"][-1])
+    assert "green_strain" in state.cell_data
