@@ -4,7 +4,8 @@ The FE layer hands over an :class:`FESurfaceField`: in-plane coordinates of surf
 the model (m, FE frame) and named values there. The DIC field is placed in the FE frame by an
 :class:`ImageFrame` (origin, rotation, and the flip of the image's downward y axis), its strain
 tensor rotated with it (``E' = Q E Q^T``), and the FE values are interpolated linearly on the
-Delaunay triangulation of the FE points onto the DIC points (NaN outside the FE surface).
+Delaunay triangulation of the FE points onto the DIC points (NaN outside the FE surface's
+convex hull).
 Differences are DIC minus FE. The study compares the tensile strain at three "sensor points" on
 the specimen axis (table 4.3: x = -15, 0, +15 mm from the centre of the gauge section).
 """
@@ -105,15 +106,13 @@ class FEComparison(Record):
 def compare_with_fe(dic: DICField, fe: FESurfaceField, frame: ImageFrame = ImageFrame(),
                     quantities: tuple[str, ...] = ("exx", "eyy", "exy")) -> FEComparison:
     """Interpolate the FE field onto the DIC points and difference them (DIC - FE)."""
-    from scipy.interpolate import LinearNDInterpolator
-
     missing = [q for q in quantities if q not in fe.values]
     if missing:
         raise InputError(f"FE surface field '{fe.label}' lacks {', '.join(missing)}")
     local = dic_in_fe_frame(dic, frame)
-    fe_points = np.column_stack([fe.x_m, fe.y_m])
-    values = np.column_stack([fe.values[q] for q in quantities])
-    at_dic = LinearNDInterpolator(fe_points, values)(local["x_m"], local["y_m"])
+    at_dic = interpolate_linear(np.column_stack([fe.x_m, fe.y_m]),
+                                np.column_stack([fe.values[q] for q in quantities]),
+                                np.column_stack([local["x_m"], local["y_m"]]))
     fe_vals = {q: at_dic[:, i] for i, q in enumerate(quantities)}
     dic_vals = {q: local[q] for q in quantities}
     diff = {q: dic_vals[q] - fe_vals[q] for q in quantities}
@@ -126,6 +125,24 @@ def compare_with_fe(dic: DICField, fe: FESurfaceField, frame: ImageFrame = Image
     return FEComparison(x_m=local["x_m"], y_m=local["y_m"], dic=dic_vals, fe=fe_vals,
                         difference=diff, summary=summary, grid_shape=dic.grid_shape,
                         provenance=dic.provenance.merged(fe.provenance))
+
+
+def interpolate_linear(points: np.ndarray, values: np.ndarray, query: np.ndarray) -> np.ndarray:
+    """Piecewise-linear interpolation on the Delaunay triangulation of scattered points.
+
+    ``values`` (n, k) at ``points`` (n, 2) -> (m, k) at ``query`` (m, 2); NaN outside the
+    triangulation. Triangles are found by matplotlib's trapezoid map (O(log n) a point; scipy
+    1.17's ``Delaunay.find_simplex`` took 30 ms a point here).
+    """
+    from matplotlib.tri import LinearTriInterpolator, Triangulation
+
+    tri = Triangulation(points[:, 0], points[:, 1])
+    finder = tri.get_trifinder()
+    out = np.full((len(query), values.shape[1]), np.nan)
+    for k in range(values.shape[1]):
+        z = LinearTriInterpolator(tri, values[:, k], trifinder=finder)(query[:, 0], query[:, 1])
+        out[:, k] = np.ma.filled(z.astype(float), np.nan)
+    return out
 
 
 @dataclasses.dataclass(frozen=True)
