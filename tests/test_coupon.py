@@ -108,3 +108,23 @@ def test_cli_simulate_json_shape(capsys, tmp_path):
     u = state.point_data["displacement_m"]
     assert u[:, 0].max() == pytest.approx(out["displacement_m"][-1])
     assert "green_strain" in state.cell_data
+
+
+def test_cli_plot_reads_the_synthetic_dataset(capsys, tmp_path):
+    out_png = tmp_path / "curves.png"
+    code = main(["coupon", "plot", "--data", "lab_data/hoosier_lc0/coupons", "--out", str(out_png),
+                 "--json"])
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["curves"] == 10 and out_png.stat().st_size > 10_000
+
+
+def test_synthetic_dataset_curves_are_labelled_and_ordered():
+    from workbench.coupon.inverse import read_curves
+
+    curves = read_curves("lab_data/hoosier_lc0/coupons")
+    assert {c.coupon for c in curves} == {"TC0D", "TC90D", "TC45D", "planar"}
+    assert all(c.synthetic for c in curves)
+    peak = {c.coupon: c.force_N.max() for c in curves}
+    # cords near the pull (+/-30 deg) stiffen the coupon far more than at +/-60 deg
+    assert peak["TC0D"] > 5 * peak["TC90D"]
