@@ -145,3 +145,21 @@ def test_image_reader_grey_colour_16bit_and_errors(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(InputError, match="needs at least two images"):
         sequence_files(tmp_path / "empty")
+
+
+def test_correlation_and_field_records_round_trip_json():
+    from workbench.dic.analysis import analyse_pair
+    from workbench.dic.correlate import Correlation, CorrelationSettings
+    from workbench.dic.speckle import AffineMotion, SpecklePattern
+
+    pattern = SpecklePattern(128, 128, seed=1)
+    corr, field = analyse_pair(pattern.render(noise_sd=1.0),
+                               pattern.render(AffineMotion(translation_px=(0.3, 0.1)), 1.0, 3),
+                               CorrelationSettings(31, 8), strain_window=5, scale_m_per_px=1e-5)
+    again = Correlation.from_json(corr.to_json())
+    assert np.array_equal(again.status, corr.status) and again.settings == corr.settings
+    assert np.allclose(again.u_px, corr.u_px, equal_nan=True) and again.failed.any()
+    back = DICField.from_json(field.to_json())
+    assert back.grid_shape == (13, 13) and back.scale_m_per_px == 1e-5
+    assert np.allclose(back.exx, field.exx, equal_nan=True)
+    assert back.provenance.parameters["strain_window"] == 5
