@@ -220,10 +220,11 @@ def _fit_profile(samples: ProfileSamples) -> Profile:
     control point is one shared unknown (the bead tip). Each sample's xi starts at its
     normalised chord length in its piece (a linear least-squares problem for the control
     points); then control points and the xi of every sample but a piece's first and last (kept
-    at -1 and 1) are refined together by Gauss-Newton, the xi eliminated per sample: each step
-    solves for the control-point change that minimises the residuals' components normal to
-    the curve, then moves each xi along the tangent (tangent-distance minimisation). Exact
-    cubic data are reproduced to round-off.
+    at -1 and 1) are refined together (Gauss-Newton, Levenberg-Marquardt damping where it
+    stalls), the xi eliminated per sample:
+    each step solves for the control-point change that minimises the residuals' components
+    normal to the curve, then moves each xi along the tangent (tangent-distance minimisation).
+    Exact cubic data are reproduced to round-off.
     """
     chains = (samples.outer, samples.inner)
     for name, chain in zip(("outer", "inner"), chains):
@@ -260,35 +261,60 @@ def _fit_profile(samples: ProfileSamples) -> Profile:
         return np.einsum("ni,nic->nc", lagrange_shape(xi), cp[cp_index]) - pts
 
     r = residual(cp, xi)
-    for _ in range(100):
+    for _ in range(60):
         a = design(xi)
         t = np.einsum("ni,nic->nc", lagrange_shape_derivative(xi), cp[cp_index])
         t2 = np.einsum("nc,nc->n", t, t)
         nu = np.column_stack([-t[:, 1], t[:, 0]]) / np.sqrt(t2)[:, None]
         nu[~moving] = 0.0                                     # fixed-xi samples: full residual
-        m = np.hstack([nu[:, :1] * a, nu[:, 1:] * a[:, z_free]])
-        rhs = -np.einsum("nc,nc->n", nu, r)
         fixed = ~moving
-        m = np.vstack([m, np.hstack([a[fixed], np.zeros((fixed.sum(), len(z_free)))]),
+        m = np.vstack([np.hstack([nu[:, :1] * a, nu[:, 1:] * a[:, z_free]]),
+                       np.hstack([a[fixed], np.zeros((fixed.sum(), len(z_free)))]),
                        np.hstack([np.zeros((fixed.sum(), n_cp)), a[fixed][:, z_free]])])
-        rhs = np.concatenate([rhs, -r[fixed, 0], -r[fixed, 1]])
-        delta = np.linalg.lstsq(m, rhs, rcond=None)[0]
-        d_cp = np.zeros((n_cp, 2))
-        d_cp[:, 0] = delta[:n_cp]
-        d_cp[z_free, 1] = delta[n_cp:]
-        moved = r + np.einsum("ni,nic->nc", lagrange_shape(xi), d_cp[cp_index])
-        d_xi = np.where(moving, -np.einsum("nc,nc->n", t, moved) / t2, 0.0)
+        rhs = np.concatenate([-np.einsum("nc,nc->n", nu, r), -r[fixed, 0], -r[fixed, 1]])
         cost = np.sum(r**2)
-        for step in 0.5 ** np.arange(8):
-            cp_new, xi_new = cp + step * d_cp, np.clip(xi + step * d_xi, -1.0, 1.0)
-            r_new = residual(cp_new, xi_new)
+        scale = np.mean(m**2) * len(m)
+
+        def trial(damping, step):
+            delta = np.linalg.lstsq(np.vstack([m, np.sqrt(damping * scale) * np.eye(m.shape[1])]),
+                                    np.concatenate([rhs, np.zeros(m.shape[1])]), rcond=None)[0] * step
+            d_cp = np.zeros((n_cp, 2))
+            d_cp[:, 0] = delta[:n_cp]
+            d_cp[z_free, 1] = delta[n_cp:]
+            moved = r + np.einsum("ni,nic->nc", lagrange_shape(xi), d_cp[cp_index])
+            xi_new = xi + np.where(moving, -np.einsum("nc,nc->n", t, moved) / t2, 0.0)
+            return cp + d_cp, xi_new, residual(cp + d_cp, xi_new)
+
+        # Gauss-Newton with step halving, then Levenberg-Marquardt damping when that stalls
+        tries = [(0.0, 0.5**k) for k in range(6)] + [(10.0**k, 1.0) for k in range(-8, 3)]
+        for damping, step in tries:
+            cp_new, xi_new, r_new = trial(damping, step)
             if np.sum(r_new**2) < cost:
-                cp, xi, r = cp_new, xi_new, r_new
                 break
         else:
             break                                             # no descent left: converged
+        cp, xi, r = cp_new, xi_new, r_new
         if cost - np.sum(r**2) <= 1e-10 * cost:
             break
+    # on a (nearly) straight piece the interior control points can slide along the chord at
+    # almost no cost and fold the piece back over its end: where they are out of order along
+    # the chord, put them at its thirds, keeping their offsets from it, and re-project
+    for k, (idx4, _) in enumerate(pieces):
+        p = cp[idx4]
+        chord = p[3] - p[0]
+        normal = np.array([-chord[1], chord[0]])
+        u = (p[1:3] - p[0]) @ chord / (chord @ chord)
+        if not 0.0 < u[0] < u[1] < 1.0:
+            v = (p[1:3] - p[0]) @ normal / (normal @ normal)
+            cp[idx4[1:3]] = p[0] + np.outer([1 / 3, 2 / 3], chord) + np.outer(v, normal)
+            own = np.zeros(n, dtype=bool)
+            own[ends[k]:ends[k + 1]] = True
+            own &= moving
+            for _ in range(8):
+                t = np.einsum("ni,nic->nc", lagrange_shape_derivative(xi), cp[cp_index])
+                step = np.einsum("nc,nc->n", t, residual(cp, xi)) / np.einsum("nc,nc->n", t, t)
+                xi = np.where(own, np.clip(xi - step, -1.0, 1.0), xi)
+    r = residual(cp, xi)
     res = np.linalg.norm(r, axis=1)
     return Profile(outer=LagrangeCurve(cp[index[0]]), inner=LagrangeCurve(cp[index[1]]),
                    rms_residual_m=float(np.sqrt(np.mean(res**2))), max_residual_m=float(res.max()),
