@@ -158,7 +158,8 @@ def test_correlation_and_field_records_round_trip_json():
                                CorrelationSettings(31, 8), strain_window=5, scale_m_per_px=1e-5)
     again = Correlation.from_json(corr.to_json())
     assert np.array_equal(again.status, corr.status) and again.settings == corr.settings
-    assert np.allclose(again.u_px, corr.u_px, equal_nan=True) and again.failed.any()
+    assert np.allclose(again.u_px, corr.u_px, equal_nan=True)
+    assert again.failed.sum() == corr.failed.sum()
     back = DICField.from_json(field.to_json())
     assert back.grid_shape == (13, 13) and back.scale_m_per_px == 1e-5
     assert np.allclose(back.exx, field.exx, equal_nan=True)
