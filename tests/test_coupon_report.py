@@ -28,9 +28,11 @@ def test_coupon_section_has_table_42_and_statistics(tmp_path):
                         cord_area_m2=2.826e-7, cord_spacing_m=8.38e-4)
     curves = [CouponCurve("TC0D", "TC0D-1", np.linspace(0, 8e-3, 5), np.linspace(0, 160, 5), True)]
     preds = {"TC45D": _result("TC45D", "uniaxial", 15.0), "planar": _result("planar", "planar", 700.0)}
-    section = coupon_section(fit, preds, curves, tmp_path)
+    section = coupon_section(fit, preds, curves, tmp_path,
+                             prediction_fits=(CurveFit("TC45D", "TC45D-1", -12.5, 10.3, 161),))
     assert section.synthetic
     assert "3415" in section.body_html and "3400.0 +/- 50.0" in section.body_html
     assert "0.2826" in section.body_html and "0.838" in section.body_html
     assert "TC90D-1" in section.body_html and "0.08" in section.body_html
+    assert "TC45D-1" in section.body_html and "-12.5" in section.body_html
     assert all((tmp_path / f.path).is_file() for f in section.figures)

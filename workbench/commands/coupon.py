@@ -56,7 +56,7 @@ def _simulate(args) -> int:
 
 
 def _invert(args) -> int:
-    from ..coupon.inverse import (curve_fit_stats, fit_cord_modulus, predict, read_curves,
+    from ..coupon.inverse import (fit_cord_modulus, predict, prediction_fits, read_curves,
                                   read_models)
 
     models = read_models(args.models)
@@ -71,12 +71,12 @@ def _invert(args) -> int:
            "curve_fits": fit.curve_fits, "synthetic": fit.synthetic,
            "n_simulations": fit.n_simulations, "wall_s": fit.wall_s,
            "predictions": {}}
+    stats = prediction_fits(preds, curves, models)
     for name, res in preds.items():
         key = "extension_m" if res.test == "planar" else "displacement_m"
         out["predictions"][name] = {key: res.displacement_m, "force_N": res.force_N,
                                     "sensor_strain": res.sensor_strain,
-                                    "curve_fits": [curve_fit_stats(res, cv, models[name])
-                                                   for cv in curves if cv.coupon == name]}
+                                    "curve_fits": [f for f in stats if f.coupon == name]}
 
     def text(r):
         lines = [f"cord modulus {r['cord_modulus_Pa']['value'] / 1e6:.1f} +/- "

@@ -212,6 +212,13 @@ def predict(models: dict[str, CouponModel], fit: InverseResult, curves=(),
     return out
 
 
+def prediction_fits(predictions: dict[str, CouponResult], curves,
+                    models: dict[str, CouponModel]) -> tuple[CurveFit, ...]:
+    """Residual statistics of the predictions against the curves of the same coupon type."""
+    return tuple(curve_fit_stats(res, cv, models[name]) for name, res in predictions.items()
+                 for cv in curves if cv.coupon == name)
+
+
 def read_models(folder: str | Path) -> dict[str, CouponModel]:
     """Every coupon model (``*.toml`` with a [coupon] table) in a folder, keyed by name."""
     from .model import read_coupon

@@ -44,9 +44,11 @@ def plot_curves(curves, simulations: dict, path: str | Path, fits=None) -> Path:
     return path
 
 
-def coupon_section(fit, predictions: dict, curves, outdir: str | Path) -> Section:
+def coupon_section(fit, predictions: dict, curves, outdir: str | Path,
+                   prediction_fits=()) -> Section:
     """The coupon section from an :class:`~workbench.coupon.inverse.InverseResult`, the
-    prediction :class:`~workbench.coupon.virtual.CouponResult` s and the measured curves."""
+    prediction :class:`~workbench.coupon.virtual.CouponResult` s, the measured curves and the
+    predictions' residual statistics (:func:`workbench.coupon.inverse.prediction_fits`)."""
     outdir = Path(outdir)
     lo, hi = fit.interval95_Pa()
     table42 = html_table(
@@ -65,17 +67,24 @@ def coupon_section(fit, predictions: dict, curves, outdir: str | Path) -> Sectio
     calib = plot_curves([c for c in curves if c.coupon in fit.fitted], fit.fitted,
                         outdir / "coupon_calibration.png", fit.curve_fits)
     pred = plot_curves([c for c in curves if c.coupon in predictions], predictions,
-                       outdir / "coupon_predictions.png")
+                       outdir / "coupon_predictions.png", prediction_fits)
     rows = []
     for name, res in predictions.items():
         sensors = ", ".join(f"{k}: {v[-1]:.4f}" for k, v in res.sensor_strain.items())
         rows.append([name, res.test, res.displacement_m[-1] * 1e3, res.force_N[-1], sensors])
+    pred_fits = html_table([[f.coupon, f.specimen, f.residual_mean_N, f.residual_sd_N,
+                             f.n_points] for f in prediction_fits],
+                           ["coupon", "specimen", "MR (N)", "STD (N)", "points"],
+                           caption="Predictions against the tests: model minus test")
     body = (f"<p>Cord modulus from TC0D and TC90D jointly (eqs. 4.30-4.31), "
             f"objective {fit.objective_N2:.4g} N^2 over {len(fit.curve_fits)} curves, "
-            f"{fit.n_simulations} virtual tests.</p>" + table42 + fits
+            f"{fit.n_simulations} virtual tests. The standard error comes from the residuals "
+            f"(load noise) only; specimen-to-specimen scatter (cord angles, thickness) is a "
+            f"model error it does not cover.</p>" + table42 + fits
             + html_table(rows, ["coupon", "test", "displacement (mm)", "load (N)",
                                 "axial surface strain at sensors"],
                          caption="Predictions with the fitted modulus (section 4.4.3)")
+            + (pred_fits if prediction_fits else "")
             + f"<p>{escape('Surface strain: tread face, on the axis (table 4.3 sensor points).')}</p>")
     return Section(title="Coupons: cord modulus by inverse FE (sections 4.4.2-4.4.3)",
                    body_html=body,
