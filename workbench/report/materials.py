@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 from typing import Sequence
 
@@ -13,13 +14,25 @@ from . import Figure, Section, escape, html_table
 MODE_STYLE = {"uniaxial": "C0", "planar": "C1", "equibiaxial": "C2"}
 
 
-def _pyplot():
+@contextlib.contextmanager
+def _axes(path: Path, xlabel: str, ylabel: str, height: float = 4.4, legend_size: int = 8):
+    """A figure with one axes; labelled, gridded and saved to ``path`` on exit."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    return plt
+    fig, ax = plt.subplots(figsize=(6.4, height))
+    try:
+        yield ax
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=legend_size)
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+    finally:
+        plt.close(fig)
 
 
 def _label(fit: MaterialFit) -> str:
@@ -28,8 +41,12 @@ def _label(fit: MaterialFit) -> str:
 
 def plot_stress_stretch(fits: Sequence[MaterialFit], path: Path, extend_to: float | None = None) -> Path:
     """Nominal stress vs stretch: data of every mode and each model's curve (fig. 4.12)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    with _axes(path, "stretch λ", "nominal stress (MPa)", legend_size=7) as ax:
+        _stress_stretch(ax, fits, extend_to)
+    return path
+
+
+def _stress_stretch(ax, fits, extend_to):
     shown = set()
     for c in fits[0].curves:
         key = (c.mode, c.label)
@@ -46,54 +63,31 @@ def plot_stress_stretch(fits: Sequence[MaterialFit], path: Path, extend_to: floa
         for mode in modes:
             ax.plot(lam, model.nominal_stress(mode, lam, **fit.values) / 1e6, "-", lw=1.2,
                     label=f"{_label(fit)}, {mode}")
-    ax.set_xlabel("stretch λ")
-    ax.set_ylabel("nominal stress (MPa)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
 
 
 def plot_mooney_rivlin(fits: Sequence[MaterialFit], path: Path) -> Path:
     """Mooney-Rivlin plot (eq. 4.25): T / 2(λ - λ^-2) against 1/λ, data and models (fig. 4.10b)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    mr = next((f.mooney_rivlin for f in fits if f.mooney_rivlin is not None), None)
-    if mr is not None:
-        ax.plot(mr.inverse_stretch, mr.reduced_stress_Pa / 1e6, ".", ms=3, color="C3", label="test data")
-    for fit in fits:
-        if fit.mooney_rivlin is not None:
-            ax.plot(fit.mooney_rivlin.inverse_stretch, fit.mooney_rivlin.model_reduced_stress_Pa / 1e6,
-                    "-", label=_label(fit))
-    ax.set_xlabel("1/λ")
-    ax.set_ylabel("T / 2(λ - λ⁻²) (MPa)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    with _axes(path, "1/λ", "T / 2(λ - λ⁻²) (MPa)") as ax:
+        mr = next((f.mooney_rivlin for f in fits if f.mooney_rivlin is not None), None)
+        if mr is not None:
+            ax.plot(mr.inverse_stretch, mr.reduced_stress_Pa / 1e6, ".", ms=3, color="C3", label="test data")
+        for fit in fits:
+            if fit.mooney_rivlin is not None:
+                ax.plot(fit.mooney_rivlin.inverse_stretch, fit.mooney_rivlin.model_reduced_stress_Pa / 1e6,
+                        "-", label=_label(fit))
     return path
 
 
 def plot_residuals(fits: Sequence[MaterialFit], path: Path) -> Path:
     """Residual T_test - T_model against stretch, each model."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    for fit in fits:
-        model = fit.get_model()
-        for c in fit.curves:
-            r = np.asarray(c.nominal_stress_Pa) - model.nominal_stress(c.mode, c.stretch, **fit.values)
-            ax.plot(c.stretch, r / 1e6, ".", ms=2, label=f"{fit.model}, {c.mode}" if c is fit.curves[0] else None)
-    ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel("stretch λ")
-    ax.set_ylabel("residual (MPa)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    with _axes(path, "stretch λ", "residual (MPa)", height=3.6) as ax:
+        for fit in fits:
+            model = fit.get_model()
+            for c in fit.curves:
+                r = np.asarray(c.nominal_stress_Pa) - model.nominal_stress(c.mode, c.stretch, **fit.values)
+                ax.plot(c.stretch, r / 1e6, ".", ms=2,
+                        label=f"{fit.model}, {c.mode}" if c is fit.curves[0] else None)
+        ax.axhline(0, color="k", lw=0.6)
     return path
 
 
