@@ -2,11 +2,14 @@
 meshes refined by 2. The differences shrink; the observed order p = log2((F1 - F2) / (F2 - F3))
 and the Richardson estimate of the default mesh's discretisation error are printed.
 
-Measured (2026-12-13): 15.5, 13.2, 11.9 N at refinement 0.4, 0.8, 1.6 of the former default
-(order 0.77-0.81). The cords' share converges at order 1 while the rubber-only coupon changes
-by 3 %: at +/-60 deg the cords cross the 6 mm gauge over 7 mm, far below their shear-lag length
-(about 30 mm), so their contribution is a free-edge boundary layer that coarse meshes
-overstate. The inverse fit must use the mesh its data were generated on (or a converged one).
+Measured (2026-12-13, default mesh = n_gauge 10, n_fillet 8, n_tab 2, n_width 8, n_tread 3):
+15.52, 12.47, 11.56 N at refinement 0.25, 0.5, 1.0 -> observed order 1.75, Richardson error of
+the default mesh 3.3 % (element counts are rounded, so the meshes are nearly but not exactly
+nested; an earlier series at 0.4 / 0.8 / 1.6 of a coarser default gave order 0.8). The cords'
+share converges much more slowly than the rubber's: at +/-60 deg they cross the 6 mm gauge
+over 7 mm, far below their shear-lag length (about 30 mm), so their contribution is a
+free-edge boundary layer that coarse meshes overstate. The inverse fit must use the mesh its
+data were generated on (or a converged one).
 """
 
 import numpy as np
