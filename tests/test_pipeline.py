@@ -58,3 +58,19 @@ def test_reproduce_flat_track_stage(tmp_path, capsys):
     assert "SYNTHETIC DATA" in page
     for img in ("cornering_run_raw_sweeps.png", "drive_brake_run_comparison_0.png"):
         assert f"figures/{img}" in page and (out / "figures" / img).is_file()
+
+
+def test_reproduce_static_tire_stage(tmp_path, capsys):
+    import tomllib
+
+    out = tmp_path / "rep"
+    assert main(["reproduce", "hoosier_lc0", "--out", str(out), "--lab-data", str(ROOT / "lab_data"),
+                 "--stages", "static_tire", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)["stages"]["static_tire"]
+    meta = tomllib.loads((ROOT / "lab_data/hoosier_lc0/load_deflection/dataset.toml").read_text())
+    truth = meta["generator"]["static_rates_lbf_per_in"]
+    static = {round(r["pressure_Pa"] / 6894.757): r for r in s["test_spring_rates"] if r["condition"] == "static"}
+    for psi, rate in static.items():
+        assert rate["spring_rate_N_per_m"] / 175.12684 == pytest.approx(truth[f"{psi}psi"], rel=0.02)
+    page = (out / "index.html").read_text()
+    assert "table 5.3 layout" in page and (out / "figures" / "load_deflection.png").is_file()

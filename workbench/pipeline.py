@@ -110,8 +110,28 @@ def flat_track_stage(ctx: Context) -> StageResult | None:
     return StageResult("flat_track", section, summary)
 
 
+def static_tire_stage(ctx: Context) -> StageResult | None:
+    """Load-deflection tests: spring rate of each run (fig. 5.5), table 5.3 layout."""
+    from .io.loaddeflection import read_load_deflection_dataset
+    from .report.tire import static_section
+    from .validation.spring_rate import spring_rate
+
+    ds = ctx.dataset("load_deflection")
+    if ds is None:
+        return None
+    tests = read_load_deflection_dataset(ds)
+    rates = [spring_rate(t) for t in tests]
+    section = static_section(tests, rates, ctx.outdir / "figures", ctx.outdir, synthetic=ds.synthetic,
+                             notes=f"Test data: dataset {ds.id}.")
+    summary = {"dataset": ds.id, "synthetic": ds.synthetic,
+               "test_spring_rates": [{"session": r.session, "pressure_Pa": r.pressure_Pa,
+                                      "condition": r.condition, "spring_rate_N_per_m": r.rate_N_per_m,
+                                      "r2": r.r2} for r in rates]}
+    return StageResult("static_tire", section, summary, tuple(rates))
+
+
 #: the stages, in the order of the workflow; later issues add theirs here
-STAGES: list[Callable[[Context], StageResult | None]] = [rubber_stage, flat_track_stage]
+STAGES: list[Callable[[Context], StageResult | None]] = [rubber_stage, static_tire_stage, flat_track_stage]
 
 
 def stage_names() -> list[str]:
