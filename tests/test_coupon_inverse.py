@@ -59,3 +59,14 @@ def test_truth_inside_95_percent_interval_at_5_percent_noise(setup):
     fit = fit_cord_modulus(models, _curves(truth, 0.05, seed=11))
     lo, hi = fit.interval95_Pa()
     assert lo < TRUTH < hi
+
+
+def test_joint_fit_of_modulus_and_ply_thickness_reports_correlation():
+    models = {c: read_coupon(f"fe_models/coupons/{f}.toml").refined(0.3)
+              for c, f in (("TC0D", "tc0d"), ("TC90D", "tc90d"))}
+    truth = {c: simulate(m) for c, m in models.items()}
+    fit = fit_cord_modulus(models, _curves(truth, 0.01, seed=3), fit_ply_thickness=True)
+    assert abs(fit.cord_modulus_Pa / TRUTH - 1) < 0.05
+    assert abs(fit.ply_thickness_m / 0.65e-3 - 1) < 0.05
+    assert np.isfinite(fit.ply_thickness_stderr_m)
+    assert -1 <= fit.correlation["E_cord/t_ply"] <= 1
