@@ -49,6 +49,8 @@ def test_force_sensitivity_matches_finite_difference(setup):
 def test_modulus_recovered_within_2_percent(setup):
     models, truth = setup
     fit = fit_cord_modulus(models, _curves(truth, 0.01, seed=7))
+    print(f"1 % noise: E = {fit.cord_modulus_Pa / 1e6:.1f} +/- {fit.cord_modulus_stderr_Pa / 1e6:.2f}"
+          f" MPa, {fit.n_simulations} virtual tests, {fit.wall_s:.0f} s")
     assert abs(fit.cord_modulus_Pa / TRUTH - 1) < 0.02
     assert 0 < fit.cord_modulus_stderr_Pa < 0.02 * TRUTH
     assert len(fit.curve_fits) == 6
@@ -58,6 +60,7 @@ def test_truth_inside_95_percent_interval_at_5_percent_noise(setup):
     models, truth = setup
     fit = fit_cord_modulus(models, _curves(truth, 0.05, seed=11))
     lo, hi = fit.interval95_Pa()
+    print(f"5 % noise: E = {fit.cord_modulus_Pa / 1e6:.1f} MPa, 95 % [{lo / 1e6:.1f}, {hi / 1e6:.1f}]")
     assert lo < TRUTH < hi
 
 
