@@ -19,12 +19,13 @@ import time
 
 import numpy as np
 
+from ..fe.solver import Dirichlet, LoadPath, NewtonOptions
 from ..records import Provenance, Record
 from .model import CouponModel, build_body
 
 #: Newton tolerance of the virtual tests: force residual 1e-5 of the grip reaction, far below
 #: any load cell's noise
-RTOL = 1e-5
+NEWTON = NewtonOptions(rtol=1e-5)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -55,9 +56,6 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
     """Run the virtual test of ``model`` (cord modulus from its card unless given); write the
     final deformed state to ``vtu_path`` when given."""
     from ..fe.model import FEModel
-    from ..fe.solver import Dirichlet, LoadPath, NewtonOptions
-
-    NEWTON = NewtonOptions(rtol=RTOL)
 
     t0 = time.perf_counter()
     if cord_modulus_Pa is not None:
@@ -133,7 +131,5 @@ def _axis_cells(mesh, top):
 def _force_sensitivity(path, fe, grip, E) -> float:
     """dL/dE at the converged state (module docstring)."""
     dr = fe.residual_of_plies(path.x) / E
-    rhs = path._reduce(dr[path.free])
-    dx = np.zeros_like(dr)
-    dx[path.free] = -path._expand(path.linear.solve(rhs))
-    return float(dr[grip].sum() + (path._K[grip] @ dx).sum())
+    dx = path.linear_response(dr)
+    return float(dr[grip].sum() + (path.tangent_now()[grip] @ dx).sum())

@@ -341,6 +341,17 @@ class LoadPath:
         return SolveLog(n_dofs=self.system.n_dofs, iterations=tuple(self.log),
                         cutbacks=self.cutbacks)
 
+    def linear_response(self, dr: np.ndarray) -> np.ndarray:
+        """dx (full vector, zero on fixed DOFs) with K_ff dx_f = -dr_f at the converged state:
+        the first-order response to a residual perturbation dr (parameter sensitivities)."""
+        dx = np.zeros_like(dr)
+        dx[self.free] = -self._expand(self.linear.solve(self._reduce(dr[self.free])))
+        return dx
+
+    def tangent_now(self):
+        """The full tangent of the last Newton iteration (at, or next to, the converged state)."""
+        return self._K
+
     def residual_now(self) -> np.ndarray:
         """Residual at the last converged state (reactions on the fixed DOFs)."""
         return self._r
