@@ -23,7 +23,9 @@ load control (the plane position an unknown); steps 4-5 loaded to 50 lbf and on 
 load in 25 lbf steps (``mode="load"``), or the plane advanced by displacement control until the
 load reaches the maximum (``mode="displacement"``). The wheel centre (rim) is fixed, so the
 deflection is the plane's advance from first touch. Spring rate: the regression over the linear
-region of ``workbench.validation.spring_rate`` (figure 5.5). Also the contact pressure map and
+region of ``workbench.validation.spring_rate`` (figure 5.5); where its automatic test finds no
+straight upper range (the FE curve stiffens slowly as the footprint grows), the regression over
+table 5.2's load-control range, 50 lbf to the maximum (``regression = "fixed"``). Also the contact pressure map and
 footprint (figure 5.10; centre pressure: mean over contact nodes within a quarter of the
 footprint's half length and half width of its centre) and the sidewall maximum-principal Green
 strain (figure 5.8). Pressures run in parallel processes.
@@ -36,6 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import sys
 import time
 from pathlib import Path
 
@@ -50,8 +53,12 @@ PRELOAD_N = 3.0 * LBF_N                   # table 5.2, step 3
 FIRST_LOAD_N = 50.0 * LBF_N               # table 5.2, step 4
 LOAD_STEP_N = 25.0 * LBF_N                # output interval on the way to the maximum load
 CONTACT_PENALTY_PA_PER_M = 2.0e9          # 35 um penetration at 10 psi
-CONTACT_SMOOTHING_M = 1.0e-5
+CONTACT_SMOOTHING_M = 1.0e-4            # quadratic onset up to 14.5 psi: fewer Newton flips
 INITIAL_CONTACT_M = 0.5e-3                # step 2: plane advance past first touch
+# the ring of the spring-rate sweep: 5 deg elements over +/-25 deg round the contact centre
+# (the footprint at 250 lbf, 10 psi reaches about +/-20 deg), 30 deg elsewhere (27 positions)
+SWEEP_MESH = {"contact_half_angle_rad": np.radians(25.0), "contact_element_angle_rad": np.radians(5.0),
+              "coarse_element_angle_rad": np.radians(30.0)}
 PHB_SEGMENTS = ("tread", "sidewall_top", "sidewall_middle")
 SIDEWALL_REGIONS = ("sidewall_top", "sidewall_middle", "sidewall_root")
 
@@ -114,10 +121,8 @@ def _fe_mesh(mesh, section, spec):
     return fe_mesh, materials, rebar
 
 
-def build_tire(model_dir: str | Path, kind: str = "wedge", mesh_overrides: dict | None = None) -> TireFE:
-    """The FE tire of ``model_dir``: ``kind`` "wedge" (axisymmetric) or "3d" (revolved ring);
-    ``mesh_overrides`` replace [mesh] angles (e.g. a coarser ring for sweeps)."""
-    from ..fe.model import Body, FEModel
+def tire_mesh(model_dir: str | Path, kind: str = "wedge", mesh_overrides: dict | None = None):
+    """(section, mesh spec, RevolvedMesh) of :func:`build_tire`, without the FE model."""
     from .mesh import read_mesh_spec, revolve, ring_angles, section_mesh, wedge_mesh
     from .section import load_section
 
@@ -127,6 +132,15 @@ def build_tire(model_dir: str | Path, kind: str = "wedge", mesh_overrides: dict 
     spec = _ply_spec(read_mesh_spec(model_dir), mesh_overrides)
     smesh = section_mesh(section, spec)
     mesh = wedge_mesh(smesh, spec) if kind == "wedge" else revolve(smesh, ring_angles(spec), closed=True)
+    return section, spec, mesh
+
+
+def build_tire(model_dir: str | Path, kind: str = "wedge", mesh_overrides: dict | None = None) -> TireFE:
+    """The FE tire of ``model_dir``: ``kind`` "wedge" (axisymmetric) or "3d" (revolved ring);
+    ``mesh_overrides`` replace [mesh] angles (e.g. a coarser ring for sweeps)."""
+    from ..fe.model import Body, FEModel
+
+    section, spec, mesh = tire_mesh(model_dir, kind, mesh_overrides)
     fe_mesh, materials, plies = _fe_mesh(mesh, section, spec)
     model = FEModel(Body(fe_mesh, materials, plies))
     return TireFE(str(model_dir), kind, section, spec, mesh, model)
@@ -338,6 +352,7 @@ class LoadDeflectionCase(Record):
     spring_rate_N_per_m: float
     r2: float
     linear_range_N: tuple[float, float]
+    regression: str                       # "auto" (linear region found) | "fixed" (50 lbf to max)
     centre_pressure_Pa: np.ndarray        # contact centre pressure at each load
     footprint_area_m2: np.ndarray         # at each load
     contact_x_m: np.ndarray               # contact candidates at the maximum load: position,
@@ -430,9 +445,12 @@ def _load_levels(max_load_N: float) -> np.ndarray:
 
 
 def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, mode: str = "load",
-                 mesh_overrides: dict | None = None, inflation_steps: int = 3, fields: bool = False):
+                 mesh_overrides: dict | None = None, inflation_steps: int = 3, fields: bool = False,
+                 progress: bool = True):
     """One pressure of :func:`deflect` (module docstring); with ``fields`` also the arrays for
-    the VTU (mesh, displacement, strain) as a second return value."""
+    the VTU (mesh, displacement, strain) as a second return value. Progress on stderr."""
+    from tqdm import tqdm
+
     from ..fe.contact import PlaneSystem
     from ..fe.solver import Dirichlet, LoadPath
     from ..io.loaddeflection import LoadDeflectionTest
@@ -441,15 +459,17 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
     if mode not in ("load", "displacement"):
         raise InputError(f"mode must be 'load' or 'displacement', got '{mode}'")
     t0 = time.perf_counter()
+    psi = f"{pressure_Pa / PSI_PA:.3g} psi"
+    bar = tqdm(desc=f"deflect {psi}", unit=" load", disable=not progress, file=sys.stderr)
     fe = build_tire(model_dir, "3d", mesh_overrides)
     inflated = _inflated_path(fe, pressure_Pa, inflation_steps)
+    bar.set_postfix_str("inflated")
     iterations = [i.iteration for i in inflated.log]
     system = PlaneSystem(fe.model, _contact(fe, inflated.x))
     probe = _Probe(fe, system)
     pressure = _pressure_load(fe, system.n_dofs).extra(lambda lam: pressure_Pa)
     volume = float(fe.mesh.volumes_m3().sum())
     rim = _rim_bcs(fe)
-    psi = f"{pressure_Pa / PSI_PA:.3g} psi"
 
     def new_path(bcs, extra):
         return LoadPath(system, bcs, extra=extra, n_u=system.n_u + 1, volume_m3=volume)
@@ -475,6 +495,8 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
         loads.append(W)
         defl.append(d)
         states.append(probe.contact_state(x))
+        bar.update()
+        bar.set_postfix_str(f"{W:.0f} N, {d * 1e3:.2f} mm")
 
     # step 3: preload by load control
     W0 = probe.load_deflection(x)[0]
@@ -514,17 +536,22 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
                 raise SolverError(f"{psi}: the plane reached {d_max * 1e3:.1f} mm below {max_load_N:.1f} N")
         x = path.x
     iterations += steps_of(path)
+    bar.close()
     loads, defl = np.asarray(loads), np.asarray(defl)
     test = LoadDeflectionTest(session="virtual", pressure_Pa=float(pressure_Pa), control=mode,
                               condition="static", speed_m_per_s=float("nan"), deflection_m=defl,
                               load_N=loads, peak_index=len(loads) - 1)
-    rate = spring_rate(test)
+    try:
+        rate = spring_rate(test)
+    except InputError:        # no straight upper range by the automatic test: table 5.2's range
+        rate = spring_rate(test, load_range_N=(FIRST_LOAD_N * (1 - 1e-9), max_load_N * (1 + 1e-9)))
     p, pos, _, _ = states[-1]
     x_body = system.body_state(x)
     e1, by_pos = _sidewall_strain(fe, x_body)
     case = LoadDeflectionCase(
         pressure_Pa=float(pressure_Pa), control=mode, load_N=loads, deflection_m=defl,
         spring_rate_N_per_m=rate.rate_N_per_m, r2=rate.r2, linear_range_N=rate.load_range_N,
+        regression=rate.method,
         centre_pressure_Pa=np.array([s[2] for s in states]),
         footprint_area_m2=np.array([s[3] for s in states]),
         contact_x_m=pos[:, 0], contact_y_m=pos[:, 1], contact_pressure_Pa=p,
@@ -533,7 +560,14 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
         iterations_per_step=tuple(iterations), time_s=time.perf_counter() - t0)
     if not fields:
         return case
-    return case, {"x": x_body, "max_principal_strain": e1}
+    c = system.contact
+    u = probe.u(x)
+    pressure_field, gap_field = np.zeros(fe.mesh.n_nodes), np.full(fe.mesh.n_nodes, np.nan)
+    pressure_field[c.nodes] = p
+    gap_field[c.nodes] = -c.penetration_m(u, float(x[system.plane_dof]))
+    return case, {"point_data": {"displacement_m": u, "contact_pressure_Pa": pressure_field,
+                                 "contact_opening_m": gap_field},
+                  "cell_data": {"max_principal_green_strain": e1}}
 
 
 def _worker_init():
@@ -571,15 +605,17 @@ def deflect(model_dir: str | Path, pressures_Pa, max_load_N: float, mode: str = 
             "mesh_overrides": {k: float(v) for k, v in (mesh_overrides or {}).items()}})))
     if out_dir is None:
         return result
+    from ..fe.mesh import HexMesh
+    from .section import REGIONS
+
     out = Path(out_dir)
-    fe = build_tire(model_dir, "3d", mesh_overrides)
+    _, _, mesh = tire_mesh(model_dir, "3d", mesh_overrides)
+    hexes = HexMesh(mesh.nodes_m, mesh.cells, mesh.cell_region, REGIONS, {})
     files = []
     for case, (_, f) in zip(cases, outcomes):
         stem = f"deflect_{case.pressure_Pa / PSI_PA:.3g}psi"
-        files.append(str(fe.mesh.write_vtu(out / f"{stem}_mesh.vtu")))
-        files.append(str(fe.model.body.mesh.write_vtu(
-            out / f"{stem}.vtu", point_data={"displacement_m": fe.model.displacement_m(f["x"])},
-            cell_data={"max_principal_green_strain": f["max_principal_strain"]})))
+        files.append(str(hexes.write_vtu(out / f"{stem}.vtu", point_data=f["point_data"],
+                                         cell_data=f["cell_data"])))
         files.append(str(plot_contact(case, out / f"{stem}_contact.png")))
     files.append(str(plot_load_deflection(result, out / "load_deflection.png")))
     return dataclasses.replace(result, files=tuple(files))

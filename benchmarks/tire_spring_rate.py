@@ -1,0 +1,50 @@
+"""Benchmark: the virtual spring-rate sweep of the Hoosier LC0 (8, 10, 12, 14 psi to 250 lbf).
+
+Prints the 3D mesh size, DOFs, Newton iterations per load step, time per pressure and in all,
+the spring rates with R^2 and the contact centre pressure. Target: the 4-pressure sweep in
+under 10 minutes on 2 cores (pressures in 2 parallel processes).
+
+    .venv/bin/python benchmarks/tire_spring_rate.py [--pressures 8,10,12,14] [--mode load]
+"""
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+from workbench.tire.virtual import LBF_N, PSI_PA, SWEEP_MESH, deflect
+
+MODEL = "fe_models/hoosier_lc0"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--pressures", default="8,10,12,14", help="psi")
+    ap.add_argument("--load", type=float, default=250.0, help="lbf")
+    ap.add_argument("--mode", default="load", choices=("load", "displacement"))
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args(argv)
+    pressures = [float(p) * PSI_PA for p in args.pressures.split(",")]
+    t0 = time.perf_counter()
+    result = deflect(MODEL, pressures, args.load * LBF_N, mode=args.mode,
+                     mesh_overrides=SWEEP_MESH, workers=args.workers)
+    total = time.perf_counter() - t0
+    print(f"sweep mesh: {SWEEP_MESH}")
+    for c in result.cases:
+        k_lbf_in = c.spring_rate_N_per_m * 0.0254 / LBF_N
+        print(f"{c.pressure_Pa / PSI_PA:5.1f} psi: DOFs {c.n_dofs}, nodes {(c.n_dofs) // 3} approx, "
+              f"time {c.time_s:6.1f} s, Newton iterations per step {list(c.iterations_per_step)}")
+        print(f"           spring rate {c.spring_rate_N_per_m / 1e3:7.2f} N/mm = {k_lbf_in:6.1f} lbf/in, "
+              f"R^2 {c.r2:.5f} over {c.linear_range_N[0]:.0f}-{c.linear_range_N[1]:.0f} N; "
+              f"centre pressure {np.nanmean(c.centre_pressure_Pa[1:]) / PSI_PA:.2f} psi "
+              f"(at max load {c.centre_pressure_Pa[-1] / PSI_PA:.2f} psi); footprint "
+              f"{c.footprint_area_m2[-1] * 1e4:.1f} cm^2; sidewall max-principal strain "
+              f"{c.sidewall_max_principal_strain:.3f}")
+    print(f"mass {result.mass_kg:.3f} kg; total sweep time {total:.1f} s "
+          f"({'within' if total < 600 else 'OVER'} the 10 min target)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
