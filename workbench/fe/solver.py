@@ -118,9 +118,14 @@ class PardisoSolver:
     """MKL pardiso on CSR matrices: analysis once per sparsity pattern, then factor + solve."""
 
     def __init__(self):
+        import os
+
         import pypardiso
 
         self._ps = pypardiso.PyPardisoSolver(mtype=11)
+        # pypardiso searches the file system for MKL on every construction (0.3-0.6 s); tell
+        # the next ones where it is
+        os.environ.setdefault("PYPARDISO_MKL_RT", self._ps.libmkl._name)
         self._pattern = None
 
     def factor(self, A) -> None:
