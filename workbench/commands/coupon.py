@@ -25,6 +25,8 @@ def register(sub) -> None:
     a.add_argument("--data", default=str(DEFAULT_DATA), help="coupon dataset folder")
     a.add_argument("--models", default=str(DEFAULT_MODELS), help="coupon model folder")
     a.add_argument("--fit-ply-thickness", action="store_true", help="fit the ply thickness too")
+    a.add_argument("--refine", type=float, default=1.0,
+                   help="mesh refinement factor (the data's mesh is the default)")
     a.add_argument("--initial-modulus", default="2 GPa", help="start value with unit")
     add_json_flag(a)
     a.set_defaults(func=_invert)
@@ -59,7 +61,7 @@ def _invert(args) -> int:
     from ..coupon.inverse import (fit_cord_modulus, predict, prediction_fits, read_curves,
                                   read_models)
 
-    models = read_models(args.models)
+    models = {k: m.refined(args.refine) for k, m in read_models(args.models).items()}
     curves = read_curves(args.data)
     fit = fit_cord_modulus(models, curves, parse_quantity(args.initial_modulus, "pressure"),
                            fit_ply_thickness=args.fit_ply_thickness, progress=True)
