@@ -16,6 +16,7 @@ def test_invert_json_shape(capsys):
     out = json.loads(capsys.readouterr().out)
     E = out["cord_modulus_Pa"]
     assert 1e9 < E["value"] < 1e10 and 0 < E["stderr"] < E["value"]
+    assert E["between_curve_stderr"] > 0
     assert out["objective"] > 0 and out["synthetic"] is True
     tc45 = out["predictions"]["TC45D"]
     planar = out["predictions"]["planar"]

@@ -50,10 +50,15 @@ def test_modulus_recovered_within_2_percent(setup):
     models, truth = setup
     fit = fit_cord_modulus(models, _curves(truth, 0.01, seed=7))
     print(f"1 % noise: E = {fit.cord_modulus_Pa / 1e6:.1f} +/- {fit.cord_modulus_stderr_Pa / 1e6:.2f}"
-          f" MPa, {fit.n_simulations} virtual tests, {fit.wall_s:.0f} s")
+          f" MPa (between curves +/- {fit.between_curve_stderr_Pa / 1e6:.2f}), "
+          f"{fit.n_simulations} virtual tests, {fit.wall_s:.0f} s")
     assert abs(fit.cord_modulus_Pa / TRUTH - 1) < 0.02
     assert 0 < fit.cord_modulus_stderr_Pa < 0.02 * TRUTH
     assert len(fit.curve_fits) == 6
+    # per-curve estimates scatter around the joint one by about the noise
+    alone = np.array([f.modulus_estimate_Pa for f in fit.curve_fits])
+    assert np.all(np.abs(alone / TRUTH - 1) < 0.1)
+    assert 0 < fit.between_curve_stderr_Pa < 0.03 * TRUTH
 
 
 def test_truth_inside_95_percent_interval_at_5_percent_noise(setup):

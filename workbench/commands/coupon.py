@@ -67,7 +67,8 @@ def _invert(args) -> int:
                            fit_ply_thickness=args.fit_ply_thickness, progress=True)
     preds = predict(models, fit, curves, progress=True)
     out = {"cord_modulus_Pa": {"value": fit.cord_modulus_Pa, "stderr": fit.cord_modulus_stderr_Pa,
-                               "interval95": list(fit.interval95_Pa())},
+                               "interval95": list(fit.interval95_Pa()),
+                               "between_curve_stderr": fit.between_curve_stderr_Pa},
            "ply_thickness_m": {"value": fit.ply_thickness_m, "stderr": fit.ply_thickness_stderr_m},
            "correlation": fit.correlation, "objective": fit.objective_N2,
            "curve_fits": fit.curve_fits, "synthetic": fit.synthetic,
@@ -82,13 +83,15 @@ def _invert(args) -> int:
 
     def text(r):
         lines = [f"cord modulus {r['cord_modulus_Pa']['value'] / 1e6:.1f} +/- "
-                 f"{r['cord_modulus_Pa']['stderr'] / 1e6:.1f} MPa (1 SE)"
+                 f"{r['cord_modulus_Pa']['stderr'] / 1e6:.1f} MPa (1 SE from the residuals; "
+                 f"{r['cord_modulus_Pa']['between_curve_stderr'] / 1e6:.1f} MPa from the "
+                 f"spread between curves)"
                  + ("   [synthetic data]" if r["synthetic"] else ""),
                  f"objective (eq. 4.30) {r['objective']:.4g} N^2, {r['n_simulations']} virtual "
                  f"tests, {r['wall_s']:.0f} s"]
-        lines.append(table([[c.coupon, c.specimen, c.residual_mean_N, c.residual_sd_N, c.n_points]
-                            for c in r["curve_fits"]],
-                           ["coupon", "specimen", "MR_N", "STD_N", "points"]))
+        lines.append(table([[c.coupon, c.specimen, c.residual_mean_N, c.residual_sd_N, c.n_points,
+                             c.modulus_estimate_Pa / 1e6] for c in r["curve_fits"]],
+                           ["coupon", "specimen", "MR_N", "STD_N", "points", "E_alone_MPa"]))
         for name, p in r["predictions"].items():
             lines.append(f"prediction {name}: force at max displacement {p['force_N'][-1]:.2f} N"
                          + "".join(f"; {c.specimen} MR {c.residual_mean_N:.2f} N, STD "

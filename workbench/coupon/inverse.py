@@ -49,6 +49,7 @@ class CurveFit(Record):
     residual_mean_N: float
     residual_sd_N: float
     n_points: int
+    modulus_estimate_Pa: float = float("nan")   # this curve alone (one Gauss-Newton step)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -66,6 +67,7 @@ class InverseResult(Record):
     synthetic: bool
     cord_area_m2: float = float("nan")
     cord_spacing_m: float = float("nan")
+    between_curve_stderr_Pa: float = float("nan")
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def interval95_Pa(self) -> tuple[float, float]:
@@ -88,11 +90,31 @@ def _usable(curve: CouponCurve, model: CouponModel) -> np.ndarray:
 
 
 def curve_fit_stats(result: CouponResult, curve: CouponCurve, model: CouponModel) -> CurveFit:
+    """MR and STD of model minus test, and the modulus this curve alone would give:
+    E_i = E - sum(J r) / sum(J^2), J = dL/dE (one Gauss-Newton step from the joint optimum)."""
     keep = _usable(curve, model)
-    res = model_force(result, curve.displacement_m[keep]) - curve.force_N[keep]
+    d = curve.displacement_m[keep]
+    res = model_force(result, d) - curve.force_N[keep]
+    J = model_force(result, d, sensitivity=True)
     return CurveFit(coupon=curve.coupon, specimen=curve.specimen,
                     residual_mean_N=float(res.mean()), residual_sd_N=float(res.std(ddof=1)),
-                    n_points=int(keep.sum()))
+                    n_points=int(keep.sum()),
+                    modulus_estimate_Pa=float(result.cord_modulus_Pa - J @ res / (J @ J)))
+
+
+def between_curve_stderr(fits, results: dict[str, CouponResult], curves, models) -> float:
+    """Standard error of the joint modulus from the spread of the per-curve estimates,
+    weighted by each curve's information w_i = sum J^2:
+    se^2 = sum w_i (E_i - E_w)^2 / ((n - 1) sum w_i). Unlike the residual-based standard
+    error it includes specimen-to-specimen scatter (cord angles, thickness)."""
+    w = []
+    for f, cv in zip(fits, curves):
+        keep = _usable(cv, models[cv.coupon])
+        J = model_force(results[cv.coupon], cv.displacement_m[keep], sensitivity=True)
+        w.append(J @ J)
+    w, E = np.asarray(w), np.asarray([f.modulus_estimate_Pa for f in fits])
+    mean = np.sum(w * E) / np.sum(w)
+    return float(np.sqrt(np.sum(w * (E - mean) ** 2) / ((len(E) - 1) * np.sum(w))))
 
 
 def measured_thickness(model: CouponModel, curves: list[CouponCurve]) -> CouponModel:
@@ -150,8 +172,8 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
     if not out.success or out.params["E_GPa"].stderr is None:
         raise InputError(f"inverse fit did not converge ({out.message})")
     best = run(out.params)
-    fits = tuple(curve_fit_stats(best[c], cv, models[c]) for c in CALIBRATION
-                 for cv, _ in data[c])
+    used = [cv for c in CALIBRATION for cv, _ in data[c]]
+    fits = tuple(curve_fit_stats(best[cv.coupon], cv, models[cv.coupon]) for cv in used)
     corr = {}
     if fit_ply_thickness and out.params["E_GPa"].correl:
         corr = {"E_cord/t_ply": float(out.params["E_GPa"].correl.get("t_ply_mm", np.nan))}
@@ -167,6 +189,7 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
         synthetic=any(cv.synthetic for cv in curves),
         cord_area_m2=models[CALIBRATION[0]].cord.parameters["area_m2"],
         cord_spacing_m=models[CALIBRATION[0]].cord.parameters["spacing_m"],
+        between_curve_stderr_Pa=between_curve_stderr(fits, best, used, models),
         provenance=Provenance(parameters={"fit_ply_thickness": fit_ply_thickness,
                                           "initial_modulus_Pa": initial_modulus_Pa},
                               synthetic=any(cv.synthetic for cv in curves)).merged(

@@ -56,14 +56,16 @@ def coupon_section(fit, predictions: dict, curves, outdir: str | Path,
          ["spacing (mm)", STUDY_CORD["spacing_m"] * 1e3, fit.cord_spacing_m * 1e3],
          ["elastic modulus (MPa)", STUDY_CORD["E_Pa"] / 1e6,
           f"{fit.cord_modulus_Pa / 1e6:.1f} +/- {fit.cord_modulus_stderr_Pa / 1e6:.1f} "
-          f"(95 %: {lo / 1e6:.1f} - {hi / 1e6:.1f})"],
+          f"(95 %: {lo / 1e6:.1f} - {hi / 1e6:.1f}; between curves +/- "
+          f"{fit.between_curve_stderr_Pa / 1e6:.1f})"],
          ["ply thickness (mm)", "-", fit.ply_thickness_m * 1e3]],
         ["parameter", "study (table 4.2)", "this fit"],
         caption="Table 4.2: parameters of the reinforcement cords")
-    fits = html_table([[f.coupon, f.specimen, f.residual_mean_N, f.residual_sd_N, f.n_points]
-                       for f in fit.curve_fits],
+    fits = html_table([[f.coupon, f.specimen, f.residual_mean_N, f.residual_sd_N, f.n_points,
+                        f.modulus_estimate_Pa / 1e6] for f in fit.curve_fits],
                       ["coupon", "specimen", "mean residual MR (N)", "SD of residual STD (N)",
-                       "points"], caption="Fig. 4.17 statistics: model minus test")
+                       "points", "modulus from this curve alone (MPa)"],
+                      caption="Fig. 4.17 statistics: model minus test")
     calib = plot_curves([c for c in curves if c.coupon in fit.fitted], fit.fitted,
                         outdir / "coupon_calibration.png", fit.curve_fits)
     pred = plot_curves([c for c in curves if c.coupon in predictions], predictions,
@@ -80,7 +82,8 @@ def coupon_section(fit, predictions: dict, curves, outdir: str | Path,
             f"objective {fit.objective_N2:.4g} N^2 over {len(fit.curve_fits)} curves, "
             f"{fit.n_simulations} virtual tests. The standard error comes from the residuals "
             f"(load noise) only; specimen-to-specimen scatter (cord angles, thickness) is a "
-            f"model error it does not cover.</p>" + table42 + fits
+            f"model error it does not cover: the spread of the per-curve estimates gives the "
+            f"'between curves' standard error.</p>" + table42 + fits
             + html_table(rows, ["coupon", "test", "displacement (mm)", "load (N)",
                                 "axial surface strain at sensors"],
                          caption="Predictions with the fitted modulus (section 4.4.3)")
