@@ -22,8 +22,8 @@ BAND_N_PER_M = (300 * LBF_N / 0.0254, 900 * LBF_N / 0.0254)
 
 def test_load_schedule_follows_table_5_2():
     levels = _load_levels(250 * LBF_N) / LBF_N
-    np.testing.assert_allclose(levels, np.arange(50, 251, 25), rtol=1e-12)
-    assert len(_load_levels(260 * LBF_N)) == 10
+    np.testing.assert_allclose(levels, np.arange(50, 251, 50), rtol=1e-12)
+    assert len(_load_levels(260 * LBF_N)) == 6
     with pytest.raises(InputError, match="must exceed 50 lbf"):
         _load_levels(40 * LBF_N)
     with pytest.raises(InputError, match="mode"):

@@ -20,7 +20,7 @@ hold at the bead, section 5.1) is ``phb_max_rel_diff`` (the study: 1.4 %).
 plane (frictionless penalty contact on ``tread_surface``, ``workbench.fe.contact``) brought from
 first touch into contact by displacement control; step 3 the load set to a preload of 3 lbf by
 load control (the plane position an unknown); steps 4-5 loaded to 50 lbf and on to the maximum
-load in 25 lbf steps (``mode="load"``), or the plane advanced by displacement control until the
+load in 50 lbf steps (``mode="load"``), or the plane advanced by displacement control until the
 load reaches the maximum (``mode="displacement"``). The wheel centre (rim) is fixed, so the
 deflection is the plane's advance from first touch. Spring rate: the regression over the linear
 region of ``workbench.validation.spring_rate`` (figure 5.5); where its automatic test finds no
@@ -51,7 +51,8 @@ LBF_N = 4.4482216152605
 PSI_PA = 6894.757293168
 PRELOAD_N = 3.0 * LBF_N                   # table 5.2, step 3
 FIRST_LOAD_N = 50.0 * LBF_N               # table 5.2, step 4
-LOAD_STEP_N = 25.0 * LBF_N                # output interval on the way to the maximum load
+LOAD_STEP_N = 50.0 * LBF_N                # output interval to the maximum load (the study's:
+                                          # 50, 100, 150, 200, 250 lbf, section 5.2.2)
 CONTACT_PENALTY_PA_PER_M = 2.0e9          # 35 um penetration at 10 psi
 CONTACT_SMOOTHING_M = 1.0e-4            # quadratic onset up to 14.5 psi: fewer Newton flips
 INITIAL_CONTACT_M = 0.5e-3                # step 2: plane advance past first touch
@@ -437,7 +438,7 @@ def _sidewall_strain(fe: TireFE, x_body: np.ndarray):
 
 
 def _load_levels(max_load_N: float) -> np.ndarray:
-    """Output loads after the preload: 50 lbf, then every 25 lbf, and the maximum (table 5.2)."""
+    """Output loads after the preload: 50 lbf, then every 50 lbf, and the maximum (table 5.2)."""
     if max_load_N <= FIRST_LOAD_N:
         raise InputError(f"maximum load must exceed 50 lbf ({FIRST_LOAD_N:.1f} N), got {max_load_N:.1f} N")
     levels = np.arange(FIRST_LOAD_N, max_load_N - 1e-9, LOAD_STEP_N)
