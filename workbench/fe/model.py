@@ -189,6 +189,12 @@ class FEModel:
         perm = np.concatenate(parts)
         self._perm = None if np.array_equal(perm, np.arange(self.n_dofs)) else perm
         self.n_hyper_cells = len(self.pressure_cells)
+        # the TL family data ask for the *saved* reference mapping and, finding none, rebuild
+        # it at every evaluation (10 % of a Newton iteration): build it once and save it
+        self.residual(np.zeros(self.n_dofs))
+        for field in self.problem.fields.values():
+            if hasattr(field, "mappings0"):
+                field.save_mappings()
 
     def _cell_material(self, name, mesh, cells, plies, constants):
         """A Material with per-quadrature-point cord values (k, a0, tension flag) on ``cells``
