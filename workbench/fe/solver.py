@@ -22,8 +22,9 @@ Convergence: ||r_u,free|| <= rtol * max(||r_u,fixed||, force_floor_N) and, for t
 equations, ||r_p|| <= rtol * V (V: the model volume); or, below 100 rtol, when an iteration no
 longer halves the residual (the round-off floor of stiff cords in soft rubber).
 Linear multi-point constraints (:class:`Tie`) are eliminated: x_free = T z.
-Linear solves: MKL pardiso (real non-symmetric, so follower and friction tangents are fine),
-symbolic analysis done once per sparsity pattern and reused over all iterations and steps.
+Linear solves: the element pressures condensed out (:class:`CondensedSolver`), then MKL pardiso
+(real non-symmetric, so follower and friction tangents are fine), symbolic analysis done once per
+sparsity pattern and reused over all iterations and steps.
 """
 
 from __future__ import annotations
@@ -151,6 +152,62 @@ class PardisoSolver:
         self._pattern = None
 
 
+class CondensedSolver:
+    """Static condensation of element-constant pressures, then :class:`PardisoSolver`.
+
+    With Q1-P0 the pressure block K_pp is diagonal (one pressure per element), so
+
+        S = K_uu - K_up K_pp^-1 K_pu,   S x_u = b_u - K_up K_pp^-1 b_p,
+        x_p = K_pp^-1 (b_p - K_pu x_u)
+
+    solves the mixed system exactly on the displacement DOFs alone: a smaller system (20 k ->
+    16 k DOFs on the coupons) without the saddle point, factored twice as fast. ``p`` indexes
+    the pressure rows; a non-diagonal K_pp is solved whole.
+    """
+
+    def __init__(self, p: np.ndarray, n: int):
+        import scipy.sparse as sp
+
+        self._u = np.setdiff1d(np.arange(n), p)
+        self._p = np.asarray(p, int)
+        # row/column selectors: blocks by two sparse products instead of fancy indexing
+        self._Pu = sp.csr_matrix((np.ones(len(self._u)), (np.arange(len(self._u)), self._u)),
+                                 shape=(len(self._u), n))
+        self._Pp = sp.csr_matrix((np.ones(len(self._p)), (np.arange(len(self._p)), self._p)),
+                                 shape=(len(self._p), n))
+        self.linear = PardisoSolver()
+
+    def factor(self, A) -> None:
+        import scipy.sparse as sp
+
+        A = A.tocsr()
+        Ap = (self._Pp @ A).tocsr()
+        Kpp = (Ap @ self._Pp.T).tocsr()
+        self._condensed = len(self._p) > 0 and Kpp.nnz == len(self._p)
+        if not self._condensed:
+            self.linear.factor(A)
+            return
+        Au = (self._Pu @ A).tocsr()
+        self._B = (Au @ self._Pp.T).tocsr()
+        self._C = (Ap @ self._Pu.T).tocsr()
+        self._d = Kpp.diagonal()
+        S = Au @ self._Pu.T - self._B @ sp.diags(1.0 / self._d) @ self._C
+        self.linear.factor(S)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        if not self._condensed:
+            return self.linear.solve(b)
+        bu, bp = b[self._u], b[self._p]
+        xu = self.linear.solve(bu - self._B @ (bp / self._d))
+        x = np.empty_like(b)
+        x[self._u] = xu
+        x[self._p] = (bp - self._C @ xu) / self._d
+        return x
+
+    def free(self) -> None:
+        self.linear.free()
+
+
 def _is_inverted(exc: Exception) -> bool:
     return isinstance(exc, ValueError) and "warp" in str(exc)
 
@@ -183,7 +240,7 @@ class LoadPath:
         kept = self.free if self.T is None else self.free[self._kept]
         self.z_u = np.flatnonzero(kept < self.n_u)
         self.z_p = np.flatnonzero(kept >= self.n_u)
-        self.linear = PardisoSolver()
+        self.linear = CondensedSolver(self.z_p, len(kept))
         self.x = np.zeros(n)
         self.load_factor = 0.0
         self._K = None
