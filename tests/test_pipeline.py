@@ -74,3 +74,17 @@ def test_reproduce_static_tire_stage(tmp_path, capsys):
         assert rate["spring_rate_N_per_m"] / 175.12684 == pytest.approx(truth[f"{psi}psi"], rel=0.02)
     page = (out / "index.html").read_text()
     assert "table 5.3 layout" in page and (out / "figures" / "load_deflection.png").is_file()
+
+
+@pytest.mark.heavy
+def test_reproduce_coupon_stage_takes_the_rubber_card(tmp_path, capsys):
+    """Rubber fit -> card -> coupon inverse: the cord modulus of the synthetic coupons (3415 MPa)
+    comes back within 2 % with the workbench's own rubber card (about 6 minutes on 2 cores)."""
+    out = tmp_path / "rep"
+    assert main(["reproduce", "hoosier_lc0", "--out", str(out), "--lab-data", str(ROOT / "lab_data"),
+                 "--stages", "rubber,coupon", "--json"]) == 0
+    c = json.loads(capsys.readouterr().out)["stages"]["coupon"]
+    assert c["rubber_card"] == "rubber stage fit" and c["synthetic"]
+    assert c["cord_modulus_Pa"]["value"] == pytest.approx(3415e6, rel=0.02)
+    assert set(c["predictions"]) == {"TC45D", "planar"}
+    assert (out / "figures" / "coupon_predictions.png").is_file()

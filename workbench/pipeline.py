@@ -3,7 +3,9 @@
 ``reproduce("hoosier_lc0")`` runs every stage whose data is in ``lab_data/<study>/`` and whose
 module is built, and writes ``reports/<study>/index.html`` plus ``results.json`` (every
 number of the report, SI). Stages take records and return records; each is a function
-``stage(context) -> StageResult | None`` (None: no data for it in this study).
+``stage(context, done) -> StageResult | None`` (None: no data for it in this study), where
+``done`` holds the results of the stages before it: the coupon stage takes the rubber stage's
+material card, never its files.
 
     tensile/          rubber sessions      -> hyperelastic fits, material card (section 4.4.1)
     coupons/          coupon load-displ.   -> cord modulus by inverse FE (sections 4.4.2-4.4.3)
@@ -46,7 +48,7 @@ class StageResult:
     records: tuple[Record, ...] = ()
 
 
-def rubber_stage(ctx: Context) -> StageResult | None:
+def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
     """Table 4.1 fits of the stabilised loading curves; the fig. 4.11 small-range lesson; card."""
     from .materials.card import MaterialCard, write_card
     from .materials.cyclic import session_scatter, stable_curves
@@ -76,17 +78,16 @@ def rubber_stage(ctx: Context) -> StageResult | None:
     section = materials_section(fits, figdir, ctx.outdir, lesson=lesson, scatter_html=scatter_html,
                                 notes=f"Fitted to {len(large)} stabilised loading curves "
                                       f"({', '.join(c.label for c in large)}) of dataset {ds.id}.")
-    card_path = write_card(MaterialCard(name=f"{ctx.study}_tread", model="yeoh", parameters=yeoh.values,
-                                        density_kg_per_m3=1122.0, bulk_to_shear=1000.0,
-                                        provenance=yeoh.provenance),
-                           ctx.outdir / "materials" / "tread_yeoh.toml")
+    card = MaterialCard(name=f"{ctx.study}_tread", model="yeoh", parameters=yeoh.values,
+                        density_kg_per_m3=1122.0, bulk_to_shear=1000.0, provenance=yeoh.provenance)
+    card_path = write_card(card, ctx.outdir / "materials" / "tread_yeoh.toml")
     summary = {"fits": {f.model: f.summary() for f in fits}, "small_range_lesson": lesson.summary(),
                "session_scatter": to_plain(scatter), "card": str(card_path.relative_to(ctx.outdir)),
                "dataset": ds.id, "synthetic": ds.synthetic}
-    return StageResult("rubber", section, summary, tuple(fits))
+    return StageResult("rubber", section, summary, (*fits, card))
 
 
-def flat_track_stage(ctx: Context) -> StageResult | None:
+def flat_track_stage(ctx: Context, done: dict) -> StageResult | None:
     """TTC runs: conditions, study and direction-averaged curves, metrics, MF fit and .tir."""
     from .report.ttc import ttc_section
     from .validation.compare import summary_row
@@ -110,7 +111,41 @@ def flat_track_stage(ctx: Context) -> StageResult | None:
     return StageResult("flat_track", section, summary)
 
 
-def static_tire_stage(ctx: Context) -> StageResult | None:
+def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
+    """Cord modulus by the inverse FE fit of TC0D + TC90D (eqs. 4.30-4.31) with the rubber
+    card of the rubber stage; TC45D and planar predictions (section 4.4.3)."""
+    from .coupon.inverse import fit_cord_modulus, predict, prediction_fits, read_curves, read_models
+    from .materials.card import MaterialCard
+    from .report.coupon import coupon_section
+
+    ds = ctx.dataset("coupons")
+    if ds is None:
+        return None
+    models = read_models(ctx.fe_models / "coupons")
+    rubber = next((r for r in done["rubber"].records if isinstance(r, MaterialCard)), None) \
+        if "rubber" in done else None
+    if rubber is not None:
+        models = {k: m.with_changes(rubber=rubber) for k, m in models.items()}
+    curves = read_curves(ds.root)
+    fit = fit_cord_modulus(models, curves, progress=True)
+    preds = predict(models, fit, curves, progress=True)
+    stats = prediction_fits(preds, curves, models)
+    section = coupon_section(fit, preds, curves, ctx.outdir / "figures", stats)
+    section = dataclasses.replace(section, figures=tuple(
+        dataclasses.replace(f, path=f"figures/{Path(f.path).name}") for f in section.figures), synthetic=section.synthetic or ds.synthetic)
+    summary = {"dataset": ds.id, "synthetic": ds.synthetic,
+               "rubber_card": "rubber stage fit" if rubber is not None else "coupon models' own card",
+               "cord_modulus_Pa": {"value": fit.cord_modulus_Pa, "stderr": fit.cord_modulus_stderr_Pa,
+                                   "interval95": list(fit.interval95_Pa()),
+                                   "between_curve_stderr": fit.between_curve_stderr_Pa},
+               "objective": fit.objective_N2, "curve_fits": to_plain(fit.curve_fits),
+               "predictions": {k: {"displacement_m": r.displacement_m, "force_N": r.force_N,
+                                   "sensor_strain": r.sensor_strain} for k, r in preds.items()},
+               "prediction_fits": to_plain(stats)}
+    return StageResult("coupon", section, to_plain(summary), (fit,))
+
+
+def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
     """Load-deflection tests: spring rate of each run (fig. 5.5), table 5.3 layout."""
     from .io.loaddeflection import read_load_deflection_dataset
     from .report.tire import static_section
@@ -131,7 +166,8 @@ def static_tire_stage(ctx: Context) -> StageResult | None:
 
 
 #: the stages, in the order of the workflow; later issues add theirs here
-STAGES: list[Callable[[Context], StageResult | None]] = [rubber_stage, static_tire_stage, flat_track_stage]
+STAGES: list[Callable[[Context, dict], StageResult | None]] = [rubber_stage, coupon_stage, static_tire_stage,
+                                                              flat_track_stage]
 
 
 def stage_names() -> list[str]:
@@ -156,11 +192,12 @@ def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path
     if unknown:
         raise InputError(f"unknown stage(s) {', '.join(unknown)} (known: {', '.join(stage_names())})")
     chosen = [s for s in STAGES if stages is None or s.__name__.removesuffix("_stage") in stages]
-    results: list[StageResult] = []
+    done: dict[str, StageResult] = {}
     for stage in tqdm(chosen, desc=f"{study}", unit="stage", disable=not progress):
-        r = stage(ctx)
+        r = stage(ctx, done)
         if r is not None:
-            results.append(r)
+            done[r.name] = r
+    results = list(done.values())
     index = write_report([r.section for r in results], ctx.outdir, f"{study}: tire characterisation report")
     summary = {"study": study, "report": str(index), "stages": {r.name: r.summary for r in results}}
     write_atomic(ctx.outdir / "results.json", json.dumps(to_plain(summary), indent=1, allow_nan=False))
