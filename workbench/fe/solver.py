@@ -119,13 +119,19 @@ class PardisoSolver:
     """MKL pardiso on CSR matrices: analysis once per sparsity pattern, then factor + solve."""
 
     def __init__(self):
+        import glob
         import os
+        import sys
 
+        # pypardiso searches the whole environment for MKL on every construction, one of them
+        # at its import (1 s each): look where pip puts it first, then tell the next ones
+        if "PYPARDISO_MKL_RT" not in os.environ:
+            found = sorted(glob.glob(f"{sys.prefix}/lib/libmkl_rt.so*"), key=len)
+            if found:
+                os.environ["PYPARDISO_MKL_RT"] = found[0]
         import pypardiso
 
         self._ps = pypardiso.PyPardisoSolver(mtype=11)
-        # pypardiso searches the file system for MKL on every construction (0.3-0.6 s); tell
-        # the next ones where it is
         os.environ.setdefault("PYPARDISO_MKL_RT", self._ps.libmkl._name)
         self._pattern = None
 
@@ -152,6 +158,33 @@ class PardisoSolver:
         self._pattern = None
 
 
+class Submatrix:
+    """``A[rows][:, cols]`` of CSR matrices: for each new sparsity pattern the block's pattern
+    and the positions of its entries in ``A.data`` are found once (by indexing a matrix of
+    entry numbers), then every block of that pattern is a gather of ``A.data``."""
+
+    def __init__(self, rows: np.ndarray, cols: np.ndarray):
+        self.rows, self.cols = np.asarray(rows, int), np.asarray(cols, int)
+        self._pattern = None
+
+    def __call__(self, A):
+        import scipy.sparse as sp
+
+        A = A.tocsr()
+        if not A.has_sorted_indices:
+            A = A.sorted_indices()
+        p = self._pattern
+        if p is None or not (np.array_equal(p[0], A.indptr) and np.array_equal(p[1], A.indices)):
+            numbers = sp.csr_matrix((np.arange(1.0, A.nnz + 1), A.indices, A.indptr),
+                                    shape=A.shape)
+            block = numbers[self.rows][:, self.cols].tocsr()
+            block.sort_indices()
+            self._pattern = (A.indptr.copy(), A.indices.copy(), block.data.astype(np.int64) - 1,
+                             block.indices, block.indptr, block.shape)
+            p = self._pattern
+        return sp.csr_matrix((A.data[p[2]], p[3], p[4]), shape=p[5])
+
+
 class CondensedSolver:
     """Static condensation of element-constant pressures, then :class:`PardisoSolver`.
 
@@ -166,33 +199,24 @@ class CondensedSolver:
     """
 
     def __init__(self, p: np.ndarray, n: int):
-        import scipy.sparse as sp
-
         self._u = np.setdiff1d(np.arange(n), p)
         self._p = np.asarray(p, int)
-        # row/column selectors: blocks by two sparse products instead of fancy indexing
-        self._Pu = sp.csr_matrix((np.ones(len(self._u)), (np.arange(len(self._u)), self._u)),
-                                 shape=(len(self._u), n))
-        self._Pp = sp.csr_matrix((np.ones(len(self._p)), (np.arange(len(self._p)), self._p)),
-                                 shape=(len(self._p), n))
+        self._blocks = {"uu": Submatrix(self._u, self._u), "up": Submatrix(self._u, self._p),
+                        "pu": Submatrix(self._p, self._u), "pp": Submatrix(self._p, self._p)}
         self.linear = PardisoSolver()
 
     def factor(self, A) -> None:
         import scipy.sparse as sp
 
-        A = A.tocsr()
-        Ap = (self._Pp @ A).tocsr()
-        Kpp = (Ap @ self._Pp.T).tocsr()
-        self._condensed = len(self._p) > 0 and Kpp.nnz == len(self._p)
+        Kpp = self._blocks["pp"](A)
+        self._condensed = len(self._p) > 0 and Kpp.nnz == len(self._p) \
+            and np.array_equal(Kpp.indices, np.arange(len(self._p)))
         if not self._condensed:
             self.linear.factor(A)
             return
-        Au = (self._Pu @ A).tocsr()
-        self._B = (Au @ self._Pp.T).tocsr()
-        self._C = (Ap @ self._Pu.T).tocsr()
+        self._B, self._C = self._blocks["up"](A), self._blocks["pu"](A)
         self._d = Kpp.diagonal()
-        S = Au @ self._Pu.T - self._B @ sp.diags(1.0 / self._d) @ self._C
-        self.linear.factor(S)
+        self.linear.factor(self._blocks["uu"](A) - self._B @ sp.diags(1.0 / self._d) @ self._C)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         if not self._condensed:
@@ -241,6 +265,7 @@ class LoadPath:
         self.z_u = np.flatnonzero(kept < self.n_u)
         self.z_p = np.flatnonzero(kept >= self.n_u)
         self.linear = CondensedSolver(self.z_p, len(kept))
+        self._Kff = Submatrix(self.free, self.free)
         self.x = np.zeros(n)
         self.load_factor = 0.0
         self._K = None
@@ -337,7 +362,7 @@ class LoadPath:
         if self._K is None:            # the reference state is the first converged state
             self._residual(x, self.load_factor)
             self._K = self._tangent(x, self.load_factor)
-            self.linear.factor(self._reduce_matrix(self._K[self.free][:, self.free]))
+            self.linear.factor(self._reduce_matrix(self._Kff(self._K)))
         if len(self.fixed):
             Kfc_du = self._K[:, self.fixed] @ du_c
             x[self.free] -= self._expand(self.linear.solve(self._reduce(Kfc_du[self.free])))
@@ -360,7 +385,7 @@ class LoadPath:
         for it in range(o.max_iterations):
             t0 = time.perf_counter()
             K = self._tangent(x, lam)
-            Kzz = self._reduce_matrix(K[self.free][:, self.free])
+            Kzz = self._reduce_matrix(self._Kff(K))
             t1 = time.perf_counter()
             self.linear.factor(Kzz)
             dx = self._expand(self.linear.solve(-self._reduce(r[self.free])))
