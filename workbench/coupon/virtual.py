@@ -130,6 +130,6 @@ def _axis_cells(mesh, top):
 
 def _force_sensitivity(path, fe, grip, E) -> float:
     """dL/dE at the converged state (module docstring)."""
-    dr = fe.residual_of_plies(path.x) / E
+    dr = fe.residual_of_plies(path.x, path.residual_now()) / E
     dx = path.linear_response(dr)
     return float(dr[grip].sum() + (path.tangent_now()[grip] @ dx).sum())

@@ -255,10 +255,11 @@ class FEModel:
         K = self._ev.eval_tangent_matrix(self._to_sfepy(x)).tocsr()
         return K if self._perm is None else K[self._perm][:, self._perm]
 
-    def residual_of_plies(self, x: np.ndarray) -> np.ndarray:
+    def residual_of_plies(self, x: np.ndarray, residual: np.ndarray | None = None) -> np.ndarray:
         """The cords' share of the residual (with minus without them): linear in every cord
-        stiffness k, so dr/dE = (this) / E when all plies share one cord card."""
-        r_with = self.residual(x)
+        stiffness k, so dr/dE = (this) / E when all plies share one cord card. ``residual``:
+        :meth:`residual` at x when the caller has it (saves one evaluation)."""
+        r_with = self.residual(x) if residual is None else residual
         self._set_cord_scale(0.0)
         try:
             r_without = self.residual(x)
