@@ -29,11 +29,21 @@ def test_tire_mesh_json_and_vtu(capsys, tmp_path):
         assert Path(f).stat().st_size > 1000
 
 
-@pytest.mark.parametrize("action", ["inflate", "deflect"])
-def test_virtual_tests_say_they_need_the_solver(action, capsys):
-    assert main(["tire", action, MODEL]) == 2
+def test_inflate_json_shape(tmp_path, capsys):
+    assert main(["tire", "inflate", MODEL, "--pressure", "10psi", "--json", "--out", str(tmp_path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["pressure_Pa"] == pytest.approx(68947.57, rel=1e-6)
+    assert len(out["midsurface"]["r_m"]) == len(out["midsurface"]["z_m"]) > 5
+    assert 0 <= out["phb_max_rel_diff"] < 0.02
+    assert all(Path(f).stat().st_size > 1000 for f in out["files"])
+
+
+@pytest.mark.parametrize("argv, msg", [(["--pressure", "10"], "has no unit"),
+                                       (["--pressure", "10 lbf"], "expected a pressure")])
+def test_inflate_bad_pressure_is_one_line(argv, msg, capsys):
+    assert main(["tire", "inflate", MODEL, *argv]) == 2
     err = capsys.readouterr().err
-    assert "needs the FE solver (issue 4)" in err and len(err.strip().splitlines()) == 1
+    assert msg in err and len(err.strip().splitlines()) == 1
 
 
 def test_bad_model_folder_is_one_line(tmp_path, capsys):

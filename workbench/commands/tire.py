@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..errors import NotBuiltError
+from ..units import parse_quantity, parse_quantity_list
 from . import add_json_flag, emit, table
 
 
@@ -18,17 +18,22 @@ def register(sub) -> None:
     a.add_argument("model")
     add_json_flag(a)
     a.set_defaults(func=_mass)
-    a = s.add_parser("inflate", help="inflate the wedge (and 3D) and compare with the PHB contour")
+    a = s.add_parser("inflate", help="inflate the wedge (or 3D tire) and compare with the PHB contour")
     a.add_argument("model")
-    a.add_argument("--pressure", default="10psi")
+    a.add_argument("--pressure", default="10psi", help="inflation pressure with unit")
+    a.add_argument("--kind", choices=("wedge", "3d"), default="wedge", help="axisymmetric wedge or 3D mesh")
+    a.add_argument("--out", help="folder for the VTU and PNG files")
     add_json_flag(a)
-    a.set_defaults(func=_needs_solver)
+    a.set_defaults(func=_inflate)
     a = s.add_parser("deflect", help="static load-deflection on a rigid plate; spring rates")
     a.add_argument("model")
-    a.add_argument("--pressure", default="8,10,12,14psi")
-    a.add_argument("--load", default="250lbf")
+    a.add_argument("--pressure", default="8,10,12,14psi", help="pressures, e.g. 8,10,12,14psi")
+    a.add_argument("--load", default="250lbf", help="maximum wheel load with unit")
+    a.add_argument("--mode", choices=("load", "displacement"), default="load", help="load or displacement control")
+    a.add_argument("--workers", type=int, default=2, help="pressures run in parallel processes")
+    a.add_argument("--out", help="folder for the VTU (contact pressure, strain) and PNG files")
     add_json_flag(a)
-    a.set_defaults(func=_needs_solver)
+    a.set_defaults(func=_deflect)
 
 
 def _build(model: str):
@@ -94,6 +99,29 @@ def _mass(args) -> int:
     return emit(args, result, text)
 
 
-def _needs_solver(args) -> int:
-    raise NotBuiltError(f"tire {args.action} needs the FE solver (issue 4): the tire model, meshes "
-                        "and mass are built, the virtual tests are not yet")
+def _inflate(args) -> int:
+    from ..tire.virtual import inflate
+
+    r = inflate(args.model, parse_quantity(args.pressure, "pressure"), kind=args.kind, out_dir=args.out)
+    summary = dict(r.summary(), files=list(r.files))
+    return emit(args, summary, lambda s: (
+        f"inflated {r.mesh_kind} at {s['pressure_Pa'] / 1e3:.2f} kPa: carcass mid-surface vs PHB "
+        f"max relative difference {s['phb_max_rel_diff']:.2%} ({r.n_dofs} DOFs, "
+        f"{r.newton_iterations} Newton iterations, {r.time_s:.1f} s)"
+        + "".join(f"\nwrote {f}" for f in s["files"])))
+
+
+def _deflect(args) -> int:
+    from ..tire.virtual import deflect
+
+    r = deflect(args.model, parse_quantity_list(args.pressure, "pressure"), parse_quantity(args.load, "force"),
+                mode=args.mode, workers=args.workers, out_dir=args.out)
+    summary = dict(r.summary(), files=list(r.files))
+
+    def text(s):
+        rows = [[f"{c['pressure_Pa'] / 6894.757:.3g} psi", c["spring_rate_N_per_m"] / 1e3,
+                 c["spring_rate_N_per_m"] / 175.1268, c["r2"], max(c["deflection_m"]) * 1e3] for c in s["cases"]]
+        return (table(rows, ["pressure", "rate (N/mm)", "rate (lbf/in)", "R^2", "max deflection (mm)"])
+                + f"\nmodel mass {s['mass_kg']:.3f} kg" + "".join(f"\nwrote {f}" for f in s["files"]))
+
+    return emit(args, summary, text)
