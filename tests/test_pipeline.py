@@ -73,7 +73,7 @@ def test_reproduce_static_tire_stage(tmp_path, capsys):
     for psi, rate in static.items():
         assert rate["spring_rate_N_per_m"] / 175.12684 == pytest.approx(truth[f"{psi}psi"], rel=0.02)
     page = (out / "index.html").read_text()
-    assert "table 5.3 layout" in page and (out / "figures" / "load_deflection.png").is_file()
+    assert "table 5.3 layout" in page and (out / "figures" / "load_deflection_model_vs_test.png").is_file()
 
 
 @pytest.mark.heavy

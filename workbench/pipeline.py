@@ -20,6 +20,8 @@ import json
 from pathlib import Path
 from typing import Any, Callable
 
+import numpy as np
+
 from .catalogue import Dataset, find_dataset, lab_data_root
 from .errors import InputError
 from .records import Record, to_plain, write_atomic
@@ -145,8 +147,45 @@ def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
     return StageResult("coupon", section, to_plain(summary), (fit,))
 
 
+def tire_model_stage(ctx: Context, done: dict) -> StageResult | None:
+    """The FE tire (sections 5.1-5.2): wedge inflation against the PHB contour, and the virtual
+    load-deflection test at 8, 10, 12, 14 psi to 250 lbf (pressures in parallel)."""
+    from .report import Figure, Section, escape, html_table
+    from .tire.virtual import deflect, inflate
+    from .units import parse_quantity
+
+    model_dir = ctx.fe_models / ctx.study
+    if not (model_dir / "tire.toml").is_file():
+        return None
+    figdir = ctx.outdir / "figures"
+    inflation = inflate(model_dir, parse_quantity("10 psi", "pressure"), kind="wedge", out_dir=figdir)
+    result = deflect(model_dir, [parse_quantity(f"{p} psi", "pressure") for p in (8, 10, 12, 14)],
+                     parse_quantity("250 lbf", "force"), out_dir=figdir)
+    rows = [[f"{c.pressure_Pa / 6894.757:.3g}", c.spring_rate_N_per_m / 1e3, c.spring_rate_N_per_m / 175.1268,
+             c.r2, float(c.centre_pressure_Pa[-1]) / 6894.757, float(c.footprint_area_m2[-1]) * 1e4,
+             c.sidewall_max_principal_strain, c.n_dofs, sum(c.iterations_per_step), c.time_s]
+            for c in result.cases]
+    body = (f"<p>Wedge inflation at 10 psi: carcass mid-surface against the PHB contour, max relative "
+            f"difference {inflation.phb_max_rel_diff:.2%} on tread and sidewall (study: 1.4 %). "
+            f"Model mass {result.mass_kg:.3f} kg (weighed 3.19 kg).</p>"
+            + html_table(rows, ["P (psi)", "rate (N/mm)", "rate (lbf/in)", "R^2",
+                                "centre pressure at 250 lbf (psi)", "footprint (cm^2)",
+                                "sidewall max principal strain", "DOFs", "Newton iterations", "time (s)"],
+                         caption="Virtual load-deflection test (table 5.2 steps)")
+            + f"<p>{escape('Predicted blind from specimen-level parameters; not calibrated to any tire test.')}</p>")
+    figures = [Figure(str(Path(f).relative_to(ctx.outdir)), cap) for f, cap in (
+        (inflation.files[-1], "Inflated carcass mid-surface at 10 psi against the PHB contour (fig. 5.2)"),
+        *[(f, "Contact pressure at 250 lbf (fig. 5.10)") for f in result.files if f.endswith("_contact.png")])]
+    section = Section("FE tire: inflation and virtual load-deflection (sections 5.1-5.2)", body, tuple(figures),
+                      synthetic=inflation.provenance.synthetic, provenance=result.provenance.to_dict())
+    summary = {"inflation": inflation.summary(), "deflect": result.summary(),
+               "contact_centre_pressure_Pa": [float(c.centre_pressure_Pa[-1]) for c in result.cases]}
+    return StageResult("tire_model", section, to_plain(summary), (inflation, result))
+
+
 def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
-    """Load-deflection tests: spring rate of each run (fig. 5.5), table 5.3 layout."""
+    """Load-deflection tests: spring rate of each run (fig. 5.5); table 5.3 with the FE model's
+    rates when the tire-model stage ran."""
     from .io.loaddeflection import read_load_deflection_dataset
     from .report.tire import static_section
     from .validation.spring_rate import spring_rate
@@ -156,18 +195,33 @@ def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
         return None
     tests = read_load_deflection_dataset(ds)
     rates = [spring_rate(t) for t in tests]
-    section = static_section(tests, rates, ctx.outdir / "figures", ctx.outdir, synthetic=ds.synthetic,
-                             notes=f"Test data: dataset {ds.id}.")
+    model = done["tire_model"].records[1] if "tire_model" in done else None
+    model_rates = {c.pressure_Pa: c.spring_rate_N_per_m for c in model.cases} if model else None
+    model_curves = [(c.pressure_Pa, c.deflection_m, c.load_N) for c in model.cases] if model else ()
+    section = static_section(tests, rates, ctx.outdir / "figures", ctx.outdir, model_rates=model_rates,
+                             model_curves=model_curves, synthetic=ds.synthetic,
+                             notes=f"Test data: dataset {ds.id}."
+                                   + (" FE model rates from the tire-model stage." if model else ""))
     summary = {"dataset": ds.id, "synthetic": ds.synthetic,
                "test_spring_rates": [{"session": r.session, "pressure_Pa": r.pressure_Pa,
                                       "condition": r.condition, "spring_rate_N_per_m": r.rate_N_per_m,
                                       "r2": r.r2} for r in rates]}
+    if model_rates:
+        static = [r for r in rates if r.condition == "static"]
+        rows = []
+        for p, k in model_rates.items():
+            tests_p = [r.rate_N_per_m for r in static if abs(r.pressure_Pa - p) < 100.0]
+            if tests_p:
+                mean = float(np.mean(tests_p))
+                rows.append({"pressure_Pa": p, "model_N_per_m": k, "test_N_per_m": mean,
+                             "error_percent": 100.0 * (k / mean - 1.0)})
+        summary["model_vs_static_test"] = rows
     return StageResult("static_tire", section, summary, tuple(rates))
 
 
 #: the stages, in the order of the workflow; later issues add theirs here
-STAGES: list[Callable[[Context, dict], StageResult | None]] = [rubber_stage, coupon_stage, static_tire_stage,
-                                                              flat_track_stage]
+STAGES: list[Callable[[Context, dict], StageResult | None]] = [rubber_stage, coupon_stage, tire_model_stage,
+                                                              static_tire_stage, flat_track_stage]
 
 
 def stage_names() -> list[str]:

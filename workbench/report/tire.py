@@ -56,7 +56,8 @@ def plot_load_deflection(tests: Sequence, rates: Sequence, path: Path, model_cur
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    pressures = sorted({round(t.pressure_Pa, 1) for t in tests}, reverse=True)
+    pressures = sorted({round(t.pressure_Pa, 1) for t in tests} or {round(p, 1) for p, *_ in model_curves},
+                       reverse=True)
     fig, axes = plt.subplots(1, len(pressures), figsize=(3.2 * len(pressures), 3.6), sharey=True,
                              squeeze=False)
     for ax, p in zip(axes[0], pressures):
@@ -89,7 +90,7 @@ def static_section(tests: Sequence, rates: Sequence, figdir: Path, relative_to: 
                    model_rates: dict[float, float] | None = None, model_curves=(), notes: str = "",
                    synthetic: bool = False) -> Section:
     figdir.mkdir(parents=True, exist_ok=True)
-    p = plot_load_deflection(tests, rates, figdir / "load_deflection.png", model_curves)
+    p = plot_load_deflection(tests, rates, figdir / "load_deflection_model_vs_test.png", model_curves)
     body = [table_5_3(rates, model_rates),
             html_table([[r.session, _psi(r.pressure_Pa), r.condition, r.rate_N_per_m / 1e3, r.r2,
                          f"{from_si(r.load_range_N[0], 'lbf'):.0f}..{from_si(r.load_range_N[1], 'lbf'):.0f}", r.n_points]
