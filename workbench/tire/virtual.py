@@ -437,6 +437,14 @@ def _sidewall_strain(fe: TireFE, x_body: np.ndarray):
     return e1, by_pos
 
 
+def _iterations_per_step(path) -> list[int]:
+    """Newton iterations of the converged attempt of each load step of a LoadPath."""
+    counts = {}
+    for it in path.log:
+        counts[it.step] = it.iteration
+    return list(counts.values())
+
+
 def _load_levels(max_load_N: float) -> np.ndarray:
     """Output loads after the preload: 50 lbf, then every 50 lbf, and the maximum (table 5.2)."""
     if max_load_N <= FIRST_LOAD_N:
@@ -465,7 +473,7 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
     fe = build_tire(model_dir, "3d", mesh_overrides)
     inflated = _inflated_path(fe, pressure_Pa, inflation_steps)
     bar.set_postfix_str("inflated")
-    iterations = [i.iteration for i in inflated.log]
+    iterations = _iterations_per_step(inflated)
     system = PlaneSystem(fe.model, _contact(fe, inflated.x))
     probe = _Probe(fe, system)
     pressure = _pressure_load(fe, system.n_dofs).extra(lambda lam: pressure_Pa)
@@ -475,18 +483,13 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
     def new_path(bcs, extra):
         return LoadPath(system, bcs, extra=extra, n_u=system.n_u + 1, volume_m3=volume)
 
-    def steps_of(path):
-        counts = {}
-        for it in path.log:
-            counts[it.step] = it.iteration
-        return list(counts.values())
 
     # step 2: initial contact by displacement control
     contact = new_path(rim + [Dirichlet([system.plane_node], 0, INITIAL_CONTACT_M)], pressure)
     contact.x = system.state_of(inflated.x, 0.0)
     _advance(contact, 1.0, f"{psi}, step 2 (initial contact)",
              lambda lam: f"plane advance {lam * INITIAL_CONTACT_M * 1e3:.3g} mm")
-    iterations += steps_of(contact)
+    iterations += _iterations_per_step(contact)
     loads, defl = [0.0], [0.0]
     states = [probe.contact_state(contact.x)]
     x = contact.x
@@ -504,7 +507,7 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
     pre = new_path(rim, system.load_extra(lambda lam: W0 + lam * (PRELOAD_N - W0), pressure))
     pre.x = x.copy()
     _advance(pre, 1.0, f"{psi}, step 3 (preload)", lambda lam: f"load {W0 + lam * (PRELOAD_N - W0):.4g} N")
-    iterations += steps_of(pre)
+    iterations += _iterations_per_step(pre)
     x = pre.x
     record(x)
     levels = _load_levels(max_load_N)
@@ -536,7 +539,7 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
             if lam >= 1.0:
                 raise SolverError(f"{psi}: the plane reached {d_max * 1e3:.1f} mm below {max_load_N:.1f} N")
         x = path.x
-    iterations += steps_of(path)
+    iterations += _iterations_per_step(path)
     bar.close()
     loads, defl = np.asarray(loads), np.asarray(defl)
     test = LoadDeflectionTest(session="virtual", pressure_Pa=float(pressure_Pa), control=mode,
@@ -545,7 +548,8 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
     try:
         rate = spring_rate(test)
     except InputError:        # no straight upper range by the automatic test: table 5.2's range
-        rate = spring_rate(test, load_range_N=(FIRST_LOAD_N * (1 - 1e-9), max_load_N * (1 + 1e-9)))
+        # 1 % margins: the load-controlled loads meet their targets to the Newton tolerance
+        rate = spring_rate(test, load_range_N=(0.99 * FIRST_LOAD_N, 1.01 * max_load_N))
     p, pos, _, _ = states[-1]
     x_body = system.body_state(x)
     e1, by_pos = _sidewall_strain(fe, x_body)
