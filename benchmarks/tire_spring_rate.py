@@ -7,8 +7,9 @@ under 10 minutes on 2 cores (pressures in 2 parallel processes).
     .venv/bin/python benchmarks/tire_spring_rate.py [--pressures 8,10,12,14] [--mode load]
 
 Measured (2026-12-13, 2 cores shared with other helpers' jobs, load average 5-6): 40.6 k DOFs
-(27 ring positions), 7-12 Newton iterations per 50 lbf load step; 409 / 449 / 455 / 490 lbf/in
-at 8 / 10 / 12 / 14 psi, R^2 0.993-0.996; centre pressure 0.9 x the inflation pressure at
+(27 ring positions), 7-12 Newton iterations per 50 lbf load step; 409 / 449 / 485 / 517 lbf/in
+at 8 / 10 / 12 / 14 psi over 50-250 lbf, R^2 0.993-0.994 (12 and 14 psi refitted with the
+250 lbf point, which that run's range margin dropped: 455 / 490 lbf/in without it); centre pressure 0.9 x the inflation pressure at
 250 lbf; sweep 2058 s: the 10 min target is NOT met on the shared machine.
 """
 
