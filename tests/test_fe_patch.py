@@ -69,3 +69,17 @@ def test_yeoh_with_rebar_along_pull_matches_closed_form(fused):
     cord_stress = STRETCH * ply.stiffness_Pa * (STRETCH**2 - 1) / 2
     exact = get_model("yeoh").nominal_stress("uniaxial", STRETCH, **YEOH) + cord_stress / 2
     assert nominal == pytest.approx(exact, rel=0.005)
+
+
+def test_two_plies_in_one_host_region_are_refused():
+    """One cord direction per quadrature point: a second ply in the same host cells is an error,
+    never a silent overwrite of the first."""
+    from workbench.errors import NotBuiltError
+
+    rubber = MaterialCard(name="tread", model="yeoh", parameters=YEOH)
+    cord = MaterialCard(name="cord", model="rebar",
+                        parameters={"E": 1.0e7, "area_m2": 0.2826e-6, "spacing_m": 0.838e-3})
+    plies = (RebarPly("ply", cord, L / 4, np.array([1.0, 1.0, 0.0])),
+             RebarPly("ply", cord, L / 4, np.array([1.0, -1.0, 0.0])))
+    with pytest.raises(NotBuiltError, match="two plies in the host cells of region 'ply'"):
+        FEModel(Body(_block(regions=("ply", "rubber")), {"ply": rubber, "rubber": rubber}, plies))

@@ -151,7 +151,7 @@ def tire_model_stage(ctx: Context, done: dict) -> StageResult | None:
     """The FE tire (sections 5.1-5.2): wedge inflation against the PHB contour, and the virtual
     load-deflection test at 8, 10, 12, 14 psi to 250 lbf (pressures in parallel)."""
     from .report import Figure, Section, escape, html_table
-    from .tire.virtual import deflect, inflate
+    from .tire.virtual import SWEEP_MESH, deflect, inflate
     from .units import parse_quantity
 
     model_dir = ctx.fe_models / ctx.study
@@ -160,7 +160,7 @@ def tire_model_stage(ctx: Context, done: dict) -> StageResult | None:
     figdir = ctx.outdir / "figures"
     inflation = inflate(model_dir, parse_quantity("10 psi", "pressure"), kind="wedge", out_dir=figdir)
     result = deflect(model_dir, [parse_quantity(f"{p} psi", "pressure") for p in (8, 10, 12, 14)],
-                     parse_quantity("250 lbf", "force"), out_dir=figdir)
+                     parse_quantity("250 lbf", "force"), out_dir=figdir, mesh_overrides=SWEEP_MESH)
     rows = [[f"{c.pressure_Pa / 6894.757:.3g}", c.spring_rate_N_per_m / 1e3, c.spring_rate_N_per_m / 175.1268,
              c.r2, float(c.centre_pressure_Pa[-1]) / 6894.757, float(c.footprint_area_m2[-1]) * 1e4,
              c.sidewall_max_principal_strain, c.n_dofs, sum(c.iterations_per_step), c.time_s]

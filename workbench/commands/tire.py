@@ -31,6 +31,9 @@ def register(sub) -> None:
     a.add_argument("--load", default="250lbf", help="maximum wheel load with unit")
     a.add_argument("--mode", choices=("load", "displacement"), default="load", help="load or displacement control")
     a.add_argument("--workers", type=int, default=2, help="pressures run in parallel processes")
+    a.add_argument("--mesh", choices=("sweep", "full"), default="sweep",
+                   help="sweep: 5 deg ring elements over +/-25 deg of the contact, 30 deg elsewhere "
+                        "(40 k DOFs, default); full: the ring of tire.toml [mesh]")
     a.add_argument("--out", help="folder for the VTU (contact pressure, strain) and PNG files")
     add_json_flag(a)
     a.set_defaults(func=_deflect)
@@ -112,10 +115,11 @@ def _inflate(args) -> int:
 
 
 def _deflect(args) -> int:
-    from ..tire.virtual import deflect
+    from ..tire.virtual import SWEEP_MESH, deflect
 
     r = deflect(args.model, parse_quantity_list(args.pressure, "pressure"), parse_quantity(args.load, "force"),
-                mode=args.mode, workers=args.workers, out_dir=args.out)
+                mode=args.mode, workers=args.workers, out_dir=args.out,
+                mesh_overrides=SWEEP_MESH if args.mesh == "sweep" else None)
     summary = dict(r.summary(), files=list(r.files))
 
     def text(s):

@@ -207,6 +207,9 @@ class FEModel:
         flag = np.zeros(len(cells))
         for ply in plies:
             host = pos[mesh.region_cells(ply.region)]
+            if np.any(k[host] != 0):   # one cord direction per quadrature point: never overwrite
+                raise NotBuiltError(f"two plies in the host cells of region '{ply.region}' (give "
+                                    "each ply its own layer of elements)")
             d = np.broadcast_to(np.asarray(ply.directions, float), (len(host), 3))
             a0[host] = d / np.linalg.norm(d, axis=1, keepdims=True)
             k[host] = ply.stiffness_Pa
