@@ -24,11 +24,11 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from .errors import InputError
+from .tomlfile import read_toml
 from .records import Provenance, Record, sha256_file
 
 REQUIRED_KEYS = ("title", "synthetic", "source", "format")
@@ -78,10 +78,7 @@ def lab_data_root(explicit: str | Path | None = None) -> Path:
 def load_dataset(toml_path: str | Path, root: Path | None = None) -> Dataset:
     """Parse one ``dataset.toml``; every missing or mistyped key is a one-line error."""
     toml_path = Path(toml_path).resolve()
-    try:
-        meta = tomllib.loads(toml_path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML ({exc})", path=toml_path) from None
+    meta = read_toml(toml_path, "dataset.toml not found")
     head = meta.get("dataset", {})
     for key in REQUIRED_KEYS:
         if key not in head:

@@ -10,12 +10,12 @@ edges). Quantities in the file carry units; everything here is SI.
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
+from ..tomlfile import read_toml
 from ..materials.card import MaterialCard, read_card
 from ..records import Provenance, Record, sha256_file
 from ..units import parse_quantity
@@ -73,12 +73,7 @@ def _q(section: dict, key: str, dimension: str, path: Path, required: bool = Tru
 def read_coupon(path: str | Path) -> CouponModel:
     """Parse a coupon TOML; every missing or mistyped key is a one-line InputError."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError("coupon model not found", path=path) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML ({exc})", path=path) from None
+    data = read_toml(path, "coupon model not found")
     head, geo = data.get("coupon", {}), data.get("geometry", {})
     plies, test, mesh = data.get("plies", {}), data.get("test", {}), data.get("mesh", {})
     for key in ("name", "shape", "materials"):

@@ -22,12 +22,12 @@ Parameter sets: a hyperelastic model's names (``C10``, ``mu1`` ...); ``linear_el
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
+from ..tomlfile import read_toml
 from ..records import Provenance, Record, write_atomic
 from .hyperelastic import get_model
 
@@ -80,12 +80,7 @@ class MaterialCard(Record):
 
 def read_card(path: str | Path) -> MaterialCard:
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError("material card not found", path=path) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML ({exc})", path=path) from None
+    data = read_toml(path, "material card not found")
     head = data.get("material")
     if not head or "model" not in head or "name" not in head:
         raise InputError("[material] needs 'name' and 'model'", path=path)

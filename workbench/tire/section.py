@@ -31,12 +31,12 @@ r_c (section 5.1), r_c the crown radius of the carcass mid-surface. A cord direc
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
+from ..tomlfile import read_toml
 from ..materials.card import MaterialCard, read_card
 from ..records import Provenance, Record, sha256_file
 from ..units import parse_quantity
@@ -245,13 +245,7 @@ def read_estimates(data: dict, where: Path) -> SectionEstimates:
 
 
 def read_tire_toml(model_dir: str | Path) -> dict:
-    path = Path(model_dir) / "tire.toml"
-    try:
-        return tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError("no tire.toml in the model folder", path=path) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML ({exc})", path=path) from None
+    return read_toml(Path(model_dir) / "tire.toml", "no tire.toml in the model folder")
 
 
 def load_section(model_dir: str | Path) -> TireSection:
