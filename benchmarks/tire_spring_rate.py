@@ -11,6 +11,8 @@ Measured (2026-12-13, 2 cores shared with other helpers' jobs, load average 5-6)
 at 8 / 10 / 12 / 14 psi over 50-250 lbf, R^2 0.993-0.994 (12 and 14 psi refitted with the
 250 lbf point, which that run's range margin dropped: 455 / 490 lbf/in without it); centre pressure 0.9 x the inflation pressure at
 250 lbf; sweep 2058 s: the 10 min target is NOT met on the shared machine.
+Measured again (2026-12-13, end of session, machine otherwise idle): 416 / 456 / 490 / 524 lbf/in,
+R^2 0.992-0.994, 3-8 Newton iterations per step, total sweep 476.7 s: within the 10 min target.
 """
 
 import argparse
