@@ -30,9 +30,11 @@ to the nodal pressures has a 0.16 % above Hertz; the peak nodal pressure is 0.67
 profile error RMS 0.49 % of p0, largest 0.67 %. The nodal pressures
 (``PlaneContact.pressures_Pa``) are forces per *reference* tributary area: about a third of the
 peak's deficit is the surface's lateral contraction (the Cauchy pressure, over the deformed
-area, is 0.27 % higher), 0.1 % the penalty, the rest the finite kinematics; the deficit grows in
-proportion to a/R (1.3 % at a/R = 0.02, 2.7 % at 0.05, 5 % at 0.1) and does not change with
-mesh refinement (h = a / 20.5: a 0.40 % above Hertz, peak 0.67 % below, RMS 0.51 %).
+area, is 0.28 % higher), about 0.1 % the penalty (eps_N x 5 raises the peak by 0.12 %), the rest
+the finite kinematics; the deficit grows in proportion to a/R (1.2 % at a/R = 0.02, 2.7 % at
+0.05, 5 % at 0.1) and does not change with mesh refinement (heavy test, h = a / 20.5: a 0.40 %
+above Hertz, peak 0.67 % below, RMS 0.51 %). Displacement control at the converged plane
+position gives the load to 5e-14.
 """
 
 from __future__ import annotations
@@ -217,11 +219,21 @@ def test_peak_pressure_and_profile_match_hertz(pressed):
     assert np.abs(error).max() < 0.015
 
 
-def test_refined_mesh_and_displacement_control_agree(pressed):
+def test_displacement_control_reaction_is_the_load(pressed):
+    """The plane held at the load-controlled position: its reaction is the applied load."""
+    ps, bcs = pressed.solve
+    path = LoadPath(ps, bcs + [Dirichlet([ps.plane_node], 0, pressed.plane_m)], n_u=ps.n_u + 1)
+    for lam in (0.5, 1.0):
+        path.advance(lam)
+    assert path.residual_now()[ps.plane_dof] == pytest.approx(pressed.load_N, rel=1e-6)
+
+
+@pytest.mark.heavy
+def test_refined_mesh_gives_the_same_contact(pressed):
     """Twice finer (h = a / 20.5, 21 nodes in contact): the same a, p0 and profile error (the
-    remaining deficit is not the mesh's); then the plane held at the converged position
-    (displacement control) on the coarse mesh gives the applied load as the plane's reaction."""
+    remaining deficit is not the mesh's)."""
     fine = press_cylinder(20.5)
+    assert (fine.pressure_Pa > 0).sum() == 21
     a_c, p0_c = fitted_half_width(pressed.x_m, pressed.pressure_Pa)
     a_f, p0_f = fitted_half_width(fine.x_m, fine.pressure_Pa)
     assert a_f == pytest.approx(a_c, rel=0.005)
@@ -230,8 +242,3 @@ def test_refined_mesh_and_displacement_control_agree(pressed):
     inside = fine.x_m < fine.a_m
     error = (fine.pressure_Pa - hertz_pressure_Pa(fine.x_m, fine.a_m, fine.p0_Pa))[inside]
     assert np.sqrt(np.mean((error / fine.p0_Pa) ** 2)) < 0.015
-    ps, bcs = pressed.solve
-    path = LoadPath(ps, bcs + [Dirichlet([ps.plane_node], 0, pressed.plane_m)], n_u=ps.n_u + 1)
-    for lam in (0.5, 1.0):
-        path.advance(lam)
-    assert path.residual_now()[ps.plane_dof] == pytest.approx(pressed.load_N, rel=1e-6)
