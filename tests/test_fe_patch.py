@@ -28,9 +28,9 @@ def _block(nx=2, regions=("rubber",)):
     return mesh
 
 
-def _pull(body: Body, steps=5, fused=True):
+def _pull(body: Body, steps=5, engine="kernel"):
     mesh = body.mesh
-    model = FEModel(body, fused=fused)
+    model = FEModel(body, engine=engine)
     bcs = [Dirichlet(mesh.nodes("xmin"), 0), Dirichlet(mesh.nodes("ymin"), 1),
            Dirichlet(mesh.nodes("zmin"), 2), Dirichlet(mesh.nodes("xmax"), 0, (STRETCH - 1) * L)]
     path = LoadPath(model, bcs, volume_m3=L**3, n_u=model.n_u)
@@ -40,10 +40,10 @@ def _pull(body: Body, steps=5, fused=True):
     return force / L**2, path
 
 
-@pytest.mark.parametrize("fused", [True, False])
-def test_yeoh_mixed_up_uniaxial_matches_closed_form(fused):
+@pytest.mark.parametrize("engine", FEModel.ENGINES)
+def test_yeoh_mixed_up_uniaxial_matches_closed_form(engine):
     card = MaterialCard(name="tread", model="yeoh", parameters=YEOH, bulk_to_shear=1000.0)
-    nominal, path = _pull(Body(_block(), {"rubber": card}), fused=fused)
+    nominal, path = _pull(Body(_block(), {"rubber": card}), engine=engine)
     exact = get_model("yeoh").nominal_stress("uniaxial", STRETCH, **YEOH)
     assert abs(nominal / exact - 1) < 0.005
     # the tangent predictor keeps Newton at about two iterations per step
@@ -57,14 +57,14 @@ def test_svk_uniaxial_matches_closed_form():
     assert nominal == pytest.approx(STRETCH * E * (STRETCH**2 - 1) / 2, rel=0.005)
 
 
-@pytest.mark.parametrize("fused", [True, False])
-def test_yeoh_with_rebar_along_pull_matches_closed_form(fused):
+@pytest.mark.parametrize("engine", FEModel.ENGINES)
+def test_yeoh_with_rebar_along_pull_matches_closed_form(engine):
     rubber = MaterialCard(name="tread", model="yeoh", parameters=YEOH)
     cord = MaterialCard(name="cord", model="rebar",
                         parameters={"E": 1.0e7, "area_m2": 0.2826e-6, "spacing_m": 0.838e-3})
     ply = RebarPly("ply", cord, L / 2, np.array([1.0, 0.0, 0.0]))
     body = Body(_block(regions=("ply", "rubber")), {"ply": rubber, "rubber": rubber}, (ply,))
-    nominal, _ = _pull(body, fused=fused)
+    nominal, _ = _pull(body, engine=engine)
     # cords in half the volume: the mean nominal stress gains half the cord stress
     cord_stress = STRETCH * ply.stiffness_Pa * (STRETCH**2 - 1) / 2
     exact = get_model("yeoh").nominal_stress("uniaxial", STRETCH, **YEOH) + cord_stress / 2

@@ -35,24 +35,26 @@ def _fd_error(model, seed=0):
     return np.linalg.norm(fd - K @ direction) / np.linalg.norm(fd)
 
 
-@pytest.mark.parametrize("fused", [True, False])
+@pytest.mark.parametrize("engine", FEModel.ENGINES)
 @pytest.mark.parametrize("tension_only", [False, True])
-def test_mixed_yeoh_svk_and_off_axis_rebar_tangent_matches_fd(tension_only, fused):
+def test_mixed_yeoh_svk_and_off_axis_rebar_tangent_matches_fd(tension_only, engine):
     ply = RebarPly("ply", CORD, 0.002, np.array([np.cos(0.5), np.sin(0.5), 0.1]), tension_only)
-    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": SVK}, (ply,)), fused=fused)
+    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": SVK}, (ply,)), engine=engine)
     assert _fd_error(model) < 1e-6
 
 
-@pytest.mark.parametrize("fused", [True, False])
-def test_yeoh_only_tangent_matches_fd(fused):
-    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": YEOH}), fused=fused)
+@pytest.mark.parametrize("engine", FEModel.ENGINES)
+def test_yeoh_only_tangent_matches_fd(engine):
+    model = FEModel(Body(_mesh(), {"ply": YEOH, "top": YEOH}), engine=engine)
     assert _fd_error(model, seed=3) < 1e-6
 
 
-def test_fused_and_separate_terms_agree():
-    ply = RebarPly("ply", CORD, 0.002, np.array([np.cos(0.5), np.sin(0.5), 0.0]))
-    body = Body(_mesh(), {"ply": YEOH, "top": YEOH}, (ply,))
-    fused, separate = FEModel(body, fused=True), FEModel(body, fused=False)
+@pytest.mark.parametrize("matrix", [YEOH, SVK])
+@pytest.mark.parametrize("tension_only", [False, True])
+def test_kernel_and_sfepy_terms_agree(matrix, tension_only):
+    ply = RebarPly("ply", CORD, 0.002, np.array([np.cos(0.5), np.sin(0.5), 0.1]), tension_only)
+    body = Body(_mesh(), {"ply": YEOH, "top": matrix}, (ply,))
+    fused, separate = FEModel(body, engine="kernel"), FEModel(body, engine="sfepy")
     x = np.random.default_rng(5).normal(size=fused.n_dofs) * 2e-5
     x[fused.n_u:] *= 1e9
     r1, r2 = fused.residual(x), separate.residual(x)

@@ -123,6 +123,7 @@ class PlaneSystem:
     def __init__(self, system, contact: PlaneContact):
         self.system = system
         self.contact = contact
+        self.symmetric = bool(getattr(system, "symmetric", False))   # the bordering is
         self.n_u = system.n_u
         self.n_dofs = system.n_dofs + 1
         self.plane_dof = self.n_u
@@ -173,4 +174,4 @@ class PlaneSystem:
                 r2, K = then.fn(x, lam)
                 r = r + r2
             return r, K
-        return Extra(fn)
+        return Extra(fn, symmetric=then is None or then.symmetric)

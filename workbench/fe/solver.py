@@ -12,7 +12,14 @@ to a requested load factor
    it), with ``K_fc du_c`` from the stored full tangent;
 2. iterates Newton ``K_ff dx_f = -r_f`` with a backtracking line search, halving the step when
    it inverts an element or multiplies ||r_f|| by more than ``growth`` (a strict decrease
-   stalls Newton near the coupons' snap-through of the scissoring plies);
+   stalls Newton near the coupons' snap-through of the scissoring plies). Once the residual is
+   within ``reuse_below`` x rtol, the factored tangent is kept (modified Newton: a residual
+   and a back-substitution, a tenth of a full iteration on the coupons) for as long as each
+   such iteration at least halves the residual; one that does not is discarded and the
+   tangent refreshed. (Reusing it further from convergence was measured to fail: the cords'
+   stress stiffness changes the tangent too much within a step.) The tangent and
+   factorisation left for :meth:`LoadPath.linear_response` are therefore those of an iterate
+   within ``reuse_below`` x rtol of equilibrium;
 3. on divergence (no convergence in ``max_iterations``, inverted elements) goes back to the
    last converged state, re-evaluates its tangent and halves the increment, down to
    ``min_increment``; then raises :class:`~workbench.errors.SolverError` naming the
@@ -22,9 +29,11 @@ Convergence: ||r_u,free|| <= rtol * max(||r_u,fixed||, force_floor_N) and, for t
 equations, ||r_p|| <= rtol * V (V: the model volume); or, below 100 rtol, when an iteration no
 longer halves the residual (the round-off floor of stiff cords in soft rubber).
 Linear multi-point constraints (:class:`Tie`) are eliminated: x_free = T z.
-Linear solves: the element pressures condensed out (:class:`CondensedSolver`), then MKL pardiso
-(real non-symmetric, so follower and friction tangents are fine), symbolic analysis done once per
-sparsity pattern and reused over all iterations and steps.
+Linear solves: the element pressures condensed out (:class:`CondensedSolver`), then MKL pardiso:
+real symmetric indefinite when the system says its tangent is symmetric (``system.symmetric``,
+e.g. FEModel) and every Extra hook does too, otherwise real non-symmetric (follower pressure,
+friction); symbolic analysis done once per sparsity pattern and reused over all iterations and
+steps.
 """
 
 from __future__ import annotations
@@ -61,9 +70,11 @@ class Tie:
 @dataclasses.dataclass(frozen=True)
 class Extra:
     """Extra nodal forces and stiffness added to the residual and tangent at each iteration:
-    ``fn(x, load_factor) -> (r_extra (n,), K_extra (n, n) sparse or None)``."""
+    ``fn(x, load_factor) -> (r_extra (n,), K_extra (n, n) sparse or None)``; ``symmetric``:
+    K_extra is always symmetric (a follower load's is not)."""
 
     fn: Callable
+    symmetric: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -75,6 +86,7 @@ class NewtonOptions:
     min_increment: float = 1.0 / 1024
     first_increment: float = 1.0            # first trial increment as a fraction of a step
     growth: float = 4.0                     # line search: accept ||r|| up to growth x before
+    reuse_below: float | None = 100.0       # keep the factored tangent once ||r|| <= this x rtol
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,6 +98,7 @@ class IterationLog(Record):
     line_search: float
     assembly_s: float
     solve_s: float
+    tangent: bool = True                    # a fresh tangent was evaluated and factored
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,14 +124,17 @@ class SolveLog(Record):
     def summary(self) -> dict:
         n = max(self.n_iterations, 1)
         return {"n_dofs": self.n_dofs, "newton_iterations": self.n_iterations,
+                "tangents": int(sum(i.tangent for i in self.iterations)),
                 "cutbacks": self.cutbacks, "assembly_s_per_iteration": self.assembly_s / n,
                 "solve_s_per_iteration": self.solve_s / n}
 
 
 class PardisoSolver:
-    """MKL pardiso on CSR matrices: analysis once per sparsity pattern, then factor + solve."""
+    """MKL pardiso on CSR matrices: analysis once per sparsity pattern, then factor + solve.
+    ``symmetric``: real symmetric indefinite (LDL^T of the upper triangle, about half the time
+    and memory of the LU of real non-symmetric matrices)."""
 
-    def __init__(self):
+    def __init__(self, symmetric: bool = False):
         import glob
         import os
         import sys
@@ -131,12 +147,15 @@ class PardisoSolver:
                 os.environ["PYPARDISO_MKL_RT"] = found[0]
         import pypardiso
 
-        self._ps = pypardiso.PyPardisoSolver(mtype=11)
+        self.symmetric = symmetric
+        self._ps = pypardiso.PyPardisoSolver(mtype=-2 if symmetric else 11)
         os.environ.setdefault("PYPARDISO_MKL_RT", self._ps.libmkl._name)
         self._pattern = None
 
     def factor(self, A) -> None:
-        A = A.tocsr()
+        import scipy.sparse as sp
+
+        A = sp.triu(A, format="csr") if self.symmetric else A.tocsr()
         A.sort_indices()
         b = np.zeros((A.shape[0], 1))
         key = (A.shape[0], A.nnz, hash(A.indptr.tobytes()), hash(A.indices.tobytes()))
@@ -195,15 +214,18 @@ class CondensedSolver:
 
     solves the mixed system exactly on the displacement DOFs alone: a smaller system (20 k ->
     16 k DOFs on the coupons) without the saddle point, factored twice as fast. ``p`` indexes
-    the pressure rows; a non-diagonal K_pp is solved whole.
+    the pressure rows; a non-diagonal K_pp is solved whole. ``symmetric``: the system's S is
+    symmetric (K_uu symmetric and K_pu = -K_up^T, as in FEModel), so S is factored as such; the
+    uncondensed mixed matrix is not symmetric and always gets the non-symmetric solver.
     """
 
-    def __init__(self, p: np.ndarray, n: int):
+    def __init__(self, p: np.ndarray, n: int, symmetric: bool = False):
         self._u = np.setdiff1d(np.arange(n), p)
         self._p = np.asarray(p, int)
         self._blocks = {"uu": Submatrix(self._u, self._u), "up": Submatrix(self._u, self._p),
                         "pu": Submatrix(self._p, self._u), "pp": Submatrix(self._p, self._p)}
-        self.linear = PardisoSolver()
+        self._condensed_solver = PardisoSolver(symmetric)
+        self._whole_solver = self._condensed_solver if symmetric and not len(p) else None
 
     def factor(self, A) -> None:
         import scipy.sparse as sp
@@ -212,8 +234,12 @@ class CondensedSolver:
         self._condensed = len(self._p) > 0 and Kpp.nnz == len(self._p) \
             and np.array_equal(Kpp.indices, np.arange(len(self._p)))
         if not self._condensed:
+            if self._whole_solver is None:
+                self._whole_solver = PardisoSolver()
+            self.linear = self._whole_solver
             self.linear.factor(A)
             return
+        self.linear = self._condensed_solver
         self._B, self._C = self._blocks["up"](A), self._blocks["pu"](A)
         self._d = Kpp.diagonal()
         self.linear.factor(self._blocks["uu"](A) - self._B @ sp.diags(1.0 / self._d) @ self._C)
@@ -229,11 +255,16 @@ class CondensedSolver:
         return x
 
     def free(self) -> None:
-        self.linear.free()
+        for solver in {id(s): s for s in (self._condensed_solver, self._whole_solver) if s}.values():
+            solver.free()
 
 
 def _is_inverted(exc: Exception) -> bool:
-    return isinstance(exc, ValueError) and "warp" in str(exc)
+    """An inverted element: ours (InvertedElementError) or SfePy's "warp" ValueError."""
+    from .kernel import InvertedElementError
+
+    return isinstance(exc, InvertedElementError) or (isinstance(exc, ValueError)
+                                                      and "warp" in str(exc))
 
 
 class LoadPath:
@@ -264,7 +295,9 @@ class LoadPath:
         kept = self.free if self.T is None else self.free[self._kept]
         self.z_u = np.flatnonzero(kept < self.n_u)
         self.z_p = np.flatnonzero(kept >= self.n_u)
-        self.linear = CondensedSolver(self.z_p, len(kept))
+        self.symmetric = bool(getattr(system, "symmetric", False)
+                              and (extra is None or extra.symmetric))
+        self.linear = CondensedSolver(self.z_p, len(kept), self.symmetric)
         self._Kff = Submatrix(self.free, self.free)
         self.x = np.zeros(n)
         self.load_factor = 0.0
@@ -382,17 +415,23 @@ class LoadPath:
                     return False
                 raise
         err = self._error(r)
-        for it in range(o.max_iterations):
+        fresh_iterations = iteration = 0
+        reuse = False
+        while fresh_iterations < o.max_iterations:
+            iteration += 1
             t0 = time.perf_counter()
-            K = self._tangent(x, lam)
-            Kzz = self._reduce_matrix(self._Kff(K))
+            if not reuse:
+                K = self._tangent(x, lam)
+                Kzz = self._reduce_matrix(self._Kff(K))
             t1 = time.perf_counter()
-            self.linear.factor(Kzz)
+            if not reuse:
+                self.linear.factor(Kzz)
+                self._K = K
+                fresh_iterations += 1
             dx = self._expand(self.linear.solve(-self._reduce(r[self.free])))
             t2 = time.perf_counter()
-            self._K = K
             alpha, norm0 = 1.0, np.linalg.norm(self._reduce(r[self.free]))
-            for _ in range(o.line_search_steps):
+            for _ in range(1 if reuse else o.line_search_steps):
                 trial = x.copy()
                 trial[self.free] += alpha * dx
                 try:
@@ -405,23 +444,28 @@ class LoadPath:
                         raise
                     r_trial = None
                 alpha /= 2
+            t3 = time.perf_counter()
+            err_trial = np.inf if r_trial is None else self._error(r_trial)
+            self.log.append(IterationLog(step=self.step + 1, load_factor=lam, iteration=iteration,
+                                         residual_rel=err_trial, line_search=alpha,
+                                         assembly_s=(t1 - t0) + (t3 - t2), solve_s=t2 - t1,
+                                         tangent=not reuse))
+            if reuse and not err_trial <= 0.5 * err:
+                reuse = False        # the old tangent no longer contracts: discard, refresh
+                continue
             if r_trial is None:
                 self._last_err = err
                 return False
-            t3 = time.perf_counter()
-            x, r = trial, r_trial
-            err_before, err = err, self._error(r)
+            stalled = not reuse and err_trial <= 100 * o.rtol and err_trial > 0.5 * err
+            x, r, err = trial, r_trial, err_trial
             self._last_err = err
-            self.log.append(IterationLog(step=self.step + 1, load_factor=lam, iteration=it + 1,
-                                         residual_rel=err, line_search=alpha,
-                                         assembly_s=(t1 - t0) + (t3 - t2), solve_s=t2 - t1))
-            stalled = err <= 100 * o.rtol and err > 0.5 * err_before    # round-off floor
-            if err <= o.rtol or stalled:
+            if err <= o.rtol or stalled:     # stalled: the round-off floor of a fresh tangent
                 self.x, self.load_factor = x, lam
                 self._r = r
                 return True
             if not np.isfinite(err):
                 return False
+            reuse = o.reuse_below is not None and err <= o.reuse_below * o.rtol
         return False
 
     def solve_log(self) -> SolveLog:

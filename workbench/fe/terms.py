@@ -1,4 +1,4 @@
-"""The workbench's own SfePy terms (total Lagrangian): rebar cords and St. Venant-Kirchhoff.
+"""Rebar cords and St. Venant-Kirchhoff: the laws, and as SfePy terms (total Lagrangian).
 
 Voigt storage as SfePy's: ``[11, 22, 33, 12, 13, 23]``; the Green strain is stored as tensor
 components and the tangent modulus D acts on engineering strains (shear 2 E_12), so that
@@ -17,16 +17,6 @@ the shear components, which is wrong for off-axis cords.)
 
 St. Venant-Kirchhoff (linear elastic regions under large rotation):
 ``S = lambda tr(E) I + 2 mu E``.
-
-Fused rubber (``dw_tl_he_yeoh_up``: one kernel per material instead of three): Yeoh
-``W = sum_i C_i0 (I1bar - 3)^i`` (eq. 4.26) + the mixed u-p pressure + rebar cords in the same
-cells (k = 0 where there are none):
-
-    S = 2 W' dI1bar/dC - p J C^-1 + k E_aa a0 (x) a0,   dI1bar/dC = J^-2/3 (I - I1/3 C^-1)
-    D = 4 W'' dI1bar/dC (x) dI1bar/dC + 2 W' D_nh + D_p + k omega omega^T
-
-with W' = C10 + 2 C20 (I1bar - 3) + 3 C30 (I1bar - 3)^2, W'' = 2 C20 + 6 C30 (I1bar - 3),
-D_nh SfePy's neo-Hookean modulus at mu = 1 and D_p its bulk-pressure modulus (compiled).
 """
 
 from __future__ import annotations
@@ -89,7 +79,7 @@ def _qp(mat, n_el, n_qp):
 
 
 def register() -> None:
-    """Define and register ``dw_tl_rebar``, ``dw_tl_he_svk`` and ``dw_tl_he_yeoh_up`` (once)."""
+    """Define and register ``dw_tl_rebar`` and ``dw_tl_he_svk`` (once)."""
     global _REGISTERED
     if _REGISTERED:
         return
@@ -155,57 +145,6 @@ def register() -> None:
         def tan_mod_function(out, pars, green_strain):
             out[...] = svk_tangent(*pars)
 
-    from sfepy.terms.extmods import terms as cterms
-    from sfepy.terms.terms_hyperelastic_tl import BulkPressureTLTerm
-
-    class YeohUPTLTerm(BulkPressureTLTerm):
-        r"""Fused Yeoh + mixed pressure + rebar (module docstring).
-
-        :Arguments: material_1 (C10, C20, C30), material_2 k [Pa], material_3 a0 (D, 1),
-            material_4 tension-only flag, virtual v, state u, state_p p.
-        """
-
-        name = "dw_tl_he_yeoh_up"
-        arg_types = ("material_1", "material_2", "material_3", "material_4", "virtual",
-                     "state", "state_p")
-        arg_shapes = {"material_1": "1, 3", "material_2": "1, 1", "material_3": "D, 1",
-                      "material_4": "1, 1", "virtual": ("D", "state"), "state": "D",
-                      "state_p": 1}
-        family_data_names = ["det_f", "tr_c", "sym_inv_c", "green_strain"]
-        geometries = ["3_8", "3_4"]
-
-        def get_fargs(self, coef, k, a0, flag, virtual, state, state_p, mode=None,
-                      term_mode=None, diff_var=None, **kwargs):
-            n_el, n_qp, _, _, _ = self.get_data_shape(state)
-            self._pars = (_qp(coef, n_el, n_qp), _qp(k, n_el, n_qp)[..., 0],
-                          voigt_outer(_qp(a0, n_el, n_qp)), _qp(flag, n_el, n_qp)[..., 0])
-            return BulkPressureTLTerm.get_fargs(self, virtual, state, state_p, mode,
-                                                term_mode, diff_var, **kwargs)
-
-        def compute_data(self, fd, mode, **kwargs):
-            out = BulkPressureTLTerm.compute_data(self, fd, mode, **kwargs)
-            coef, k, omega, flag = self._pars
-            J23 = fd.det_f[..., 0, 0] ** (-2.0 / 3.0)
-            x = J23 * fd.tr_c[..., 0, 0] - 3.0
-            C10, C20, C30 = coef[..., 0], coef[..., 1], coef[..., 2]
-            W1 = C10 + 2 * C20 * x + 3 * C30 * x * x
-            unit = np.ones(fd.det_f.shape)
-            dI = np.empty_like(fd.sym_inv_c)
-            cterms.dq_tl_he_stress_neohook(dI, unit, fd.det_f, fd.tr_c, fd.sym_inv_c)
-            green = fd.green_strain[..., 0]
-            if mode == 0:
-                out += (2 * W1)[..., None, None] * dI
-                out += rebar_stress(green, omega, k, flag)[..., None]
-            else:
-                W2 = 2 * C20 + 6 * C30 * x
-                Dnh = np.empty_like(out)
-                cterms.dq_tl_he_tan_mod_neohook(Dnh, unit, fd.det_f, fd.tr_c, fd.sym_inv_c)
-                out += (2 * W1)[..., None, None] * Dnh
-                out += (4 * W2)[..., None, None] * (dI * dI.swapaxes(-1, -2))
-                out += rebar_tangent(green, omega, k, flag)
-            return out
-
     register_term(RebarTLTerm)
     register_term(SVKTLTerm)
-    register_term(YeohUPTLTerm)
     _REGISTERED = True
