@@ -150,17 +150,26 @@ class PlaneSystem:
         return r
 
     def tangent(self, x: np.ndarray):
+        """The body's tangent with an empty row and column opened at ``plane_dof`` (an index
+        shift on its CSR arrays: no re-sort of the body's entries), plus the contact stiffness
+        and the bordering."""
         import scipy.sparse as sp
 
         xb, u, d = self._split(x)
-        K = (self.system.tangent(xb) + self.contact.tangent(u, d, self.system.n_dofs)).tocoo()
+        K = self.system.tangent(xb).tocsr()
+        K.sort_indices()
+        n_u = self.n_u
+        body = sp.csr_matrix((K.data, np.where(K.indices < n_u, K.indices, K.indices + 1),
+                              np.insert(K.indptr, n_u + 1, K.indptr[n_u])),
+                             shape=(self.n_dofs, self.n_dofs))
+        body.has_sorted_indices = True
         dofs, col, kdd = self.contact.border(u, d)
-        rows = np.concatenate([self._new_index[K.row], dofs, np.full(len(dofs), self.plane_dof),
-                               [self.plane_dof]])
-        cols = np.concatenate([self._new_index[K.col], np.full(len(dofs), self.plane_dof), dofs,
-                               [self.plane_dof]])
-        vals = np.concatenate([K.data, col, col, [kdd]])
-        return sp.csr_matrix((vals, (rows, cols)), shape=(self.n_dofs, self.n_dofs))
+        p = np.full(len(dofs), self.plane_dof)
+        border = sp.csr_matrix((np.concatenate([col, col, [kdd]]),
+                                (np.concatenate([dofs, p, [self.plane_dof]]),
+                                 np.concatenate([p, dofs, [self.plane_dof]]))),
+                               shape=(self.n_dofs, self.n_dofs))
+        return body + self.contact.tangent(u, d, self.n_dofs) + border
 
     def load_extra(self, load_N, then=None):
         """Extra for load control: r_d -= W(lambda) (``load_N`` callable of the load factor)."""

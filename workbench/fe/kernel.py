@@ -42,8 +42,13 @@ from __future__ import annotations
 
 import dataclasses
 
+import numba
 import numpy as np
 from numba import njit, prange
+
+# the pressure sweeps fork worker processes after the parent has run the kernel: GNU OpenMP
+# (numba's default layer here) is not fork-safe, its work queue (or TBB) is
+numba.config.THREADING_LAYER = "forksafe"
 
 _SIGNS = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1],
                    [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]], float)
