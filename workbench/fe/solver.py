@@ -129,6 +129,16 @@ class SolveLog(Record):
                 "solve_s_per_iteration": self.solve_s / n}
 
 
+def _same_pattern(cached, A) -> bool:
+    """Whether CSR ``A`` has the sparsity pattern ``cached = (indptr, indices, ...)`` (the same
+    arrays, as from a kernel's fixed pattern, or equal ones)."""
+    if cached is None:
+        return False
+    indptr, indices = cached[0], cached[1]
+    return ((A.indptr is indptr or np.array_equal(A.indptr, indptr))
+            and (A.indices is indices or np.array_equal(A.indices, indices)))
+
+
 class PardisoSolver:
     """MKL pardiso on CSR matrices: analysis once per sparsity pattern, then factor + solve.
     ``symmetric``: real symmetric indefinite (LDL^T of the upper triangle, about half the time
@@ -151,22 +161,38 @@ class PardisoSolver:
         self._ps = pypardiso.PyPardisoSolver(mtype=-2 if symmetric else 11)
         os.environ.setdefault("PYPARDISO_MKL_RT", self._ps.libmkl._name)
         self._pattern = None
+        self._upper_of = None
 
     def factor(self, A) -> None:
-        import scipy.sparse as sp
-
-        A = sp.triu(A, format="csr") if self.symmetric else A.tocsr()
-        A.sort_indices()
+        A = A.tocsr()
+        if not A.has_sorted_indices:
+            A = A.sorted_indices()
+        if self.symmetric:
+            A = self._upper(A)
         b = np.zeros((A.shape[0], 1))
-        key = (A.shape[0], A.nnz, hash(A.indptr.tobytes()), hash(A.indices.tobytes()))
-        if key != self._pattern:
+        if not _same_pattern(self._pattern, A):
             self._ps.set_phase(11)
             self._ps._check_A(A)
             self._ps._call_pardiso(A, b)
-            self._pattern = key
+            self._pattern = (A.indptr, A.indices)
         self._ps.set_phase(22)
         self._ps._call_pardiso(A, b)
         self._A = A
+
+    def _upper(self, A):
+        """The upper triangle (col >= row) of a sorted CSR matrix, its pattern found once."""
+        import scipy.sparse as sp
+
+        if not _same_pattern(self._upper_of, A):
+            rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+            keep = np.flatnonzero(A.indices >= rows)
+            counts = np.bincount(rows[keep], minlength=A.shape[0])
+            indptr = np.concatenate([[0], np.cumsum(counts)]).astype(A.indptr.dtype)
+            self._upper_of = (A.indptr, A.indices, keep, A.indices[keep], indptr)
+        _, _, keep, indices, indptr = self._upper_of
+        U = sp.csr_matrix((A.data[keep], indices, indptr), shape=A.shape)
+        U.has_sorted_indices = True
+        return U
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         self._ps.set_phase(33)
@@ -193,12 +219,12 @@ class Submatrix:
         if not A.has_sorted_indices:
             A = A.sorted_indices()
         p = self._pattern
-        if p is None or not (np.array_equal(p[0], A.indptr) and np.array_equal(p[1], A.indices)):
+        if not _same_pattern(p, A):
             numbers = sp.csr_matrix((np.arange(1.0, A.nnz + 1), A.indices, A.indptr),
                                     shape=A.shape)
             block = numbers[self.rows][:, self.cols].tocsr()
             block.sort_indices()
-            self._pattern = (A.indptr.copy(), A.indices.copy(), block.data.astype(np.int64) - 1,
+            self._pattern = (A.indptr, A.indices, block.data.astype(np.int64) - 1,
                              block.indices, block.indptr, block.shape)
             p = self._pattern
         return sp.csr_matrix((A.data[p[2]], p[3], p[4]), shape=p[5])
