@@ -1,10 +1,11 @@
 """Virtual static load-deflection of the Hoosier LC0 (section 5.2.2, table 5.2).
 
-Fast: the load schedule and the refusals. Heavy (3D runs, minutes each): at 10 psi the spring
-rate lies in the plausibility band of hoosier_lc0.md (300-900 lbf/in) with a straight linear
-region, the contact centre pressure is near the inflation pressure (section 5.2.3, fig. 5.10),
-load and displacement control agree; the 8-14 psi sweep stiffens with pressure and gives the
-issue's JSON with the model mass.
+Fast: the load schedule, the refusals, and the displacement-control landing on the output loads
+(on a closed-form stiffening curve). Heavy (3D runs, minutes each): at 10 psi the spring rate
+lies in the plausibility band of hoosier_lc0.md (300-900 lbf/in), the contact centre pressure is
+near the inflation pressure (section 5.2.3, fig. 5.10), displacement control traces the
+load-control curve (same loads, same deflections, same regression); the 8-14 psi sweep stiffens
+with pressure and gives the issue's JSON with the model mass.
 """
 
 import json
@@ -12,9 +13,10 @@ import json
 import numpy as np
 import pytest
 
-from workbench.errors import InputError
-from workbench.tire.virtual import (LBF_N, PSI_PA, SWEEP_MESH, _load_levels, deflect,
-                                    deflect_case)
+from workbench.errors import InputError, SolverError
+from workbench.tire.virtual import (LANDING_TOLERANCE_N, LBF_N, PRELOAD_N, PSI_PA, SWEEP_MESH, _load_levels,
+                                    deflect, deflect_case, deflect_spring_rate,
+                                    land_on_load, regression_range_N)
 
 MODEL = "fe_models/hoosier_lc0"
 BAND_N_PER_M = (300 * LBF_N / 0.0254, 900 * LBF_N / 0.0254)
@@ -28,6 +30,48 @@ def test_load_schedule_follows_table_5_2():
         _load_levels(40 * LBF_N)
     with pytest.raises(InputError, match="mode"):
         deflect_case(MODEL, 10 * PSI_PA, 250 * LBF_N, mode="force")
+
+
+class StiffeningPlane:
+    """A plane on the closed-form curve W = k0 d + c d^2, near the FE curve at 10 psi (tangent
+    25 -> 108 N/mm from the 3 lbf preload at 0.6 mm to 16 mm; the FE: 0.66 mm, 16.5 mm at
+    250 lbf, 99 N/mm over 200-250 lbf): advance only forward, save / restore, solves counted."""
+
+    def __init__(self, k0=22e3, c=2.6e6):
+        self.k0, self.c, self.d_m, self.solves, self.backward = k0, c, 0.0, 0, 0
+
+    @property
+    def load_N(self):
+        return self.k0 * self.d_m + self.c * self.d_m**2
+
+    def stiffness_N_per_m(self):
+        return self.k0 + 2 * self.c * self.d_m
+
+    def advance(self, d_m):
+        self.backward += d_m < self.d_m
+        self.d_m, self.solves = d_m, self.solves + 1
+
+    def save(self):
+        return self.d_m
+
+    def restore(self, saved):
+        self.d_m = saved
+
+
+def test_displacement_control_lands_on_the_output_loads():
+    plane = StiffeningPlane()
+    land_on_load(plane, PRELOAD_N)
+    plane.solves = 0
+    solves = [land_on_load(plane, W) for W in _load_levels(250 * LBF_N)]
+    assert abs(plane.load_N - 250 * LBF_N) <= LANDING_TOLERANCE_N
+    assert plane.backward == 0 and max(solves) <= 3 and sum(solves) == plane.solves
+    # a full first tangent step overshoots the stiffening curve: back to the converged state
+    # below, then the secant to the overshoot
+    plane = StiffeningPlane()
+    assert land_on_load(plane, 250 * LBF_N, aim=1.0) >= 2
+    assert abs(plane.load_N - 250 * LBF_N) <= LANDING_TOLERANCE_N and plane.backward == 0
+    with pytest.raises(SolverError, match="did not land"):
+        land_on_load(StiffeningPlane(), 250 * LBF_N, max_solves=1)
 
 
 @pytest.fixture(scope="module")
@@ -56,10 +100,24 @@ def test_contact_centre_pressure_near_inflation_pressure(case_10psi):
 
 
 @pytest.mark.heavy
-def test_displacement_control_agrees_with_load_control(case_10psi):
+def test_displacement_control_traces_the_load_control_curve(case_10psi):
+    lc = case_10psi
     dc = deflect_case(MODEL, 10 * PSI_PA, 250 * LBF_N, mode="displacement", mesh_overrides=SWEEP_MESH)
-    assert dc.spring_rate_N_per_m == pytest.approx(case_10psi.spring_rate_N_per_m, rel=0.03)
-    assert dc.load_N[-1] >= 250 * LBF_N
+    assert len(dc.load_N) == len(lc.load_N)
+    np.testing.assert_allclose(dc.load_N[2:], lc.load_N[2:], rtol=0, atol=LANDING_TOLERANCE_N)
+    # one equilibrium curve: the displacement-control deflection at the load-control loads
+    # (measured 1.1e-4 at most; loads within 0.7 N of the load-control ones)
+    at_lc_loads = np.interp(lc.load_N[2:], dc.load_N, dc.deflection_m)
+    assert np.max(np.abs(at_lc_loads / lc.deflection_m[2:] - 1)) < 2e-3
+    # spring rates over one load range (measured 79.85 and 79.84 N/mm: -0.016 %; the issue's
+    # limit is 3 %)
+    same = regression_range_N(250 * LBF_N)
+    k_lc = deflect_spring_rate(lc.loading_test(), 250 * LBF_N, same).rate_N_per_m
+    k_dc = deflect_spring_rate(dc.loading_test(), 250 * LBF_N, same).rate_N_per_m
+    assert k_dc == pytest.approx(k_lc, rel=5e-3)
+    # the reported rates (figure 5.5's procedure on each path) agree as well
+    assert dc.regression == lc.regression
+    assert dc.spring_rate_N_per_m == pytest.approx(lc.spring_rate_N_per_m, rel=5e-3)
 
 
 @pytest.mark.heavy

@@ -20,13 +20,19 @@ hold at the bead, section 5.1) is ``phb_max_rel_diff`` (the study: 1.4 %).
 plane (frictionless penalty contact on ``tread_surface``, ``workbench.fe.contact``) brought from
 first touch into contact by displacement control; step 3 the load set to a preload of 3 lbf by
 load control (the plane position an unknown); steps 4-5 loaded to 50 lbf and on to the maximum
-load in 50 lbf steps (``mode="load"``), or the plane advanced by displacement control until the
-load reaches the maximum (``mode="displacement"``). The wheel centre (rim) is fixed, so the
-deflection is the plane's advance from first touch. Spring rate: the regression over the linear
-region of ``workbench.validation.spring_rate`` (figure 5.5); where its automatic test finds no
-straight upper range (the FE curve stiffens slowly as the footprint grows), the regression over
-table 5.2's load-control range, 50 lbf to the maximum (``regression = "fixed"``). Also the contact pressure map and
-footprint (figure 5.10; centre pressure: mean over contact nodes within a quarter of the
+load in 50 lbf steps, the study's output loads (``mode="load"``: the load is prescribed, the
+plane position an unknown), or the plane advanced by displacement control (``mode="displacement"``:
+the plane position prescribed, the load the reaction), each advance chosen by
+:func:`land_on_load` so that the step ends within LANDING_TOLERANCE_N (0.25 lbf) of the same
+output load. Both modes so trace one equilibrium curve through the same load points (frictionless,
+hyperelastic, static: the path does not matter), and any spring-rate regression sees the same
+points in both; the like-for-like comparison is :func:`deflect_spring_rate` of both loading paths
+over one explicit load range. The wheel centre (rim) is fixed, so the deflection is the plane's
+advance from first touch. Spring rate (:func:`deflect_spring_rate`): the regression over the
+linear region of ``workbench.validation.spring_rate`` (figure 5.5); where its automatic test finds
+no straight upper range, the regression over table 5.2's load-control range, 50 lbf to the
+maximum (:func:`regression_range_N`, ``regression = "fixed"``). Also the contact pressure map
+and footprint (figure 5.10; centre pressure: mean over contact nodes within a quarter of the
 footprint's half length and half width of its centre) and the sidewall maximum-principal Green
 strain (figure 5.8). Pressures run in parallel processes.
 
@@ -56,6 +62,10 @@ LOAD_STEP_N = 50.0 * LBF_N                # output interval to the maximum load 
 CONTACT_PENALTY_PA_PER_M = 2.0e9          # 35 um penetration at 10 psi
 CONTACT_SMOOTHING_M = 1.0e-4            # quadratic onset up to 14.5 psi: fewer Newton flips
 INITIAL_CONTACT_M = 0.5e-3                # step 2: plane advance past first touch
+LANDING_TOLERANCE_N = 0.005 * LOAD_STEP_N  # displacement control ends its steps within 1.1 N
+                                          # (0.25 lbf) of the output loads
+LANDING_AIM = 0.75                        # first try per step: this fraction of the load gap
+LANDING_MAX_SOLVES = 8                    # solves per output load before giving up
 # the ring of the spring-rate sweep: 5 deg elements over +/-25 deg round the contact centre
 # (the footprint at 250 lbf, 10 psi reaches about +/-20 deg), 30 deg elsewhere (27 positions)
 SWEEP_MESH = {"contact_half_angle_rad": np.radians(25.0), "contact_element_angle_rad": np.radians(5.0),
@@ -366,6 +376,10 @@ class LoadDeflectionCase(Record):
     iterations_per_step: tuple[int, ...]
     time_s: float
 
+    def loading_test(self):
+        """The loading path as a LoadDeflectionTest (for ``deflect_spring_rate``)."""
+        return _loading_test(self.pressure_Pa, self.control, self.load_N, self.deflection_m)
+
 
 @dataclasses.dataclass(frozen=True)
 class LoadDeflectionResult(Record):
@@ -453,6 +467,121 @@ def _load_levels(max_load_N: float) -> np.ndarray:
     return np.append(levels, max_load_N)
 
 
+def regression_range_N(max_load_N: float) -> tuple[float, float]:
+    """Table 5.2's load-control range, 50 lbf to the maximum, with 1 % margins (the output
+    loads meet their targets to the Newton tolerance, or to LANDING_TOLERANCE_N)."""
+    return 0.99 * FIRST_LOAD_N, 1.01 * max_load_N
+
+
+def _loading_test(pressure_Pa: float, control: str, load_N, deflection_m):
+    """The loading path as a LoadDeflectionTest (virtual, static) for the spring-rate regression."""
+    from ..io.loaddeflection import LoadDeflectionTest
+
+    return LoadDeflectionTest(session="virtual", pressure_Pa=float(pressure_Pa), control=control,
+                              condition="static", speed_m_per_s=float("nan"),
+                              deflection_m=np.asarray(deflection_m), load_N=np.asarray(load_N),
+                              peak_index=len(load_N) - 1)
+
+
+def deflect_spring_rate(test, max_load_N: float, load_range_N: tuple[float, float] | None = None):
+    """SpringRate of a virtual loading path: over ``load_range_N`` if given (the like-for-like
+    comparison of two paths); else the linear region of figure 5.5, and where the automatic
+    test finds no straight upper range, :func:`regression_range_N` (``method = "fixed"``)."""
+    from ..validation.spring_rate import spring_rate
+
+    if load_range_N is not None:
+        return spring_rate(test, load_range_N=load_range_N)
+    try:
+        return spring_rate(test)
+    except InputError:
+        return spring_rate(test, load_range_N=regression_range_N(max_load_N))
+
+
+def _plane_stiffness_N_per_m(path, plane_dof: int) -> float:
+    """dW/dd at the converged state of ``path`` from its last tangent K. Plane prescribed
+    (displacement control): K_dd + K_df dx_f with K_ff dx_f = -K_fd (the reaction's change per
+    unit advance). Plane free (load control, r_d = W_contact - W): 1 / dd with K dx = e_d (the
+    advance per unit load)."""
+    K = path.tangent_now().tocsr()
+    if np.isin(plane_dof, path.fixed):
+        dx = path.linear_response(K[:, [plane_dof]].toarray().ravel())
+        return float(K[plane_dof, plane_dof] + (K[plane_dof] @ dx).item())
+    unit = np.zeros(K.shape[0])
+    unit[plane_dof] = -1.0
+    return 1.0 / float(path.linear_response(unit)[plane_dof])
+
+
+class _PlaneDriver:
+    """The displacement-controlled plane of :func:`land_on_load`: a LoadPath whose load factor
+    is the plane advance d (m); ``stiffness_N_per_m`` is used until the path has a tangent."""
+
+    def __init__(self, path, probe, stiffness_N_per_m: float, step_name: str):
+        self.path, self.probe, self.step_name = path, probe, step_name
+        self._first_stiffness = stiffness_N_per_m
+
+    @property
+    def d_m(self) -> float:
+        return float(self.path.load_factor)
+
+    @property
+    def load_N(self) -> float:
+        return self.probe.load_deflection(self.path.x)[0]
+
+    def stiffness_N_per_m(self) -> float:
+        if self.path.tangent_now() is None:
+            return self._first_stiffness
+        return _plane_stiffness_N_per_m(self.path, self.probe.system.plane_dof)
+
+    def advance(self, d_m: float) -> None:
+        _advance(self.path, d_m, self.step_name, lambda lam: f"plane advance {lam * 1e3:.4g} mm")
+
+    def save(self):
+        return self.path.x.copy(), self.path.load_factor
+
+    def restore(self, saved) -> None:
+        self.path.x, self.path.load_factor = saved[0].copy(), saved[1]
+
+
+def land_on_load(plane, target_N: float, tolerance_N: float = LANDING_TOLERANCE_N,
+                 aim: float = LANDING_AIM, max_solves: int = LANDING_MAX_SOLVES) -> int:
+    """Advance the displacement-controlled ``plane`` (d_m, load_N, stiffness_N_per_m(),
+    advance(d), save(), restore()) from a converged state below ``target_N`` until its load is
+    within ``tolerance_N`` of it; returns the number of solves.
+
+    From the last converged state below the target (d_lo, W_lo), with its tangent stiffness k:
+    d = d_lo + aim (W - W_lo) / k on the first solve (a stiffening curve overshoots a full
+    tangent step by a share of the gap that grows with it), the full tangent step on the
+    remaining, small gap (Newton on W(d)). A state past the target is not kept: the plane
+    returns to (d_lo, W_lo) and advances by the secant to the overshoot (regula falsi; the
+    restored state has no tangent of its own), or by the tangent step where that stays short of
+    the overshoot. Every solve starts from a converged state and moves the plane forward."""
+    lo = plane.save(), plane.d_m, plane.load_N
+    over, restored = None, False
+    for solve in range(1, max_solves + 1):
+        _, d_lo, W_lo = lo
+        gap = target_N - W_lo
+        d = None
+        if not restored:
+            k = plane.stiffness_N_per_m()
+            if k <= 0:
+                raise SolverError(f"no positive plane stiffness at {W_lo:.1f} N ({k:.3g} N/m)")
+            d = d_lo + (aim if solve == 1 else 1.0) * gap / k
+        if over is not None and (d is None or d >= over[0]):
+            d = d_lo + gap * (over[0] - d_lo) / (over[1] - W_lo)
+        plane.advance(d)
+        W = plane.load_N
+        if abs(W - target_N) <= tolerance_N:
+            return solve
+        restored = W > target_N
+        if restored:
+            over = d, W
+            plane.restore(lo[0])
+        else:
+            lo = plane.save(), d, W
+    raise SolverError(f"displacement control: the load did not land within {tolerance_N:.2g} N of "
+                      f"{target_N:.1f} N in {max_solves} solves (last {W:.2f} N)")
+
+
 def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, mode: str = "load",
                  mesh_overrides: dict | None = None, inflation_steps: int = 3, fields: bool = False,
                  progress: bool = True):
@@ -462,8 +591,6 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
 
     from ..fe.contact import PlaneSystem
     from ..fe.solver import Dirichlet, LoadPath
-    from ..io.loaddeflection import LoadDeflectionTest
-    from ..validation.spring_rate import spring_rate
 
     if mode not in ("load", "displacement"):
         raise InputError(f"mode must be 'load' or 'displacement', got '{mode}'")
@@ -520,36 +647,20 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
                      lambda lam: f"load {PRELOAD_N + lam * (max_load_N - PRELOAD_N):.4g} N")
             record(path.x)
         x = path.x
-    else:                     # plane advanced until the load reaches the maximum
-        d_pre = float(x[system.plane_dof])
-        d_max = d_pre + 3.0 * max_load_N / 1.0e5          # far beyond 250 lbf at ~570 lbf/in
-        # the Dirichlet value is lambda * d_max: continue from the preload's plane position
-        path = new_path(rim + [Dirichlet([system.plane_node], 0, d_max)], pressure)
-        path.x = x.copy()
-        path.load_factor = d_pre / d_max
-        lam, step = path.load_factor, 0.05 * max_load_N / 1.0e5 / d_max
-        while loads[-1] < max_load_N:
-            lam = min(lam + step, 1.0)
-            _advance(path, lam, f"{psi}, steps 4-5 (displacement control)",
-                     lambda lam: f"plane advance {lam * d_max * 1e3:.4g} mm")
+    else:                     # steps 4-5 by displacement control, each step ending at an output load
+        # the Dirichlet value is lambda * 1 m: the load factor is the plane advance d (m)
+        path = new_path(rim + [Dirichlet([system.plane_node], 0, 1.0)], pressure)
+        path.x, path.load_factor = x.copy(), float(x[system.plane_dof])
+        plane = _PlaneDriver(path, probe, _plane_stiffness_N_per_m(pre, system.plane_dof),
+                             f"{psi}, steps 4-5 (displacement control)")
+        for W in levels:
+            land_on_load(plane, W)
             record(path.x)
-            if len(loads) >= 3 and loads[-1] > loads[-2]:   # aim at about ten points to the maximum
-                k = (loads[-1] - loads[-2]) / (defl[-1] - defl[-2])
-                step = max(LOAD_STEP_N / k / d_max, 1e-4)
-            if lam >= 1.0:
-                raise SolverError(f"{psi}: the plane reached {d_max * 1e3:.1f} mm below {max_load_N:.1f} N")
         x = path.x
     iterations += _iterations_per_step(path)
     bar.close()
     loads, defl = np.asarray(loads), np.asarray(defl)
-    test = LoadDeflectionTest(session="virtual", pressure_Pa=float(pressure_Pa), control=mode,
-                              condition="static", speed_m_per_s=float("nan"), deflection_m=defl,
-                              load_N=loads, peak_index=len(loads) - 1)
-    try:
-        rate = spring_rate(test)
-    except InputError:        # no straight upper range by the automatic test: table 5.2's range
-        # 1 % margins: the load-controlled loads meet their targets to the Newton tolerance
-        rate = spring_rate(test, load_range_N=(0.99 * FIRST_LOAD_N, 1.01 * max_load_N))
+    rate = deflect_spring_rate(_loading_test(pressure_Pa, mode, loads, defl), max_load_N)
     p, pos, _, _ = states[-1]
     x_body = system.body_state(x)
     e1, by_pos = _sidewall_strain(fe, x_body)
