@@ -1,5 +1,7 @@
-"""One coupon virtual test at about 20 k DOFs: DOFs, Newton iterations, time per iteration split
-into assembly (residual + tangent) and linear solve (pardiso), wall time. Target: < 20 s.
+"""One coupon virtual test at about 20 k DOFs: DOFs, Newton iterations (and how many evaluated and
+factored a fresh tangent), time per iteration split into assembly (residual + tangent) and
+linear solve (pardiso), wall time. Target: < 20 s. The first run in a fresh checkout also
+compiles the FE kernel (numba, cached in workbench/fe/__pycache__): it is timed separately.
 
     .venv/bin/python benchmarks/coupon_virtual_test.py [REFINE]
 """
@@ -16,6 +18,10 @@ from workbench.coupon.virtual import simulate  # noqa: E402
 
 
 def main(refine: float = 1.45) -> None:
+    t0 = time.perf_counter()
+    warm = read_coupon(ROOT / "fe_models" / "coupons" / "tc90d.toml")
+    simulate(warm.with_changes(n_steps=1, max_displacement_m=1e-3))
+    print(f"kernel load or compile and a one-step warm-up: {time.perf_counter() - t0:.1f} s")
     for name in ("tc90d", "tc0d"):
         model = read_coupon(ROOT / "fe_models" / "coupons" / f"{name}.toml").refined(refine)
         t0 = time.perf_counter()
@@ -23,7 +29,8 @@ def main(refine: float = 1.45) -> None:
         wall = time.perf_counter() - t0
         s = result.solver
         print(f"{result.coupon}: {s['n_dofs']} DOFs, {model.n_steps} load steps, "
-              f"{s['newton_iterations']} Newton iterations ({s['cutbacks']} cut-backs), "
+              f"{s['newton_iterations']} Newton iterations ({s['tangents']} with a fresh tangent, "
+              f"{s['cutbacks']} cut-backs), "
               f"assembly {s['assembly_s_per_iteration']:.3f} s/it, "
               f"linear solve {s['solve_s_per_iteration']:.3f} s/it, wall {wall:.1f} s, "
               f"load at {result.displacement_m[-1] * 1e3:.1f} mm: {result.force_N[-1]:.2f} N")

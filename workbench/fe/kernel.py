@@ -344,9 +344,10 @@ class HexKernel:
 
         _, _, K_e, Kup_e = self._evaluate(x, cord_scale, tangent=True)
         up = Kup_e[self.rubber_cells].ravel()
-        values = np.concatenate([K_e.ravel(), up, -up, self._kpp])
         data = np.zeros(len(self._indices))
-        _scatter(values, self._positions, data)
+        n_uu = K_e.size
+        _scatter(K_e.reshape(-1), self._positions[:n_uu], data)
+        _scatter(np.concatenate([up, -up, self._kpp]), self._positions[n_uu:], data)
         K = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n_dofs,) * 2)
         K.has_sorted_indices = True
         return K
