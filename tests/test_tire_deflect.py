@@ -83,7 +83,9 @@ def case_10psi():
 def test_spring_rate_at_10psi_in_band(case_10psi):
     c = case_10psi
     assert BAND_N_PER_M[0] < c.spring_rate_N_per_m < BAND_N_PER_M[1]
-    assert c.r2 > 0.99          # measured 0.9928: the FE curve stiffens slowly (78.6 N/mm fit)
+    # measured R^2 0.9924 (79.85 N/mm over 50-250 lbf, regression "fixed"): the FE curve stiffens
+    # from 64 to 99 N/mm over 50-250 lbf (the measured cause: workbench.tire.virtual's docstring)
+    assert c.r2 > 0.99
     assert c.load_N[-1] == pytest.approx(250 * LBF_N, rel=1e-6)
     assert np.all(np.diff(c.deflection_m) > 0)
 

@@ -36,6 +36,41 @@ and footprint (figure 5.10; centre pressure: mean over contact nodes within a qu
 footprint's half length and half width of its centre) and the sidewall maximum-principal Green
 strain (figure 5.8). Pressures run in parallel processes.
 
+*Why the FE curve stiffens over 50-250 lbf* (measured 2026-12-13, 10 psi, load control; slopes
+of the 50-100 / 100-150 / 150-200 / 200-250 lbf intervals in N/mm, deflection at 250 lbf):
+
+| run | DOFs | slopes | d(250 lbf) |
+|---|---|---|---|
+| SWEEP_MESH (5 deg ring, 10 tread columns) | 40.6 k | 63.7, 77.3, 88.8, 98.6 | 16.54 mm |
+| same, 25 lbf load steps | 40.6 k | the same deflections to 1 um | 16.54 mm |
+| ring 2.5 deg over the contact sector | 63.2 k | 63.9, 76.2, 87.5, 95.7 | 16.77 mm |
+| 20 tread columns | 57.3 k | 63.7, 77.3, 88.2, 99.5 | 16.56 mm |
+| penalty 1e10 Pa/m (5x) | 40.6 k | 63.7, 77.5, 88.6, 98.8 | 16.50 mm |
+| SWEEP_MESH on to 400 lbf | 40.6 k | 250-300 / -350 / -400: 97.2, 108.2, 101.3 | |
+| flatter crown (shoulder 16 mm, not 7.5), to 400 lbf | 40.6 k | 94.3, 111.8, 135.5, 146.2; then 140.7, 154.3, 142.5 | 11.40 mm |
+
+Neither the footprint discretisation (ring or tread columns), the contact penalty and smoothing
+(its 35-80 um penetration shifts the curve, not its slope) nor the load steps change the slopes
+by more than 3 %: the stiffening is the model's, not a discretisation or contact artefact. The load
+is carried by the air through the footprint (centre pressure 0.9 x the inflation pressure; the
+inflation pressure x the footprint's nodal area is 1.02-1.04 x the load at 250 lbf), so the
+curve's shape is the footprint's growth. The generated profile's tread is rounded (the inflated
+tread surface drops 11.5 mm from the centre to the tread edge at 69 mm: a transverse radius of
+about 207 mm, near the 230 mm rolling radius), so the footprint widens with the load (half width
+38, 45, 52, 59, 67 mm at 50 ... 250 lbf, column by column) while it lengthens; the curve stiffens
+as long as it widens and is straight (102 N/mm over 250-400 lbf) from 250 lbf on, where the
+footprint spans the tread (half width 66-68 mm, the last tread node at 68.8 mm). With a flatter
+crown (a thicker shoulder: the unloaded tread surface drops 4.4 mm at 68 mm instead of 11 mm; a
+test of the mechanism, not a model: 4.1 kg) the footprint spans its tread (half width 73.5 mm)
+from 200 lbf, and the curve is straight from there (the automatic test finds its linear region,
+144 N/mm, R^2 0.9997, over 150-400 lbf). The transition region of figure 5.5 so lasts as long as
+the footprint widens over the rounded crown: here over the study's whole 50-250 lbf range, so
+the automatic linear-region test finds no straight range (``regression = "fixed"``; to 400 lbf it
+still finds none in the six-point ranges). A slick's nearly flat tread would reach its full width
+at a small load and end its transition early. Not a bug: the crown shape is the generated
+profile's estimate (the study gives the section only as a figure); a measured cross-section
+(``[profile]`` csv or photo in tire.toml) is the input to change, not the code.
+
 A case that does not converge raises :class:`~workbench.errors.SolverError` naming the step,
 the load and the residual; result files are written only after every case converged.
 """
