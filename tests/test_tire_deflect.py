@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from workbench.errors import InputError, SolverError
-from workbench.tire.virtual import (LANDING_TOLERANCE_N, LBF_N, PRELOAD_N, PSI_PA, SWEEP_MESH, _load_levels,
-                                    deflect, deflect_case, deflect_spring_rate,
+from workbench.tire.virtual import (LANDING_TOLERANCE_N, LBF_N, PRELOAD_N, PSI_PA, SWEEP_MESH,
+                                    _load_levels, deflect, deflect_case, deflect_spring_rate,
                                     land_on_load, regression_range_N)
 
 MODEL = "fe_models/hoosier_lc0"

@@ -42,12 +42,13 @@ of the 50-100 / 100-150 / 150-200 / 200-250 lbf intervals in N/mm, deflection at
 | run | DOFs | slopes | d(250 lbf) |
 |---|---|---|---|
 | SWEEP_MESH (5 deg ring, 10 tread columns) | 40.6 k | 63.7, 77.3, 88.8, 98.6 | 16.54 mm |
-| same, 25 lbf load steps | 40.6 k | the same deflections to 1 um | 16.54 mm |
+| same, 25 lbf load steps | 40.6 k | the same deflections to 0.1 um | 16.54 mm |
 | ring 2.5 deg over the contact sector | 63.2 k | 63.9, 76.2, 87.5, 95.7 | 16.77 mm |
 | 20 tread columns | 57.3 k | 63.7, 77.3, 88.2, 99.5 | 16.56 mm |
 | penalty 1e10 Pa/m (5x) | 40.6 k | 63.7, 77.5, 88.6, 98.8 | 16.50 mm |
 | SWEEP_MESH on to 400 lbf | 40.6 k | 250-300 / -350 / -400: 97.2, 108.2, 101.3 | |
-| flatter crown (shoulder 16 mm, not 7.5), to 400 lbf | 40.6 k | 94.3, 111.8, 135.5, 146.2; then 140.7, 154.3, 142.5 | 11.40 mm |
+| flatter crown (shoulder 16 mm, not 7.5) | 40.6 k | 94.3, 111.8, 135.5, 146.2 | 11.40 mm |
+| the same on to 400 lbf | 40.6 k | 250-300 / -350 / -400: 140.7, 154.3, 142.5 | |
 
 Neither the footprint discretisation (ring or tread columns), the contact penalty and smoothing
 (its 35-80 um penetration shifts the curve, not its slope) nor the load steps change the slopes
