@@ -1,7 +1,7 @@
 """Virtual static load-deflection of the Hoosier LC0 (section 5.2.2, table 5.2).
 
-Fast: the load schedule, the refusals, and the displacement-control landing on the output loads
-(on a closed-form stiffening curve). Heavy (3D runs, minutes each): at 10 psi the spring rate
+Fast: the load schedule, the refusals, the displacement-control landing on the output loads (on
+a closed-form stiffening curve) and the plane stiffness it steers by (two springs in series). Heavy (3D runs, minutes each): at 10 psi the spring rate
 lies in the plausibility band of hoosier_lc0.md (300-900 lbf/in), the contact centre pressure is
 near the inflation pressure (section 5.2.3, fig. 5.10), displacement control traces the
 load-control curve (same loads, same deflections, same regression); the 8-14 psi sweep stiffens
@@ -15,8 +15,8 @@ import pytest
 
 from workbench.errors import InputError, SolverError
 from workbench.tire.virtual import (LANDING_TOLERANCE_N, LBF_N, PRELOAD_N, PSI_PA, SWEEP_MESH,
-                                    _load_levels, deflect, deflect_case, deflect_spring_rate,
-                                    land_on_load, regression_range_N)
+                                    _load_levels, _plane_stiffness_N_per_m, deflect, deflect_case,
+                                    deflect_spring_rate, land_on_load, regression_range_N)
 
 MODEL = "fe_models/hoosier_lc0"
 BAND_N_PER_M = (300 * LBF_N / 0.0254, 900 * LBF_N / 0.0254)
@@ -72,6 +72,35 @@ def test_displacement_control_lands_on_the_output_loads():
     assert abs(plane.load_N - 250 * LBF_N) <= LANDING_TOLERANCE_N and plane.backward == 0
     with pytest.raises(SolverError, match="did not land"):
         land_on_load(StiffeningPlane(), 250 * LBF_N, max_solves=1)
+
+
+class SpringPath:
+    """LoadPath's contract (fixed, tangent_now, linear_response: K_ff dx_f = -dr_f) on two
+    springs in series: the body DOF u on a structure spring k_s, the contact k_c between u and
+    the plane DOF d; the d-row is the contact force k_c (d - u), as in PlaneSystem."""
+
+    def __init__(self, k_s, k_c, plane_fixed):
+        import scipy.sparse as sp
+
+        self.K = sp.csr_matrix([[k_s + k_c, -k_c], [-k_c, k_c]])
+        self.fixed = np.array([1] if plane_fixed else [], int)
+
+    def tangent_now(self):
+        return self.K
+
+    def linear_response(self, dr):
+        free = np.setdiff1d([0, 1], self.fixed)
+        dx = np.zeros(2)
+        dx[free] = np.linalg.solve(self.K.toarray()[np.ix_(free, free)], -dr[free])
+        return dx
+
+
+def test_plane_stiffness_is_the_series_spring_in_both_controls():
+    k_s, k_c = 8.0e4, 2.0e9
+    series = k_s * k_c / (k_s + k_c)
+    for plane_fixed in (True, False):       # displacement control, load control
+        k = _plane_stiffness_N_per_m(SpringPath(k_s, k_c, plane_fixed), 1)
+        assert k == pytest.approx(series, rel=1e-9)
 
 
 @pytest.fixture(scope="module")
