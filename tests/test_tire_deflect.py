@@ -1,11 +1,12 @@
 """Virtual static load-deflection of the Hoosier LC0 (section 5.2.2, table 5.2).
 
 Fast: the load schedule, the refusals, the displacement-control landing on the output loads (on
-a closed-form stiffening curve) and the plane stiffness it steers by (two springs in series). Heavy (3D runs, minutes each): at 10 psi the spring rate
-lies in the plausibility band of hoosier_lc0.md (300-900 lbf/in), the contact centre pressure is
-near the inflation pressure (section 5.2.3, fig. 5.10), displacement control traces the
-load-control curve (same loads, same deflections, same regression); the 8-14 psi sweep stiffens
-with pressure and gives the issue's JSON with the model mass.
+a closed-form stiffening curve) and the plane stiffness it steers by (two springs in series).
+Heavy (3D runs, minutes each): at 10 psi the spring rate lies in the plausibility band of
+hoosier_lc0.md (300-900 lbf/in), the contact centre pressure is near the inflation pressure
+(section 5.2.3, fig. 5.10), displacement control traces the load-control curve (same loads, same
+deflections, same regression); the 8-14 psi sweep stiffens with pressure and gives the issue's
+JSON with the model mass.
 """
 
 import json
