@@ -723,8 +723,11 @@ def deflect_case(model_dir: str | Path, pressure_Pa: float, max_load_N: float, m
 
 
 def _worker_init():
-    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    """One thread per worker process: the pressures already run in parallel."""
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMBA_NUM_THREADS"):
         os.environ[var] = "1"
+    if "numba" in sys.modules:          # imported before the fork: its pool is already sized
+        sys.modules["numba"].set_num_threads(1)
 
 
 def deflect(model_dir: str | Path, pressures_Pa, max_load_N: float, mode: str = "load",
