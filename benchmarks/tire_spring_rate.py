@@ -13,6 +13,9 @@ at 8 / 10 / 12 / 14 psi over 50-250 lbf, R^2 0.993-0.994 (12 and 14 psi refitted
 250 lbf; sweep 2058 s: the 10 min target is NOT met on the shared machine.
 Measured again (2026-12-13, end of session, machine otherwise idle): 416 / 456 / 490 / 524 lbf/in,
 R^2 0.992-0.994, 3-8 Newton iterations per step, total sweep 476.7 s: within the 10 min target.
+Measured (2026-12-13, session 2, compiled FE kernel, bordered contact tangent without re-sort,
+machine otherwise idle): the same 416 / 456 / 490 / 524 lbf/in and R^2 0.992-0.994; 112-140 s per
+pressure, total sweep 257.5 s.
 """
 
 import argparse
