@@ -1,5 +1,5 @@
 """The workbench's own hexahedral kernel: total-Lagrangian residual and tangent of a whole body
-in one vectorised pass, assembled into a CSR pattern built once.
+in one compiled pass over its cells, assembled into a CSR pattern built once.
 
 Why not SfePy's terms: on the 20 k-DOF coupon SfePy's tangent took 0.59 s per Newton iteration
 (0.31 s in its generic element-matrix kernel, 0.13 s in its assembly), fifteen times its
@@ -31,7 +31,8 @@ Material tangent D = dS/dE at fixed p (4th order, I (x)_s B the symmetrised
 Weak form per cell, r_a = int F S grad0 N_a, r_p = int (J - 1 + p / K) (the constraint of
 ``dw_tl_volume``, ``dw_integrate``, ``dw_dot``: U(J) = K/2 (J - 1)^2), and the tangent blocks
 
-    K_ab = int grad0 N_a . (F D F^T-contracted) . grad0 N_b + (grad0 N_a . S grad0 N_b) I
+    K_aibk = int grad0 N_a,J (F_iI D_IJKL F_kK + delta_ik S_JL) grad0 N_b,L   (symmetric in
+             (a i) <-> (b k): only b >= a is summed)
     K_ap = -int J F^-T grad0 N_a,   K_pb = +int J F^-T grad0 N_b,   K_pp = V_e / K.
 
 State layout as :class:`~workbench.fe.model.FEModel`: displacements node-major, then one
