@@ -1,7 +1,11 @@
-"""Assembly cost of the rubber terms: the fused Yeoh + pressure + rebar term against SfePy's
-separate terms (genyeoh, bulk pressure, rebar), residual + tangent on a layered block.
+"""Assembly cost of FEModel's two engines on a layered Yeoh + rebar block: our compiled kernel
+(workbench.fe.kernel) against SfePy's terms (genyeoh, bulk pressure, volume; our rebar term),
+residual alone and residual + tangent, best of 3 after a warm-up.
 
     .venv/bin/python benchmarks/fe_assembly.py [N]
+
+Measured (2026-12-13, session 2, 2 cores otherwise idle), N = 16, 7,605 DOFs: kernel residual
+0.003 s, residual + tangent 0.022 s; SfePy 0.029 s and 0.544 s.
 """
 
 import sys
@@ -24,22 +28,23 @@ def main(n: int = 16) -> None:
     mesh = layered_box(0.05, 0.05, [Layer("ply", 1.3e-3, 2), Layer("tread", 3.4e-3, n // 4)], n, n)
     body = Body(mesh, {"ply": rubber, "tread": rubber},
                 (RebarPly("ply", cord, 1.3e-3, np.array([0.5, 0.866, 0.0])),))
-    for fused in (True, False):
-        model = FEModel(body, fused=fused)
+    for engine in FEModel.ENGINES:
+        model = FEModel(body, engine=engine)
         x = np.zeros(model.n_dofs)
         x[: model.n_u: 3] = 0.05 * mesh.nodes_m[:, 0]
         model.residual(x)
         model.tangent(x)
-        t0 = time.perf_counter()
+        residual, both = [], []
         for _ in range(3):
+            t0 = time.perf_counter()
             model.residual(x)
-        t1 = time.perf_counter()
-        for _ in range(3):
-            model.residual(x)
+            t1 = time.perf_counter()
             model.tangent(x)
-        t2 = time.perf_counter()
-        print(f"{'fused' if fused else 'separate'} terms: {model.n_dofs} DOFs, residual "
-              f"{(t1 - t0) / 3:.3f} s, residual + tangent {(t2 - t1) / 3:.3f} s")
+            t2 = time.perf_counter()
+            residual.append(t1 - t0)
+            both.append(t2 - t0)
+        print(f"engine {engine}: {model.n_dofs} DOFs, residual {min(residual):.3f} s, "
+              f"residual + tangent {min(both):.3f} s")
 
 
 if __name__ == "__main__":
