@@ -2,8 +2,8 @@
 
 Block [0, L]^3 with symmetry planes x = 0, y = 0, z = 0 and the face x = L pulled to stretch
 1.5: the state is homogeneous, so every element/term combination must reproduce its closed
-form (mixed u-p Yeoh, fused into one term or as SfePy's separate terms: the rubber issue's
-nominal stress; St. Venant-Kirchhoff:
+form on both engines (mixed u-p Yeoh in our compiled kernel or as SfePy's terms: the rubber
+issue's nominal stress; St. Venant-Kirchhoff:
 P = lambda E (lambda^2 - 1) / 2; Yeoh + rebar cords along x: P_Yeoh + lambda k (lambda^2 - 1) / 2).
 """
 
