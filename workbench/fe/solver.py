@@ -13,13 +13,13 @@ to a requested load factor
 2. iterates Newton ``K_ff dx_f = -r_f`` with a backtracking line search, halving the step when
    it inverts an element or multiplies ||r_f|| by more than ``growth`` (a strict decrease
    stalls Newton near the coupons' snap-through of the scissoring plies). Once the residual is
-   within ``reuse_below`` x rtol, the factored tangent is kept (modified Newton: a residual
-   and a back-substitution, a tenth of a full iteration on the coupons) for as long as each
-   such iteration at least halves the residual; one that does not is discarded and the
-   tangent refreshed. (Reusing it further from convergence was measured to fail: the cords'
-   stress stiffness changes the tangent too much within a step.) The tangent and
-   factorisation left for :meth:`LoadPath.linear_response` are therefore those of an iterate
-   within ``reuse_below`` x rtol of equilibrium;
+   within ``reuse_below`` x rtol (``math.inf``: after every fresh tangent), the factored
+   tangent is tried again (modified Newton: a residual and a back-substitution, a tenth of a
+   full iteration on the coupons) and kept for as long as each such iteration at least halves
+   the residual; one that does not is discarded and the tangent refreshed. (Keeping it
+   through iterations that merely reduce the residual was measured to fail: the cords' stress
+   stiffness changes the tangent too much within a step.) The tangent and factorisation left
+   for :meth:`LoadPath.linear_response` are those of the last fresh iterate;
 3. on divergence (no convergence in ``max_iterations``, inverted elements) goes back to the
    last converged state, re-evaluates its tangent and halves the increment, down to
    ``min_increment``; then raises :class:`~workbench.errors.SolverError` naming the
