@@ -22,7 +22,7 @@ TRUTH = 3.415e9
 def setup():
     models = {c: read_coupon(f"fe_models/coupons/{f}.toml").refined(REFINE)
               for c, f in (("TC0D", "tc0d"), ("TC90D", "tc90d"))}
-    truth = {c: simulate(m) for c, m in models.items()}
+    truth = {c: simulate(m, sensitivity=True) for c, m in models.items()}
     return models, truth
 
 

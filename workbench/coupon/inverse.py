@@ -81,6 +81,9 @@ def model_force(result: CouponResult, displacement_m: np.ndarray, sensitivity: b
     from scipy.interpolate import CubicSpline
 
     y = result.dforce_dmodulus_N_per_Pa if sensitivity else result.force_N
+    if len(y) != len(result.displacement_m):
+        raise ValueError(f"{result.coupon}: virtual test run without sensitivity "
+                         "(simulate(..., sensitivity=True))")
     return CubicSpline(result.displacement_m, y)(displacement_m)
 
 
@@ -149,7 +152,7 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
         key = (round(E, 3), round(t, 12))
         if key not in cache:
             cache[key] = {c: simulate(models[c].with_changes(ply_thickness_m=t), E,
-                                      progress=progress) for c in CALIBRATION}
+                                      progress=progress, sensitivity=True) for c in CALIBRATION}
         return cache[key]
 
     def residual(params):
@@ -226,12 +229,13 @@ def predict(models: dict[str, CouponModel], fit: InverseResult, curves=(),
             coupons: tuple[str, ...] = ("TC45D", "planar"),
             progress: bool = False) -> dict[str, CouponResult]:
     """Virtual tests of the prediction coupons with the fitted cord modulus (section 4.4.3),
-    each with its specimens' mean measured thickness when ``curves`` give one."""
+    each with its specimens' mean measured thickness when ``curves`` give one (with dL/dE:
+    :func:`curve_fit_stats` gives each prediction curve's own modulus estimate)."""
     out = {}
     for c in (c for c in coupons if c in models):
         model = measured_thickness(models[c], [cv for cv in curves if cv.coupon == c])
         out[c] = simulate(model.with_changes(ply_thickness_m=fit.ply_thickness_m),
-                          fit.cord_modulus_Pa, progress=progress)
+                          fit.cord_modulus_Pa, progress=progress, sensitivity=True)
     return out
 
 

@@ -2,9 +2,10 @@
 
 The grip faces x = -g/2 and x = +g/2 (g: grip separation) are clamped: every node there has
 u = 0, resp. u = (d, 0, 0), with the crosshead displacement d ramped to the model's maximum in
-``n_steps`` equal steps. The load L is the x-reaction on the moving grip. At each converged
-step the sensitivity dL/dE to the cord modulus comes for one back-substitution: the rebar
-residual is linear in E, so  dx_f/dE = -K_ff^-1 r_cords,f / E  and
+``n_steps`` equal steps. The load L is the x-reaction on the moving grip. With
+``sensitivity``, at each converged step the sensitivity dL/dE to the cord modulus comes for one
+back-substitution (on a fresh tangent at the converged state): the rebar residual is linear in
+E, so  dx_f/dE = -K_ff^-1 r_cords,f / E  and
 dL/dE = sum_grip (r_cords / E + K_cf dx_f/dE)  (the Jacobian of the inverse fit, eq. 4.30).
 
 Surface strain: axial engineering strain sqrt(1 + 2 E_xx) - 1 of the top-surface cells (the
@@ -41,7 +42,7 @@ class CouponResult(Record):
     cord_modulus_Pa: float
     displacement_m: np.ndarray              # crosshead, per converged step (0 first)
     force_N: np.ndarray
-    dforce_dmodulus_N_per_Pa: np.ndarray
+    dforce_dmodulus_N_per_Pa: np.ndarray    # per step; empty unless simulate(sensitivity=True)
     sensor_x_m: tuple[float, ...]
     sensor_strain: dict[str, np.ndarray]    # "x=-15mm" -> axial strain per step
     surface_x_m: np.ndarray                 # top-surface cell centres (reference)
@@ -58,9 +59,11 @@ def _sensor_name(x_m: float) -> str:
 
 
 def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
-             progress: bool = False, vtu_path=None) -> CouponResult:
+             progress: bool = False, vtu_path=None, sensitivity: bool = False) -> CouponResult:
     """Run the virtual test of ``model`` (cord modulus from its card unless given); write the
-    final deformed state to ``vtu_path`` when given."""
+    final deformed state to ``vtu_path`` when given. ``sensitivity``: also dL/dE at each step
+    (the inverse fit's Jacobian; one fresh tangent per step where Newton ended on a reused
+    one), else ``dforce_dmodulus_N_per_Pa`` is empty."""
     from ..fe.model import FEModel
 
     t0 = time.perf_counter()
@@ -92,7 +95,8 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
         r = path.residual_now()
         disp.append(lam * model.max_displacement_m)
         force.append(float(r[grip].sum()))
-        dforce.append(_force_sensitivity(path, fe, grip, E))
+        if sensitivity:
+            dforce.append(_force_sensitivity(path, fe, grip, E))
         strain = _axial_strain(fe.green_strain(path.x)[:, 0, 0])
         ax_x, ax_e = axis[0], strain[axis[1]].mean(axis=1)
         for x_s in model.sensor_x_m:
@@ -103,7 +107,8 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
     return CouponResult(
         coupon=model.name, test="uniaxial" if model.shape == "dogbone" else "planar",
         cord_modulus_Pa=float(E), displacement_m=np.asarray(disp), force_N=np.asarray(force),
-        dforce_dmodulus_N_per_Pa=np.asarray(dforce), sensor_x_m=tuple(model.sensor_x_m),
+        dforce_dmodulus_N_per_Pa=np.asarray(dforce if sensitivity else []),
+        sensor_x_m=tuple(model.sensor_x_m),
         sensor_strain={k: np.asarray(v) for k, v in sensors.items()},
         surface_x_m=centres[:, 0], surface_y_m=centres[:, 1], surface_strain=strain[top],
         n_dofs=fe.n_dofs, wall_s=time.perf_counter() - t0, solver=path.solve_log().summary(),
@@ -136,6 +141,7 @@ def _axis_cells(mesh, top):
 
 def _force_sensitivity(path, fe, grip, E) -> float:
     """dL/dE at the converged state (module docstring)."""
+    path.refresh_tangent()
     dr = fe.residual_of_plies(path.x, path.residual_now()) / E
     dx = path.linear_response(dr)
     return float(dr[grip].sum() + (path.tangent_now()[grip] @ dx).sum())

@@ -18,8 +18,9 @@ to a requested load factor
    full iteration on the coupons) and kept for as long as each such iteration at least halves
    the residual; one that does not is discarded and the tangent refreshed. (Keeping it
    through iterations that merely reduce the residual was measured to fail: the cords' stress
-   stiffness changes the tangent too much within a step.) The tangent and factorisation left
-   for :meth:`LoadPath.linear_response` are those of the last fresh iterate;
+   stiffness changes the tangent too much within a step.) :meth:`LoadPath.refresh_tangent`
+   re-evaluates the tangent at the converged state when the last iteration reused an old one
+   (for sensitivities; :meth:`LoadPath.linear_response` uses the last factorisation);
 3. on divergence (no convergence in ``max_iterations``, inverted elements) goes back to the
    last converged state, re-evaluates its tangent and halves the increment, down to
    ``min_increment``; then raises :class:`~workbench.errors.SolverError` naming the
@@ -328,6 +329,7 @@ class LoadPath:
         self.x = np.zeros(n)
         self.load_factor = 0.0
         self._K = None
+        self._stale = False             # the factored tangent predates the converged state
         self.log: list[IterationLog] = []
         self.cutbacks = 0
         self.step = 0
@@ -488,6 +490,7 @@ class LoadPath:
             if err <= o.rtol or stalled:     # stalled: the round-off floor of a fresh tangent
                 self.x, self.load_factor = x, lam
                 self._r = r
+                self._stale = reuse
                 return True
             if not np.isfinite(err):
                 return False
@@ -497,6 +500,17 @@ class LoadPath:
     def solve_log(self) -> SolveLog:
         return SolveLog(n_dofs=self.system.n_dofs, iterations=tuple(self.log),
                         cutbacks=self.cutbacks)
+
+    def refresh_tangent(self) -> None:
+        """Evaluate and factor the tangent at the converged state if the last iteration reused
+        an older one, so that :meth:`linear_response` and :meth:`tangent_now` are exact there
+        (parameter sensitivities)."""
+        if not self._stale:
+            return
+        self._residual(self.x, self.load_factor)
+        self._K = self._tangent(self.x, self.load_factor)
+        self.linear.factor(self._reduce_matrix(self._Kff(self._K)))
+        self._stale = False
 
     def linear_response(self, dr: np.ndarray) -> np.ndarray:
         """dx (full vector, zero on fixed DOFs) with K_ff dx_f = -dr_f at the converged state:
