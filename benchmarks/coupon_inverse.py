@@ -2,8 +2,8 @@
 models' default mesh: estimate, standard error, virtual tests run, wall time and the time split
 of the virtual tests. Target: < 5 min.
 
-Measured (2026-12-13, session 2, 2 cores otherwise idle): 3476.1 +/- 2.2 MPa, 12 virtual tests,
-29.6 s (8,242 DOFs each; TC0D 42 Newton iterations, 4.4 s; TC90D 24, 2.1 s).
+Measured (2026-12-13, session 2, 2 cores otherwise idle): 3476.1 +/- 2.2 MPa, 10 virtual tests,
+29.0 s (8,242 DOFs each; at the optimum TC0D 64 Newton iterations, 3.4 s; TC90D 21, 2.0 s).
 
     .venv/bin/python benchmarks/coupon_inverse.py
 """

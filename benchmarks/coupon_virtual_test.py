@@ -3,10 +3,12 @@ factored a fresh tangent), time per iteration split into assembly (residual + ta
 linear solve (pardiso), wall time. Target: < 20 s. The first run in a fresh checkout also
 compiles the FE kernel (numba, cached in workbench/fe/__pycache__): it is timed separately.
 
-Measured (2026-12-13, session 2, 2 cores otherwise idle), refine 1.45 (20,283 DOFs):
-TC90D 24 Newton iterations (9 with a fresh tangent), 5.6-5.7 s; TC0D 56 iterations (44 fresh,
-1 cut-back), 15.4-16.3 s. Before the compiled kernel (SfePy's terms, 0.59 s per tangent):
-TC90D 22.0 s, TC0D 41.6 s.
+Measured (2026-12-13, session 2, 2 cores otherwise idle), refine 1.45 (20,283 DOFs), the
+factored tangent tried after every fresh one (coupon.virtual.NEWTON): TC90D 28 Newton
+iterations (8 with a fresh tangent), 5.6 s; TC0D 78 iterations (33 fresh), 15.6-15.9 s. With
+the tangent kept only within 100 rtol: TC0D 44 fresh, 15.4-18.7 s (the machine's speed varies
+by about 20 %). Before the compiled kernel (SfePy's terms, 0.59 s per tangent): TC90D 22.0 s,
+TC0D 41.6 s.
 
     .venv/bin/python benchmarks/coupon_virtual_test.py [REFINE]
 """
