@@ -99,12 +99,13 @@ def ply_arrays(mesh: HexMesh, cells: np.ndarray, plies) -> tuple[np.ndarray, ...
     return k, a0, flag
 
 
-def _cell_materials(body: Body, k, a0, flag):
+def _cell_materials(body: Body):
     """The kernel's per-cell parameter arrays of ``body``."""
     from .kernel import CellMaterials
 
     mesh = body.mesh
     m = mesh.n_cells
+    k, a0, flag = ply_arrays(mesh, np.arange(m), body.plies)
     rubber = np.zeros(m, bool)
     yeoh, inv_bulk, lame = np.zeros((m, 3)), np.zeros(m), np.zeros((m, 2))
     for name in mesh.region_names:
@@ -124,7 +125,7 @@ class FEModel:
     """A :class:`Body`'s residual and tangent as functions of the full state vector.
 
     ``engine="kernel"`` (default): :class:`~workbench.fe.kernel.HexKernel`, the whole body in
-    one vectorised pass (fast). ``engine="sfepy"``: SfePy's own terms (``dw_tl_he_genyeoh``,
+    one compiled pass (fast). ``engine="sfepy"``: SfePy's own terms (``dw_tl_he_genyeoh``,
     ``dw_tl_bulk_pressure``, ``dw_tl_volume``, ``dw_integrate``, ``dw_dot``) plus ours on SfePy
     (``dw_tl_he_svk``, ``dw_tl_rebar``): the checked reference, equal to round-off.
     """
@@ -149,12 +150,10 @@ class FEModel:
             [mesh.region_cells(n) for n in hyper])) if hyper else np.zeros(0, int)
         self.n_u = 3 * mesh.n_nodes
         self.n_dofs = self.n_u + len(self.pressure_cells)
-        self.n_hyper_cells = len(self.pressure_cells)
-        k, a0, flag = ply_arrays(mesh, np.arange(mesh.n_cells), body.plies)
         if engine == "kernel":
             from .kernel import HexKernel
 
-            self._engine = HexKernel(mesh.nodes_m, mesh.cells, _cell_materials(body, k, a0, flag))
+            self._engine = HexKernel(mesh.nodes_m, mesh.cells, _cell_materials(body))
         else:
             from .sfepy_body import SfepyBody
 

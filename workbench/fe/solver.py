@@ -282,8 +282,9 @@ class CondensedSolver:
         return x
 
     def free(self) -> None:
-        for solver in {id(s): s for s in (self._condensed_solver, self._whole_solver) if s}.values():
-            solver.free()
+        self._condensed_solver.free()
+        if self._whole_solver not in (None, self._condensed_solver):
+            self._whole_solver.free()
 
 
 def _is_inverted(exc: Exception) -> bool:
@@ -421,9 +422,7 @@ class LoadPath:
         x = self.x.copy()
         du_c = (lam - self.load_factor) * self.final
         if self._K is None:            # the reference state is the first converged state
-            self._residual(x, self.load_factor)
-            self._K = self._tangent(x, self.load_factor)
-            self.linear.factor(self._reduce_matrix(self._Kff(self._K)))
+            self._factor_converged()
         if len(self.fixed):
             Kfc_du = self._K[:, self.fixed] @ du_c
             x[self.free] -= self._expand(self.linear.solve(self._reduce(Kfc_du[self.free])))
@@ -505,8 +504,12 @@ class LoadPath:
         """Evaluate and factor the tangent at the converged state if the last iteration reused
         an older one, so that :meth:`linear_response` and :meth:`tangent_now` are exact there
         (parameter sensitivities)."""
-        if not self._stale:
-            return
+        if self._stale:
+            self._factor_converged()
+
+    def _factor_converged(self) -> None:
+        """Evaluate (the residual first: SfePy's tangent reuses its stresses) and factor the
+        tangent at the converged state."""
         self._residual(self.x, self.load_factor)
         self._K = self._tangent(self.x, self.load_factor)
         self.linear.factor(self._reduce_matrix(self._Kff(self._K)))
