@@ -6,10 +6,13 @@ STAMP := $(VENV)/.installed
 
 .PHONY: reproduce test validate benchmarks clean
 
-$(STAMP): pyproject.toml
+# SfePy ships only a source distribution: its build dependencies are constrained by
+# constraints/build.txt (pip >= 25.3 reads --build-constraint; PIP_CONSTRAINT no longer reaches
+# build environments).
+$(STAMP): pyproject.toml constraints/build.txt
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e '.[test]'
+	$(BIN)/python -m pip install -q --upgrade 'pip>=25.3'
+	$(BIN)/python -m pip install -q --build-constraint constraints/build.txt -e '.[test]'
 	touch $(STAMP)
 
 reproduce: $(STAMP)
