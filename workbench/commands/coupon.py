@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..fe.model import FEModel
 from ..units import parse_quantity
 from . import add_json_flag, emit, table
+
+ENGINES = FEModel.ENGINES
 
 DEFAULT_MODELS = Path("fe_models/coupons")
 DEFAULT_DATA = Path("lab_data/hoosier_lc0/coupons")
@@ -19,6 +22,9 @@ def register(sub) -> None:
     a.add_argument("--cord-modulus", help="cord modulus with unit (default: the cord card's)")
     a.add_argument("--refine", type=float, default=1.0, help="mesh refinement factor")
     a.add_argument("--vtu", help="write the final deformed state here (ParaView)")
+    a.add_argument("--engine", choices=ENGINES, default="kernel",
+                   help="FE engine: kernel (compiled, default) or sfepy (SfePy's own terms, the "
+                        "reference: same forces to round-off, slower)")
     add_json_flag(a)
     a.set_defaults(func=_simulate)
     a = s.add_parser("invert", help="fit the cord modulus to TC0D + TC90D (eqs. 4.30-4.31)")
@@ -45,13 +51,15 @@ def _simulate(args) -> int:
 
     model = read_coupon(args.model).refined(args.refine)
     E = parse_quantity(args.cord_modulus, "pressure") if args.cord_modulus else None
-    result = simulate(model, E, progress=True, vtu_path=args.vtu)
-    out = {"coupon": result.coupon, "test": result.test, "cord_modulus_Pa": result.cord_modulus_Pa,
+    result = simulate(model, E, progress=True, vtu_path=args.vtu, engine=args.engine)
+    out = {"coupon": result.coupon, "test": result.test, "engine": result.engine,
+           "cord_modulus_Pa": result.cord_modulus_Pa,
            "displacement_m": result.displacement_m, "force_N": result.force_N,
            "sensor_strain": result.sensor_strain, "n_dofs": result.n_dofs,
            "wall_s": result.wall_s, "solver": result.solver}
     return emit(args, out, lambda r: f"{r['coupon']} ({r['test']}), cord modulus "
-                f"{r['cord_modulus_Pa'] / 1e6:.0f} MPa, {r['n_dofs']} DOFs, {r['wall_s']:.1f} s\n"
+                f"{r['cord_modulus_Pa'] / 1e6:.0f} MPa, {r['n_dofs']} DOFs, engine {r['engine']}, "
+                f"{r['wall_s']:.1f} s\n"
                 + table([[d * 1e3, f] + [v[i] for v in r["sensor_strain"].values()]
                          for i, (d, f) in enumerate(zip(r["displacement_m"], r["force_N"]))],
                         ["displacement_mm", "force_N"] + [f"strain {k}" for k in r["sensor_strain"]]))

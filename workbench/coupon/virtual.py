@@ -51,6 +51,7 @@ class CouponResult(Record):
     n_dofs: int
     wall_s: float
     solver: dict
+    engine: str = "kernel"                  # FEModel engine: "kernel" | "sfepy"
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
 
@@ -59,11 +60,14 @@ def _sensor_name(x_m: float) -> str:
 
 
 def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
-             progress: bool = False, vtu_path=None, sensitivity: bool = False) -> CouponResult:
+             progress: bool = False, vtu_path=None, sensitivity: bool = False,
+             engine: str = "kernel") -> CouponResult:
     """Run the virtual test of ``model`` (cord modulus from its card unless given); write the
     final deformed state to ``vtu_path`` when given. ``sensitivity``: also dL/dE at each step
     (the inverse fit's Jacobian; one fresh tangent per step where Newton ended on a reused
-    one), else ``dforce_dmodulus_N_per_Pa`` is empty."""
+    one), else ``dforce_dmodulus_N_per_Pa`` is empty. ``engine``: the FEModel engine, "kernel"
+    (compiled, the default) or "sfepy" (SfePy's own terms, the reference: the same forces to
+    round-off, several times slower)."""
     from ..fe.model import FEModel
 
     t0 = time.perf_counter()
@@ -72,7 +76,7 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
     E = model.cord.parameters["E"]
     body = build_body(model)
     mesh = body.mesh
-    fe = FEModel(body)
+    fe = FEModel(body, engine=engine)
     fixed, moving = mesh.nodes("xmin"), mesh.nodes("xmax")
     bcs = [Dirichlet(fixed, c) for c in range(3)]
     bcs += [Dirichlet(moving, 0, model.max_displacement_m), Dirichlet(moving, 1),
@@ -112,7 +116,8 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
         sensor_strain={k: np.asarray(v) for k, v in sensors.items()},
         surface_x_m=centres[:, 0], surface_y_m=centres[:, 1], surface_strain=strain[top],
         n_dofs=fe.n_dofs, wall_s=time.perf_counter() - t0, solver=path.solve_log().summary(),
-        provenance=model.provenance.merged(cord_modulus_Pa=float(E), mesh=mesh.digest()))
+        engine=engine,
+        provenance=model.provenance.merged(cord_modulus_Pa=float(E), mesh=mesh.digest(), engine=engine))
 
 
 def _axial_strain(Exx: np.ndarray) -> np.ndarray:
