@@ -17,6 +17,17 @@
     pressure, contact, axisym                      follower pressure, road contact and wedge /
                                                    sector ties as solver Extra / Tie hooks
 
+Why two engines. Every command runs the compiled kernel by default: on the 20 k-DOF coupon
+SfePy's generic tangent took 0.59 s per Newton iteration against 0.038 s for its residual
+(0.31 s of it the element-matrix kernel, 0.13 s its assembly), while the kernel assembles the
+same tangent about 12-25 x faster (TC90D default mesh, 8 k DOFs: 0.008 s against 0.097 s per
+iteration, measured 2026-12-17). SfePy is the reference: its own terms (plus ours registered on
+it), checked against the kernel to 1e-10 in residual and tangent, and selectable by users to
+cross-check any static result: ``workbench coupon simulate MODEL --engine sfepy`` and
+``workbench tire inflate|deflect MODEL --engine sfepy`` solve the same model through SfePy, and
+every result names the engine that produced it. Rolling terms are Extra hooks of the Newton
+driver and so run on either engine.
+
 SfePy is needed by the reference engine only (HexMesh.to_sfepy) and imported only through
 :mod:`workbench.fe.sfepy_env` (quietly, on first use).
 """
