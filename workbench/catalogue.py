@@ -183,3 +183,301 @@ def write_dataset_toml(folder: str | Path, meta: dict) -> Path:
     out = folder / "dataset.toml"
     out.write_text(tomli_w.dumps(meta))
     return out
+
+
+#: dataset kinds: the folder under ``lab_data/<tire>/`` a stage reads -> the format of its files
+KINDS: dict[str, str] = {"tensile": "tensile", "coupons": "tensile",
+                         "load_deflection": "load-deflection", "flat_track": "ttc"}
+#: the model definition a new tire starts from (``workbench datasets new-tire``)
+TEMPLATE_TIRE = "hoosier_lc0"
+
+
+def dataset_digest(ds: Dataset) -> str:
+    """SHA-256 over a dataset's ``dataset.toml`` and the bytes of each file it lists.
+
+    A file whose bytes differ from its recorded hash is an InputError: raw files are never
+    rewritten, so a changed file is either damage or a new measurement, which
+    ``workbench datasets add`` records with its own hash. The digest is a cache key
+    (:mod:`workbench.cache`): any edit of the metadata or the data changes it.
+    """
+    import hashlib
+
+    h = hashlib.sha256(Path(ds.root, "dataset.toml").read_bytes())
+    for f in ds.files:
+        p = ds.path(f)
+        if not p.is_file():
+            raise InputError(f"listed in dataset '{ds.id}' but missing", path=p)
+        actual = sha256_file(p)
+        if actual != f.sha256:
+            raise InputError(f"sha256 {actual[:12]}... differs from dataset.toml {f.sha256[:12]}... (raw "
+                             f"files are never rewritten: add new data with `workbench datasets add`)",
+                             path=p)
+        h.update(f"{f.path}\0{actual}\n".encode())
+    return h.hexdigest()
+
+
+def _split_meta(meta: dict[str, str]) -> tuple[dict[str, str], dict[str, dict[str, str]]]:
+    """``--meta`` pairs -> (each file's [[files]] attributes, dataset tables): ``coupon=TC0D`` is
+    a file attribute, ``specimen.width=6 mm`` goes to ``[specimen]`` (also dataset, test, columns)."""
+    files: dict[str, str] = {}
+    tables: dict[str, dict[str, str]] = {}
+    for key, text in meta.items():
+        table_name, dot, name = key.partition(".")
+        if not dot:
+            if key in ("path", "sha256"):
+                raise InputError(f"--meta {key}: set by the workbench, not by hand")
+            files[key] = text
+        elif table_name in ("dataset", "specimen", "test", "columns") and name:
+            if table_name == "dataset" and name in ("synthetic", "format"):
+                raise InputError(f"--meta {key}: set by the workbench from the kind and the files")
+            tables.setdefault(table_name, {})[name] = text
+        else:
+            raise InputError(f"--meta {key}: expected NAME (a file attribute) or "
+                             f"dataset|specimen|test|columns.NAME")
+    return files, tables
+
+
+def _parsed_summary(record) -> dict[str, Any]:
+    """What the reader made of a file, SI with units in the names, for its [[files]] entry."""
+    import numpy as np
+
+    out: dict[str, Any] = {"record": type(record).__name__}
+    for f in dataclasses.fields(record):
+        v = getattr(record, f.name)
+        if isinstance(v, str) and f.name != "path" and v:
+            out[f.name] = v
+        elif isinstance(v, (float, int)) and not isinstance(v, bool) and np.isfinite(v):
+            out[f.name] = float(v)
+        elif isinstance(v, np.ndarray) and "samples" not in out:
+            out["samples"] = int(len(v))
+    if isinstance(getattr(record, "file_units", None), dict):
+        out["file_units"] = dict(record.file_units)
+    return out
+
+
+def add_files(kind: str, files, tire: str, meta: dict[str, str] | None = None,
+              root: str | Path | None = None) -> Dataset:
+    """Copy measured files into ``lab_data/<tire>/<kind>/`` and list them in its dataset.toml.
+
+    Each file is copied byte for byte (the original is only read) into a staging folder, its
+    copy's SHA-256 checked against the original, and parsed by the reader of the kind
+    (:data:`KINDS`) with the dataset.toml it will have; only when every file parses are the
+    copies moved in and dataset.toml written (atomically). Refused with one line, leaving
+    nothing behind: an unknown kind or tire, a missing or unreadable file, a name or the same
+    bytes already in the dataset, a measured file into a synthetic dataset or the reverse.
+    ``synthetic`` is false unless the files declare themselves generated (a tensile header
+    ``Synthetic,true``, a TTC title saying SYNTHETIC): the dataset then says so, honestly.
+    """
+    import datetime
+    import shutil
+    import tempfile
+
+    import tomli_w
+
+    from .errors import WorkbenchError
+    from .io import reader_for
+    from .records import write_atomic
+
+    if kind not in KINDS:
+        raise InputError(f"unknown dataset kind '{kind}' (known: {', '.join(KINDS)})")
+    base = lab_data_root(root)
+    tire_dir = base / tire
+    if not tire_dir.is_dir():
+        raise InputError(f"no tire '{tire}' in {base} (scaffold it with `workbench datasets new-tire {tire}`)")
+    sources = [Path(f) for f in files]
+    if not sources:
+        raise InputError("no files given")
+    file_attrs, tables = _split_meta(dict(meta or {}))
+    folder = tire_dir / kind
+    toml_path = folder / "dataset.toml"
+    old = read_toml(toml_path) if toml_path.is_file() else {}
+    existing = load_dataset(toml_path, base) if old else None
+    known_hash = {f.sha256: f.path for f in existing.files} if existing else {}
+    names: set[str] = set()
+    digests = []
+    for s in sources:
+        if not s.is_file():
+            raise InputError("file not found" if not s.exists() else "not a file", path=s)
+        if s.name == "dataset.toml" or s.name.startswith("."):
+            raise InputError("not a data file name", path=s)
+        if s.name in names or (folder / s.name).exists():
+            raise InputError(f"a file named '{s.name}' is already in {tire}/{kind}", path=s)
+        digest = sha256_file(s)
+        if digest in known_hash:
+            raise InputError(f"same bytes as '{known_hash[digest]}', already in {tire}/{kind}", path=s)
+        names.add(s.name)
+        known_hash[digest] = s.name
+        digests.append(digest)
+    today = datetime.datetime.now(datetime.timezone.utc)
+    head = dict(old.get("dataset", {})) or {
+        "title": f"{tire} {kind.replace('_', ' ')}", "synthetic": False,
+        "source": "measured; files added with `workbench datasets add`",
+        "date": today.date().isoformat(), "format": KINDS[kind]}
+    for name, text in tables.pop("dataset", {}).items():
+        if existing and head.get(name, text) != text:
+            raise InputError(f"--meta dataset.{name}: the dataset says '{head[name]}'", path=toml_path)
+        head[name] = text
+    merged = {k: dict(old.get(k, {})) for k in ("specimen", "test", "columns")}
+    for table_name, pairs in tables.items():
+        for name, text in pairs.items():
+            if existing and merged[table_name].get(name, text) != text:
+                raise InputError(f"--meta {table_name}.{name}: the dataset says "
+                                 f"'{merged[table_name][name]}'", path=toml_path)
+            merged[table_name][name] = text
+    stamp = today.isoformat(timespec="seconds")
+    entries = [dict(path=s.name, **file_attrs, added_from=str(s.resolve()), added=stamp, sha256=d)
+               for s, d in zip(sources, digests)]
+    staging = Path(tempfile.mkdtemp(prefix=f".add-{kind}-", dir=tire_dir))
+    made_folder, moved = not folder.exists(), []
+    try:
+        probe = Dataset(id=f"{tire}/{kind}", root=str(staging), title=head["title"],
+                        synthetic=bool(head["synthetic"]), source=head["source"], format=head["format"],
+                        date=str(head.get("date", "")), **merged,
+                        files=tuple(DataFile(e["path"], e["sha256"], {k: v for k, v in e.items()
+                                                                      if k not in ("path", "sha256")})
+                                    for e in entries))
+        claims = []
+        for s, e in zip(sources, entries):
+            copy = staging / e["path"]
+            shutil.copyfile(s, copy)
+            if sha256_file(copy) != e["sha256"]:
+                raise InputError("the copy's bytes differ from the original's", path=s)
+            try:
+                record = reader_for(head["format"])(copy, probe)
+            except WorkbenchError as exc:
+                raise InputError(f"not accepted into {tire}/{kind}: {str(exc).replace(str(copy), s.name)}",
+                                 path=s) from None
+            claims.append(bool(getattr(record, "synthetic", False) or
+                               getattr(getattr(record, "provenance", None), "synthetic", False)))
+            e["parsed"] = _parsed_summary(record)
+        synthetic = bool(existing.synthetic) if existing else claims[0]
+        if any(c != synthetic for c in claims):
+            which = "synthetic" if synthetic else "measured"
+            raise InputError(f"{tire}/{kind} would mix generated and measured files (it is {which}); "
+                             f"give each its own dataset")
+        head["synthetic"] = synthetic
+        if synthetic and not existing:
+            head["source"] = "files that declare themselves synthetic (generated), added with " \
+                             "`workbench datasets add`"
+        folder.mkdir(exist_ok=True)
+        for e in entries:
+            target = folder / e["path"]
+            os.replace(staging / e["path"], target)
+            moved.append(target)
+        doc = {"dataset": head, **{k: v for k, v in merged.items() if v},
+               **{k: v for k, v in old.items() if k not in ("dataset", "specimen", "test", "columns", "files")},
+               "files": [*old.get("files", []), *entries]}
+        write_atomic(toml_path, tomli_w.dumps(doc))
+    except BaseException:
+        for target in moved:
+            target.unlink(missing_ok=True)
+        if made_folder and folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()
+        raise
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return load_dataset(toml_path, base)
+
+
+#: tire.toml tables of numerical choices and card references, not values of the tire
+_NOT_ESTIMATES = frozenset({"mesh", "regions", "profile"})
+
+
+def _mark_estimates(text: str, name: str, template: str) -> str:
+    """The template's tire.toml with every value of the tire marked ESTIMATE (a value of another
+    tire is an estimate for this one) and ``[tire] name`` set; the template's header comment
+    dropped."""
+    import re
+
+    lines = text.splitlines()
+    start = next((i for i, line in enumerate(lines) if line.strip() and not line.startswith("#")), 0)
+    out = [f"# {name}: the FE tire model definition, scaffolded by `workbench datasets new-tire` from",
+           f"# fe_models/{template}/tire.toml. Every value below is still {template}'s and so an ESTIMATE",
+           "# for this tire, marked on its line: replace each with this tire's measurement (dimensions,",
+           "# thicknesses, cord angle; material cards in materials/) and check with `workbench tire mass`.",
+           ""]
+    section = ""
+    for line in lines[start:]:
+        head = re.match(r"\s*\[([^\]]+)\]", line)
+        if head:
+            section = head.group(1).strip()
+        key = re.match(r"\s*([A-Za-z0-9_]+)\s*=", line)
+        if not key or head:
+            out.append(line)
+            continue
+        if section == "tire" and key.group(1) == "name":
+            out.append(f'name = "{name}"')
+            continue
+        code, hash_, comment = _split_comment(line)
+        if "ESTIMATE" in comment or section in _NOT_ESTIMATES or code.rstrip().endswith('.toml"'):
+            # numerical choices (mesh, pieces) and references to cards are not the tire's values
+            out.append(line)
+        elif hash_:
+            out.append(f"{code}# ESTIMATE ({template} value): {comment.strip()}")
+        else:
+            out.append(f"{code.rstrip()}  # ESTIMATE ({template} value)")
+    return "\n".join(out) + "\n"
+
+
+def _split_comment(line: str) -> tuple[str, str, str]:
+    """(code, '#' or '', comment) of a TOML line; a '#' inside a quoted string is not a comment."""
+    quote = None
+    for i, ch in enumerate(line):
+        if quote:
+            quote = None if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "#":
+            return line[:i], "#", line[i + 1:]
+    return line, "", ""
+
+
+def new_tire(name: str, lab_data: str | Path | None = None, fe_models: str | Path | None = None,
+             template: str | Path | None = None) -> dict[str, str]:
+    """Scaffold a tire: ``lab_data/<name>/<kind>/`` for every kind, and ``fe_models/<name>/``
+    (tire.toml and materials/) copied from the template tire with every value marked ESTIMATE.
+
+    ``lab_data`` and ``fe_models`` are created when named and missing; by default the lab-data
+    root is :func:`lab_data_root`'s and the models sit in ``fe_models`` beside it. Nothing is
+    overwritten: an existing tire of that name is an InputError. Returns the two folders.
+    """
+    import re
+    import shutil
+    import tempfile
+
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]*", name):
+        raise InputError(f"tire name '{name}': letters, digits, '_', '-', '.' (a folder name)")
+    if lab_data is not None:
+        Path(lab_data).mkdir(parents=True, exist_ok=True)
+    lab = lab_data_root(lab_data)
+    models = Path(fe_models).resolve() if fe_models is not None else lab.parent / "fe_models"
+    src = Path(template) if template is not None else next(
+        (d for d in (models / TEMPLATE_TIRE, Path(__file__).resolve().parent.parent / "fe_models" / TEMPLATE_TIRE)
+         if (d / "tire.toml").is_file()), None)
+    if src is None or not (src / "tire.toml").is_file():
+        raise InputError(f"no template tire.toml for new-tire (looked for {TEMPLATE_TIRE} in {models})")
+    for folder in (lab / name, models / name):
+        if folder.exists():
+            raise InputError(f"tire '{name}' exists already", path=folder)
+    models.mkdir(parents=True, exist_ok=True)
+    made = []
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".new-{name}-", dir=models))
+        made.append(staging)
+        shutil.copytree(src, staging / "model", ignore=shutil.ignore_patterns("*.tmp", ".*"))
+        model = staging / "model"
+        (model / "tire.toml").write_text(_mark_estimates((src / "tire.toml").read_text(), name, src.name))
+        for card in sorted(model.glob("materials/*.toml")):
+            card.write_text(f"# ESTIMATE: {src.name}'s card, copied by `workbench datasets new-tire`; "
+                            f"replace it with this tire's fit\n" + card.read_text())
+        (lab / name).mkdir()
+        made.append(lab / name)
+        for kind in KINDS:
+            (lab / name / kind).mkdir()
+        model.rename(models / name)
+    except BaseException:
+        for folder in reversed(made):
+            shutil.rmtree(folder, ignore_errors=True)
+        raise
+    shutil.rmtree(staging, ignore_errors=True)
+    return {"lab_data": str(lab / name), "fe_models": str(models / name)}

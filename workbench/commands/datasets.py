@@ -1,8 +1,12 @@
-"""``workbench datasets list|show ID|check [ID]``: the lab-data catalogue."""
+"""``workbench datasets list|show ID|check [ID]|add KIND FILES... --tire NAME|new-tire NAME``:
+the lab-data catalogue, and loading new test data into it."""
 
 from __future__ import annotations
 
-from ..catalogue import check_dataset, find_dataset, list_datasets
+import argparse
+
+from ..catalogue import KINDS, add_files, check_dataset, find_dataset, list_datasets, new_tire
+from ..errors import InputError
 from . import add_json_flag, emit, table
 
 
@@ -21,6 +25,22 @@ def register(sub) -> None:
     a.add_argument("id", nargs="?", help="one dataset (default: all)")
     add_json_flag(a)
     a.set_defaults(func=_check)
+    a = s.add_parser("add", help="copy measured files into lab_data/TIRE/KIND after parsing each")
+    a.add_argument("kind", choices=sorted(KINDS), help="the stage's data folder")
+    a.add_argument("files", nargs="+", help="raw files as measured (only read, never changed)")
+    a.add_argument("--tire", required=True, help="tire folder under lab_data (see new-tire)")
+    a.add_argument("--meta", action="append", default=[], metavar="KEY=VALUE",
+                   help="a [[files]] attribute of every file (coupon=TC0D, pressure='10 psi'), or "
+                        "TABLE.KEY=VALUE for dataset.toml [dataset|specimen|test|columns]")
+    a.add_argument("--lab-data", default=argparse.SUPPRESS, help="lab-data folder")
+    add_json_flag(a)
+    a.set_defaults(func=_add)
+    a = s.add_parser("new-tire", help="scaffold lab_data/NAME and fe_models/NAME (values marked ESTIMATE)")
+    a.add_argument("name")
+    a.add_argument("--lab-data", default=argparse.SUPPRESS, help="lab-data folder (created if missing)")
+    a.add_argument("--fe-models", default=None, help="model folder (default: fe_models beside lab_data)")
+    add_json_flag(a)
+    a.set_defaults(func=_new_tire)
 
 
 def _list(args) -> int:
@@ -57,3 +77,23 @@ def _check(args) -> int:
          lambda r: table(rows, ["dataset", "file", "hash", "parse", "message"]) +
          f"\n{'all files ok' if ok else 'problems found'}")
     return 0 if ok else 1
+
+
+def _add(args) -> int:
+    meta = {}
+    for pair in args.meta:
+        key, eq, text = pair.partition("=")
+        if not eq or not key.strip():
+            raise InputError(f"--meta '{pair}': expected KEY=VALUE")
+        meta[key.strip()] = text.strip()
+    ds = add_files(args.kind, args.files, args.tire, meta, args.lab_data)
+    added = ds.files[-len(args.files):]
+    return emit(args, {"dataset": ds.id, "synthetic": ds.synthetic, "files": added}, lambda r: "\n".join(
+        [f"{r['dataset']}: added {len(added)} file(s) (synthetic: {'yes' if ds.synthetic else 'no'})"]
+        + [f"  {f.path}  sha256 {f.sha256[:16]}..." for f in added]))
+
+
+def _new_tire(args) -> int:
+    made = new_tire(args.name, getattr(args, "lab_data", None), args.fe_models)
+    return emit(args, made, lambda r: f"lab data: {r['lab_data']}\nmodel: {r['fe_models']}/tire.toml "
+                                      f"(every value an ESTIMATE from the template: edit it)")
