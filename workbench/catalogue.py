@@ -23,15 +23,18 @@ below ``lab_data`` (``hoosier_lc0/tensile/TR-1``).
 from __future__ import annotations
 
 import dataclasses
+import datetime
 import os
 from pathlib import Path
 from typing import Any
 
 from .errors import InputError
-from .tomlfile import read_toml
+from .tomlfile import read_toml, table, value
 from .records import Provenance, Record, sha256_file
 
 REQUIRED_KEYS = ("title", "synthetic", "source", "format")
+_REPOSITORY = Path(__file__).resolve().parent.parent
+_HEX = frozenset("0123456789abcdef")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,37 +70,69 @@ class Dataset(Record):
 
 
 def lab_data_root(explicit: str | Path | None = None) -> Path:
-    """``explicit``, else ``$WORKBENCH_LAB_DATA``, else ``./lab_data``, else the repository's."""
-    for candidate in (explicit, os.environ.get("WORKBENCH_LAB_DATA"), Path.cwd() / "lab_data",
-                      Path(__file__).resolve().parent.parent / "lab_data"):
-        if candidate and Path(candidate).is_dir():
-            return Path(candidate).resolve()
+    """``explicit``, else ``$WORKBENCH_LAB_DATA``, else ``./lab_data``, else the repository's.
+
+    A folder the user named (``explicit`` or the variable) must exist: falling back to another
+    lab-data folder would run the workflow on data the user did not ask for.
+    """
+    for given, what in ((explicit, "--lab-data"), (os.environ.get("WORKBENCH_LAB_DATA"),
+                                                   "WORKBENCH_LAB_DATA")):
+        if given:
+            if not Path(given).is_dir():
+                raise InputError(f"{what}: no such lab-data folder", path=given)
+            return Path(given).resolve()
+    for candidate in (Path.cwd() / "lab_data", _REPOSITORY / "lab_data"):
+        if candidate.is_dir():
+            return candidate.resolve()
     raise InputError("no lab_data folder found (give --lab-data DIR or set WORKBENCH_LAB_DATA)")
+
+
+def fe_models_root(explicit: str | Path | None = None, lab_data: str | Path | None = None) -> Path:
+    """``explicit``, else ``$WORKBENCH_FE_MODELS``, else ``fe_models`` beside the lab-data root,
+    else the repository's; a folder the user named must exist."""
+    for given, what in ((explicit, "--fe-models"), (os.environ.get("WORKBENCH_FE_MODELS"),
+                                                    "WORKBENCH_FE_MODELS")):
+        if given:
+            if not Path(given).is_dir():
+                raise InputError(f"{what}: no such model folder", path=given)
+            return Path(given).resolve()
+    for candidate in (lab_data_root(lab_data).parent / "fe_models", _REPOSITORY / "fe_models"):
+        if candidate.is_dir():
+            return candidate.resolve()
+    raise InputError("no fe_models folder found (give --fe-models DIR or set WORKBENCH_FE_MODELS)")
 
 
 def load_dataset(toml_path: str | Path, root: Path | None = None) -> Dataset:
     """Parse one ``dataset.toml``; every missing or mistyped key is a one-line error."""
     toml_path = Path(toml_path).resolve()
     meta = read_toml(toml_path, "dataset.toml not found")
-    head = meta.get("dataset", {})
-    for key in REQUIRED_KEYS:
-        if key not in head:
-            raise InputError(f"[dataset] lacks '{key}'", path=toml_path)
-    if not isinstance(head["synthetic"], bool):
-        raise InputError("[dataset] synthetic must be true or false", path=toml_path)
-    files = []
-    for i, f in enumerate(meta.get("files", [])):
-        if "path" not in f or "sha256" not in f:
-            raise InputError(f"[[files]] entry {i + 1} needs 'path' and 'sha256'", path=toml_path)
+    head = table(meta, "dataset", toml_path, required=True)
+    kinds = {"title": str, "synthetic": bool, "source": str, "format": str}
+    got = {k: value(head, k, kinds[k], toml_path, "dataset") for k in REQUIRED_KEYS}
+    date = value(head, "date", (str, datetime.date), toml_path, "dataset", default="")
+    sections = {k: table(meta, k, toml_path) for k in ("specimen", "test", "columns")}
+    entries = meta.get("files", [])
+    if not isinstance(entries, list) or not all(isinstance(f, dict) for f in entries):
+        raise InputError("'files' must be [[files]] tables", path=toml_path)
+    files, seen = [], set()
+    for i, f in enumerate(entries):
+        path, digest = (value(f, k, str, toml_path, f"[[files]] entry {i + 1}")
+                        for k in ("path", "sha256"))
+        if len(digest) != 64 or not set(digest.lower()) <= _HEX:
+            raise InputError(f"[[files]] entry {i + 1} sha256 must be 64 hex digits, found "
+                             f"'{digest}'", path=toml_path)
+        if path in seen:
+            raise InputError(f"[[files]] path '{path}' is listed twice", path=toml_path)
+        seen.add(path)
         attrs = {k: v for k, v in f.items() if k not in ("path", "sha256")}
-        files.append(DataFile(path=f["path"], sha256=f["sha256"], attributes=attrs))
+        files.append(DataFile(path=path, sha256=digest.lower(), attributes=attrs))
     folder = toml_path.parent
     ds_id = folder.relative_to(root).as_posix() if root and folder.is_relative_to(root) else folder.name
     known = {"dataset", "specimen", "test", "columns", "files"}
-    return Dataset(id=ds_id, root=str(folder), title=head["title"], synthetic=head["synthetic"],
-                   source=head["source"], format=head["format"], date=str(head.get("date", "")),
-                   specimen=meta.get("specimen", {}), test=meta.get("test", {}),
-                   columns=meta.get("columns", {}), files=tuple(files),
+    return Dataset(id=ds_id, root=str(folder), title=got["title"], synthetic=got["synthetic"],
+                   source=got["source"], format=got["format"], date=str(date),
+                   specimen=sections["specimen"], test=sections["test"],
+                   columns=sections["columns"], files=tuple(files),
                    extra={k: v for k, v in meta.items() if k not in known})
 
 

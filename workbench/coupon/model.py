@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..tomlfile import read_toml
+from ..tomlfile import read_toml, table, value
 from ..materials.card import MaterialCard, read_card
 from ..records import Provenance, Record, sha256_file
 from ..units import parse_quantity
@@ -62,54 +62,70 @@ class CouponModel(Record):
         return dataclasses.replace(self, mesh=mesh)
 
 
-def _q(section: dict, key: str, dimension: str, path: Path, required: bool = True):
+def _q(section: dict, key: str, dimension: str, path: Path, where: str, required: bool = True):
+    """A positive quantity with a unit (``"4.7 mm"``) of ``[where] key``; 0 when optional and
+    absent."""
     if key not in section:
         if required:
-            raise InputError(f"coupon model lacks '{key}'", path=path)
+            raise InputError(f"[{where}] lacks '{key}'", path=path)
         return 0.0
-    return parse_quantity(section[key], dimension)
+    return _quantity(section[key], dimension, path, f"[{where}] {key}")
+
+
+def _quantity(raw, dimension: str, path: Path, label: str, positive: bool = True) -> float:
+    if not isinstance(raw, str):
+        raise InputError(f"{label} must be a quantity with a unit such as '4.7 mm', found {raw!r}",
+                         path=path)
+    try:
+        q = parse_quantity(raw, dimension)
+    except InputError as exc:
+        raise InputError(f"{label}: {exc.message}", path=path) from None
+    if positive and not q > 0:
+        raise InputError(f"{label} must be positive, found '{raw}'", path=path)
+    return q
 
 
 def read_coupon(path: str | Path) -> CouponModel:
-    """Parse a coupon TOML; every missing or mistyped key is a one-line InputError."""
+    """Parse a coupon TOML; every missing, mistyped or impossible key is a one-line InputError
+    naming the file and the key."""
     path = Path(path)
     data = read_toml(path, "coupon model not found")
-    head, geo = data.get("coupon", {}), data.get("geometry", {})
-    plies, test, mesh = data.get("plies", {}), data.get("test", {}), data.get("mesh", {})
-    for key in ("name", "shape", "materials"):
-        if key not in head:
-            raise InputError(f"[coupon] lacks '{key}'", path=path)
-    if head["shape"] not in SHAPES:
-        raise InputError(f"[coupon] shape must be one of {', '.join(SHAPES)}", path=path)
+    head = table(data, "coupon", path, required=True)
+    geo, plies, test, mesh = (table(data, k, path) for k in ("geometry", "plies", "test", "mesh"))
+    name, shape = value(head, "name", str, path, "coupon"), value(head, "shape", str, path, "coupon")
+    if shape not in SHAPES:
+        raise InputError(f"[coupon] shape must be one of {', '.join(SHAPES)}, found '{shape}'",
+                         path=path)
+    materials = value(head, "materials", dict, path, "coupon")
     angles = plies.get("angles_deg")
-    if not isinstance(angles, list) or len(angles) != 2:
-        raise InputError("[plies] angles_deg must list the two ply angles (deg)", path=path)
-    cards = {}
-    for role in ("rubber", "cord"):
-        if role not in head["materials"]:
-            raise InputError(f"[coupon] materials lacks '{role}'", path=path)
-        cards[role] = path.parent / head["materials"][role]
-    try:
-        rubber, cord = read_card(cards["rubber"]), read_card(cards["cord"])
-        dogbone = head["shape"] == "dogbone"
-        model = CouponModel(
-            name=head["name"], shape=head["shape"],
-            thickness_m=_q(geo, "thickness", "length", path),
-            ply_thickness_m=_q(geo, "ply_thickness", "length", path),
-            ply_angles_deg=(float(angles[0]), float(angles[1])),
-            gauge_width_m=_q(geo, "gauge_width", "length", path),
-            grip_separation_m=_q(geo, "grip_separation", "length", path),
-            gauge_length_m=_q(geo, "gauge_length", "length", path, dogbone),
-            tab_width_m=_q(geo, "tab_width", "length", path, dogbone),
-            fillet_radius_m=_q(geo, "fillet_radius", "length", path, dogbone),
-            rubber=rubber, cord=cord,
-            max_displacement_m=_q(test, "max_displacement", "length", path),
-            n_steps=int(test.get("n_steps", 8)),
-            sensor_x_m=tuple(parse_quantity(s, "length") for s in test.get("sensor_x", [])),
-            mesh={k: int(v) for k, v in mesh.items()},
-            provenance=Provenance(inputs={str(p): sha256_file(p) for p in [path, *cards.values()]}))
-    except InputError as exc:
-        raise InputError(exc.message, path=exc.path or path) from None
+    if (not isinstance(angles, list) or len(angles) != 2
+            or not all(isinstance(a, (int, float)) and not isinstance(a, bool) and np.isfinite(a)
+                       for a in angles)):
+        raise InputError(f"[plies] angles_deg must list the two ply angles in deg, found {angles!r}",
+                         path=path)
+    cards = {role: path.parent / value(materials, role, str, path, "coupon.materials")
+             for role in ("rubber", "cord")}
+    n_steps = value(test, "n_steps", int, path, "test", default=8, positive=True)
+    mesh_counts = {k: value(mesh, k, int, path, "mesh", positive=True) for k in mesh}
+    sensors = value(test, "sensor_x", list, path, "test", default=[])
+    sensor_x = tuple(_quantity(s, "length", path, f"[test] sensor_x[{i}]", positive=False)
+                     for i, s in enumerate(sensors))
+    dogbone = shape == "dogbone"
+    rubber, cord = read_card(cards["rubber"]), read_card(cards["cord"])
+    model = CouponModel(
+        name=name, shape=shape,
+        thickness_m=_q(geo, "thickness", "length", path, "geometry"),
+        ply_thickness_m=_q(geo, "ply_thickness", "length", path, "geometry"),
+        ply_angles_deg=(float(angles[0]), float(angles[1])),
+        gauge_width_m=_q(geo, "gauge_width", "length", path, "geometry"),
+        grip_separation_m=_q(geo, "grip_separation", "length", path, "geometry"),
+        gauge_length_m=_q(geo, "gauge_length", "length", path, "geometry", dogbone),
+        tab_width_m=_q(geo, "tab_width", "length", path, "geometry", dogbone),
+        fillet_radius_m=_q(geo, "fillet_radius", "length", path, "geometry", dogbone),
+        rubber=rubber, cord=cord,
+        max_displacement_m=_q(test, "max_displacement", "length", path, "test"),
+        n_steps=n_steps, sensor_x_m=sensor_x, mesh=mesh_counts,
+        provenance=Provenance(inputs={str(p): sha256_file(p) for p in [path, *cards.values()]}))
     if not rubber.is_hyperelastic or cord.model != "rebar":
         raise InputError("materials: rubber must be a hyperelastic card, cord a rebar card",
                          path=path)

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..io.text import read_bytes
 from ..records import write_atomic
 
 #: image suffixes a sequence folder is read from
@@ -21,9 +22,8 @@ def read_image(path: str | Path) -> np.ndarray:
     import cv2
 
     path = Path(path)
-    if not path.is_file():
-        raise InputError("image file not found", path=path)
-    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    raw = read_bytes(path, "image file", "image file not found")
+    image = cv2.imdecode(np.frombuffer(raw, np.uint8), cv2.IMREAD_UNCHANGED) if raw else None
     if image is None:
         raise InputError("not a readable image (expected PNG, TIFF, BMP or JPEG)", path=path)
     if image.ndim == 3:

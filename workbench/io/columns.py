@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..units import UNITS, canonical_unit, to_si
+from .text import read_text
 
 def split_unit(column: str) -> tuple[str, str | None]:
     """``"nominal_stress_MPa" -> ("nominal_stress", "MPa")``; ``"stretch" -> ("stretch", None)``."""
@@ -32,17 +33,16 @@ def read_unit_columns(path: str | Path, required: dict[str, str]) -> dict[str, n
     the line and the column.
     """
     path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except FileNotFoundError:
-        raise InputError("file not found", path=path) from None
-    lines = [ln for ln in lines if ln.strip()]
+    lines = [ln for ln in read_text(path, "CSV file").splitlines() if ln.strip()]
     if len(lines) < 2:
         raise InputError("no data rows (expected a header line and numbers)", path=path)
     header = [h.strip() for h in lines[0].split(",")]
     names = {}
     for i, h in enumerate(header):
         q, unit = split_unit(h)
+        if q in names:
+            raise InputError(f"two '{q}' columns, '{header[names[q][0]]}' and '{h}' (keep one)",
+                             path=path, line=1)
         names[q] = (i, unit)
     out = {}
     for q, dim in required.items():

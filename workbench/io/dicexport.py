@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import InputError
 from ..records import Provenance, Record, sha256_file, write_atomic
 from ..units import to_si
+from .text import read_text
 
 FIELD_COLUMNS = ("x_px", "y_px", "u_px", "v_px", "exx", "eyy", "exy", "corr")
 MM_COLUMNS = ("x_mm", "y_mm", "u_mm", "v_mm")
@@ -135,12 +136,7 @@ def read_dic_export(path: str | Path, dataset=None) -> DICField:
     """Read a DIC export or ``FIELDS.csv`` -> :class:`DICField` (metres where units say so)."""
     path = Path(path)
     columns = getattr(dataset, "columns", {}) or {}
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise InputError("file not found", path=path) from None
-    except (IsADirectoryError, UnicodeDecodeError):
-        raise InputError("not a text CSV file", path=path) from None
+    text = read_text(path, "DIC field CSV file")
     lines = [(n, ln) for n, ln in enumerate(text.splitlines(), start=1) if ln.strip()]
     if len(lines) < 2:
         raise InputError("no data rows (expected a header line and one row per point)", path=path)
@@ -159,6 +155,9 @@ def read_dic_export(path: str | Path, dataset=None) -> DICField:
             except ValueError:
                 raise InputError(f"column '{header[c]}' has '{cell}', expected a number",
                                  path=path, line=n) from None
+            if not math.isfinite(data[r, c]):  # NaN marks a failed point; infinity is no value
+                raise InputError(f"column '{header[c]}' has '{cell}', expected a finite number "
+                                 "(or NaN/empty for a failed point)", path=path, line=n)
     found: dict[tuple[str, str | None], int] = {}
     for c, h in enumerate(header):
         q, unit = _split(h)
@@ -167,7 +166,11 @@ def read_dic_export(path: str | Path, dataset=None) -> DICField:
             if unit is None:
                 raise InputError(f"column '{h}' has no unit: name it {q}_px or {q}_mm, or set "
                                  "[columns] length_unit in dataset.toml", path=path, line=1)
-        found[(q, None if unit is None else unit.strip())] = c
+        key = (q, None if unit is None else unit.strip())
+        if key in found:
+            raise InputError(f"two '{h}' columns (columns {found[key] + 1} and {c + 1}; keep one)",
+                             path=path, line=1)
+        found[key] = c
     for q in ("exx", "eyy", "exy"):
         if (q, None) not in found:
             raise InputError(f"missing column '{q}' (have {', '.join(header)})", path=path, line=1)

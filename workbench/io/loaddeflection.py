@@ -34,6 +34,7 @@ import numpy as np
 from ..errors import InputError
 from ..records import Provenance, Record, sha256_file
 from ..units import canonical_unit, parse_quantity, to_si
+from .text import read_text
 
 CONTROLS = {"DC": "displacement", "LC": "load", "displacement": "displacement", "load": "load"}
 STATIC_SPEEDS = ("static", "manual")
@@ -104,12 +105,7 @@ def _attribute(key: str, meta: dict, attrs: dict, path: Path) -> tuple[str, int 
 def read_load_deflection(path: str | Path, dataset=None) -> LoadDeflectionTest:
     """Parse one load-frame export (see the module docstring); one-line errors for bad files."""
     path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except FileNotFoundError:
-        raise InputError("file not found", path=path) from None
-    except UnicodeDecodeError:
-        raise InputError("not a text file", path=path) from None
+    lines = read_text(path, "load-deflection CSV file").splitlines()
     meta, h = _metadata(lines, path)
     attrs = {}
     if dataset is not None:
@@ -122,6 +118,9 @@ def read_load_deflection(path: str | Path, dataset=None) -> LoadDeflectionTest:
         pressure = parse_quantity(text, "pressure")
     except InputError as exc:
         raise InputError(f"pressure: {exc.message}", path=path, line=line) from None
+    if not pressure > 0:
+        raise InputError(f"pressure must be positive (an inflated tire), found '{text}'",
+                         path=path, line=line)
     text, line = _attribute("control", meta, attrs, path)
     if text not in CONTROLS:
         raise InputError(f"control must be DC or LC, found '{text}'", path=path, line=line)
@@ -134,6 +133,9 @@ def read_load_deflection(path: str | Path, dataset=None) -> LoadDeflectionTest:
             speed = parse_quantity(text, "velocity")
         except InputError as exc:
             raise InputError(f"speed: {exc.message} (or 'static' for held points)", path=path, line=line) from None
+        if not speed > 0:
+            raise InputError(f"speed must be positive, found '{text}' (or 'static' for held "
+                             "points)", path=path, line=line)
         condition = "quasi-static"
     columns = _columns(lines[h], path, h + 1)
     data = {k: [] for k in columns}

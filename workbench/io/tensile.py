@@ -36,6 +36,7 @@ from ..errors import InputError
 from ..records import Provenance, Record
 from ..units import dimension_of, parse_quantity, to_si
 from .columns import split_unit
+from .text import read_bytes
 
 MODES = ("uniaxial", "planar", "equibiaxial")
 
@@ -172,12 +173,7 @@ class _Column:
 
 
 def _text_lines(path: Path) -> list[str]:
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError("file not found", path=path) from None
-    except IsADirectoryError:
-        raise InputError("is a folder, expected a CSV file", path=path) from None
+    raw = read_bytes(path, "CSV file")
     if b"\x00" in raw:
         raise InputError("not a text CSV file (binary content)", path=path)
     try:
@@ -270,8 +266,11 @@ def _columns(lines: list[str], at: int, path: Path, dataset) -> tuple[list[_Colu
     found: dict[str, _Column] = {}
     for i, name in enumerate(names):
         role, unit = _role_of(name)
-        if role is None or role in found:
+        if role is None:
             continue
+        if role in found:
+            raise InputError(f"two {role} columns, '{found[role].name}' and '{name}' (which one "
+                             "is the measurement? keep one)", path=path, line=name_line)
         if units_line is not None and i < len(units_line) and units_line[i]:
             unit = units_line[i]
         if unit is None:
@@ -443,11 +442,17 @@ def read_tensile(path: str | Path, dataset=None, mode: str | None = None) -> Ten
 
 
 def _check_physical(test: TensileTest, path: Path) -> None:
-    """Stretch positive; some loading: the largest rise of the stretch above its running
-    minimum must exceed 5 % of its range (noise on an unloading-only record does not count)."""
+    """Stretch positive, and above 1 somewhere (every mode of :data:`MODES` is a tension: data
+    that never stretch the specimen are compression, or an extension of the wrong sign); some
+    loading: the largest rise of the stretch above its running minimum must exceed 5 % of its
+    range (noise on an unloading-only record does not count)."""
     lam = test.stretch
     if np.any(lam <= 0):
         raise InputError(f"stretch {lam.min():.4g} <= 0 at data row {int(np.argmin(lam)) + 1}", path=path)
+    if not lam.max() > 1:
+        raise InputError(f"stretch never exceeds 1 (largest {lam.max():.6g}): {test.mode} tension "
+                         "data must stretch the specimen (compression data, or the sign of the "
+                         "extension?)", path=path)
     rise = float(np.max(lam - np.minimum.accumulate(lam)))
     if not rise > 0.05 * float(np.ptp(lam)):
         raise InputError("unloading-only data: the extension only falls (no rise beyond 5 % of "

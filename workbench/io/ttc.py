@@ -36,6 +36,7 @@ import numpy as np
 from ..errors import InputError
 from ..records import Provenance, Record, sha256_file
 from ..units import canonical_unit, dimension_of, to_si
+from .text import read_bytes, read_text
 
 #: TTC channel -> (record field, physical dimension). Angles stay in degrees (the name says so).
 CHANNELS: dict[str, tuple[str, str]] = {
@@ -118,14 +119,13 @@ def read_ttc(path: str | Path, dataset=None, axes: str = "sae", file_axes: str |
     for name, value in (("axes", axes), ("file axes", file_axes)):
         if value not in AXES:
             raise InputError(f"{name} must be one of {AXES}, got '{value}'", path=path)
-    if not path.is_file():
-        raise InputError("file not found", path=path)
     suffix = path.suffix.lower()
     if suffix == ".dat":
         title, raw, units = _parse_dat(path)
     elif suffix == ".mat":
         title, raw, units = _parse_mat(path)
     else:
+        read_bytes(path, "TTC run file (.dat or .mat)")   # missing or a folder says so first
         raise InputError(f"unknown TTC file type '{path.suffix}' (expected .dat or .mat)", path=path)
     channels, file_units = _to_si(path, raw, units)
     if file_axes == "iso-w":
@@ -150,29 +150,42 @@ def _flip_iso(channels: dict[str, np.ndarray]) -> None:
 def _parse_dat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
     """Header lines by hand; the data block by pandas (fast), or, when pandas finds anything
     wrong, line by line for an error that names the line and channel."""
-    with open(path, errors="replace") as f:
-        head = [f.readline() for _ in range(3)]
-    if not head[2]:
-        n = sum(1 for h in head if h)
-        raise InputError(f"only {n} lines; expected a title, channel names, units and data", path=path)
-    title = head[0].strip()
-    names = [n.strip() for n in head[1].rstrip("\r\n").split("\t")]
-    units = [u.strip() for u in head[2].rstrip("\r\n").split("\t")]
+    text = read_text(path, "TTC .dat text file")
+    lines = text.splitlines()
+    if len(lines) < 3:
+        raise InputError(f"only {len(lines)} lines; expected a title, channel names, units and "
+                         "data", path=path)
+    title = lines[0].strip()
+    names = [n.strip() for n in lines[1].split("\t")]
+    units = [u.strip() for u in lines[2].split("\t")]
+    _check_names(path, names, line=2)
     if len(units) != len(names):
         raise InputError(f"{len(units)} units for {len(names)} channels", path=path, line=3)
-    data = _fast_block(path, len(names))
+    data = _fast_block(text, len(names))
     if data is None:
-        data = _checked_block(path, names)
+        data = _checked_block(path, lines, names)
     if len(data) == 0:
         raise InputError("no data lines after the units line", path=path)
     return title, {n: data[:, k] for k, n in enumerate(names)}, dict(zip(names, units))
 
 
-def _fast_block(path: Path, n_fields: int) -> np.ndarray | None:
+def _check_names(path: Path, names: list[str], line: int | None = None) -> None:
+    """Every channel named once: two FY channels would leave the choice between them to us."""
+    seen = set()
+    for n in names:
+        if n in seen:
+            raise InputError("channel appears twice (which one is the measurement?)", path=path,
+                             line=line, channel=n)
+        seen.add(n)
+
+
+def _fast_block(text: str, n_fields: int) -> np.ndarray | None:
+    import io
+
     import pandas as pd
 
     try:
-        frame = pd.read_csv(path, sep="\t", skiprows=3, header=None, dtype=float,
+        frame = pd.read_csv(io.StringIO(text), sep="\t", skiprows=3, header=None, dtype=float,
                             skip_blank_lines=True, engine="c")
     except (ValueError, pd.errors.ParserError, pd.errors.EmptyDataError):
         return None
@@ -182,9 +195,9 @@ def _fast_block(path: Path, n_fields: int) -> np.ndarray | None:
     return data
 
 
-def _checked_block(path: Path, names: list[str]) -> np.ndarray:
+def _checked_block(path: Path, lines: list[str], names: list[str]) -> np.ndarray:
     rows = []
-    for i, line in enumerate(path.read_text(errors="replace").splitlines()[3:], start=4):
+    for i, line in enumerate(lines[3:], start=4):
         if not line.strip():
             continue
         fields = line.split("\t")
@@ -208,20 +221,27 @@ def _is_number(text: str) -> bool:
 
 
 def _parse_mat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
+    import io
+
     import scipy.io
 
+    raw_bytes = read_bytes(path, "MATLAB .mat file")
     try:
-        mat = scipy.io.loadmat(str(path), squeeze_me=True, struct_as_record=False)
+        mat = scipy.io.loadmat(io.BytesIO(raw_bytes), squeeze_me=True, struct_as_record=False)
     except Exception as exc:  # scipy raises several types for a damaged file
         raise InputError(f"not a readable MATLAB file ({type(exc).__name__}: {exc})".splitlines()[0],
                          path=path) from None
     names, units = _mat_names_units(path, mat)
+    _check_names(path, names)
     raw = {}
     for name in names:
         if name not in mat:
             raise InputError("channel listed in the names has no vector", path=path, channel=name)
-        vec = np.atleast_1d(np.asarray(mat[name], dtype=float)).ravel()
-        raw[name] = vec
+        values = np.asarray(mat[name])
+        if values.dtype.kind not in "biuf":
+            raise InputError(f"holds {_kind(values)}, expected a numeric vector", path=path,
+                             channel=name)
+        raw[name] = np.atleast_1d(values.astype(float)).ravel()
     lengths = {n: len(v) for n, v in raw.items()}
     if len(set(lengths.values())) > 1:
         shortest = min(lengths, key=lengths.get)
@@ -229,6 +249,11 @@ def _parse_mat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
                          "(truncated file?)", path=path, channel=shortest)
     title = _mat_text(mat.get("testid", mat.get("title", "")))
     return title, raw, dict(zip(names, units))
+
+
+def _kind(values: np.ndarray) -> str:
+    return {"U": "text", "S": "text", "O": "cells or structs", "c": "complex numbers",
+            "V": "a record"}.get(values.dtype.kind, f"values of type {values.dtype}")
 
 
 def _mat_names_units(path: Path, mat: dict) -> tuple[list[str], list[str]]:
@@ -289,7 +314,14 @@ def _to_si(path: Path, raw: dict[str, np.ndarray], units: dict[str, str]):
 
 
 def _check_signs(path: Path, ch: dict[str, np.ndarray]) -> None:
-    """Calspan/SAE J670 signs: FZ < 0 under load, FY opposite to SA over a sweep."""
+    """Calspan/SAE J670 signs: FZ < 0 under load, FY opposite to SA over a sweep; and a run
+    that is physically possible: positive pressure and radii (over most of the run: the median,
+    so a transient at the start does not count)."""
+    for ttc in ("P", "RL", "RE"):
+        typical = float(np.median(ch[CHANNELS[ttc][0]]))
+        if not typical > 0:
+            raise InputError(f"median {typical:.4g} (SI) is not positive: a {CHANNELS[ttc][1]} "
+                             "of a tire on the road must be", path=path, channel=ttc)
     fz = ch["fz_N"]
     if np.median(fz) > 0:
         raise InputError("FZ is positive under load; expected the Calspan/SAE J670 sign (FZ < 0)",

@@ -11,6 +11,7 @@ import numpy as np
 from ..errors import InputError
 from ..records import Provenance, Record
 from .columns import read_unit_columns, split_unit
+from .text import read_text
 
 
 @dataclasses.dataclass(frozen=True)
@@ -31,10 +32,10 @@ class DMAData(Record):
 def read_viscoelastic(path: str | Path, dataset=None) -> RelaxationData | DMAData:
     """Relaxation or DMA data, told apart by their columns."""
     path = Path(path)
-    try:
-        header = path.read_text().splitlines()[0]
-    except (FileNotFoundError, IndexError):
-        raise InputError("missing or empty viscoelastic data file", path=path) from None
+    lines = read_text(path, "viscoelastic CSV file").splitlines()
+    if not lines or not lines[0].strip():
+        raise InputError("empty file (expected a header line of unit-suffixed columns)", path=path)
+    header = lines[0]
     quantities = {split_unit(h)[0] for h in header.split(",")}
     prov = Provenance.of_files([path], synthetic=bool(dataset and dataset.synthetic))
     if "frequency" in quantities:

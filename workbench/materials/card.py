@@ -15,7 +15,8 @@
     tau_s = [1.86e-5, 1.81e-4, 1.6e-3]
     [provenance]                    # what the card was fitted from
 
-Parameter sets: a hyperelastic model's names (``C10``, ``mu1`` ...); ``linear_elastic``: ``E``,
+A density, when given, must be positive (a rebar card may say 0: the cords' mass is neglected,
+section 4.5.1). Parameter sets: a hyperelastic model's names (``C10``, ``mu1`` ...); ``linear_elastic``: ``E``,
 ``nu``; ``rebar``: ``E`` (cord modulus), ``area_m2`` (cord cross-section), ``spacing_m``.
 """
 
@@ -27,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..tomlfile import read_toml
+from ..tomlfile import read_toml, table, value
 from ..records import Provenance, Record, write_atomic
 from .hyperelastic import get_model
 
@@ -51,11 +52,26 @@ class MaterialCard(Record):
             missing = [n for n in names if n not in self.parameters]
             if missing:
                 raise InputError(f"material {self.name}: {self.model} needs {', '.join(missing)}")
+            _check_linear(self.name, self.model, self.parameters)
         else:
             object.__setattr__(self, "model", get_model(self.model).name)
             get_model(self.model).check(self.parameters)
+            if not self.shear_modulus_Pa > 0:
+                raise InputError(f"material {self.name}: initial shear modulus "
+                                 f"{self.shear_modulus_Pa:g} Pa is not positive (parameters "
+                                 f"{self.parameters})")
+            if not self.bulk_to_shear >= 100:   # section 4.4.1: nearly incompressible rubber
+                raise InputError(f"material {self.name}: bulk_to_shear must be >= 100 (K0/G0 of "
+                                 f"a nearly incompressible rubber), found {self.bulk_to_shear:g}")
+        if self.density_kg_per_m3 < 0 or not np.isfinite(self.density_kg_per_m3):
+            raise InputError(f"material {self.name}: density must be positive, found "
+                             f"{self.density_kg_per_m3:g} kg/m^3")
         if len(self.prony_g) != len(self.prony_tau_s):
             raise InputError(f"material {self.name}: Prony g and tau have different lengths")
+        if any(not 0 <= g < 1 for g in self.prony_g) or sum(self.prony_g) >= 1:
+            raise InputError(f"material {self.name}: Prony g_i must be in [0, 1) with sum < 1")
+        if any(not t > 0 for t in self.prony_tau_s):
+            raise InputError(f"material {self.name}: Prony tau_i must be positive")
 
     @property
     def is_hyperelastic(self) -> bool:
@@ -78,26 +94,47 @@ class MaterialCard(Record):
         return self.bulk_to_shear * self.shear_modulus_Pa
 
 
+def _check_linear(name: str, model: str, p: dict[str, float]) -> None:
+    """Positive moduli and sizes; 0 <= nu < 0.5 (a Poisson ratio of 0.5 or more has no finite
+    bulk modulus, eq. K = E / (3 (1 - 2 nu)))."""
+    for key in LINEAR[model]:
+        if key != "nu" and not p[key] > 0:
+            raise InputError(f"material {name}: [parameters] {key} must be positive, found {p[key]:g}")
+    if model == "linear_elastic" and not 0 <= p["nu"] < 0.5:
+        raise InputError(f"material {name}: [parameters] nu must be in [0, 0.5), found {p['nu']:g}")
+
+
 def read_card(path: str | Path) -> MaterialCard:
+    """Parse a material card (see the module docstring); every missing, mistyped or impossible
+    value is a one-line InputError naming the card and the key."""
     path = Path(path)
     data = read_toml(path, "material card not found")
-    head = data.get("material")
-    if not head or "model" not in head or "name" not in head:
-        raise InputError("[material] needs 'name' and 'model'", path=path)
-    params = data.get("parameters", {})
-    bad = [k for k, v in params.items() if not isinstance(v, (int, float)) or not np.isfinite(v)]
-    if bad:
-        raise InputError(f"[parameters] {', '.join(bad)} must be finite numbers in SI", path=path)
-    visco = data.get("viscoelastic", {})
+    head = table(data, "material", path, required=True)
+    name, model = (value(head, k, str, path, "material") for k in ("name", "model"))
+    params = table(data, "parameters", path)
+    for k in params:
+        value(params, k, float, path, "parameters")
+    visco = table(data, "viscoelastic", path)
+    prony = {}
+    for k in ("g", "tau_s"):
+        series = value(visco, k, list, path, "viscoelastic", default=[])
+        if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and np.isfinite(x)
+                   for x in series):
+            raise InputError(f"[viscoelastic] {k} must be an array of finite numbers", path=path)
+        prony[k] = tuple(float(x) for x in series)
+    provenance = table(data, "provenance", path)
     try:
         return MaterialCard(
-            name=head["name"], model=head["model"], parameters={k: float(v) for k, v in params.items()},
-            density_kg_per_m3=float(head.get("density_kg_per_m3", 0.0)),
-            bulk_to_shear=float(head.get("bulk_to_shear", 1000.0)),
-            prony_g=tuple(visco.get("g", ())), prony_tau_s=tuple(visco.get("tau_s", ())),
-            provenance=Provenance.from_dict(data["provenance"]) if "provenance" in data else Provenance())
+            name=name, model=model, parameters={k: float(v) for k, v in params.items()},
+            density_kg_per_m3=value(head, "density_kg_per_m3", float, path, "material",
+                                    default=0.0, positive=model != "rebar"),
+            bulk_to_shear=value(head, "bulk_to_shear", float, path, "material", default=1000.0),
+            prony_g=prony["g"], prony_tau_s=prony["tau_s"],
+            provenance=Provenance.from_dict(provenance) if provenance else Provenance())
     except InputError as exc:
         raise InputError(exc.message, path=path) from None
+    except (TypeError, ValueError, KeyError) as exc:   # a [provenance] table of the wrong shape
+        raise InputError(f"[provenance] cannot be read ({exc})", path=path) from None
 
 
 def card_toml(card: MaterialCard) -> str:
