@@ -156,13 +156,27 @@ class Provenance(Record):
 
 
 def write_atomic(path: str | Path, text: str | bytes) -> Path:
-    """Write to a temporary name beside ``path`` and rename: never a half-written result."""
+    """Write to a temporary name beside ``path`` and rename: never a half-written result, and
+    no temporary file left behind when the write fails. An output path that cannot be a file
+    (a folder, or a path under an existing file) is a one-line InputError naming it."""
+    from .errors import InputError
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.is_dir():
+        raise InputError("is a folder, expected an output file name", path=path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        parent = next((p for p in path.parents if p.is_file()), path.parent)
+        raise InputError(f"cannot write here: '{parent}' is a file, not a folder", path=path) from None
     tmp = path.with_name(f".{path.name}.tmp")
-    if isinstance(text, bytes):
-        tmp.write_bytes(text)
-    else:
-        tmp.write_text(text)
-    tmp.replace(path)
+    try:
+        if isinstance(text, bytes):
+            tmp.write_bytes(text)
+        else:
+            tmp.write_text(text)
+        tmp.replace(path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return path
