@@ -3,7 +3,9 @@
 Each stage's commands live in ``workbench/commands/<name>.py`` with ``register(subparsers)``
 adding its parser and setting ``func`` to a handler ``handler(args) -> int``. Handlers return
 an exit code; every user-visible result is printed as text, or as JSON with ``--json``.
-A :class:`~workbench.errors.WorkbenchError` becomes one line on stderr and exit code 2.
+A :class:`~workbench.errors.WorkbenchError` becomes one line on stderr and its exit code
+(:data:`EXIT_CODES`); so does, as a last resort, an operating-system error reading or writing a
+file (named) that a reader or writer did not turn into an InputError itself.
 """
 
 from __future__ import annotations
@@ -19,13 +21,21 @@ from .errors import WorkbenchError
 COMMANDS = ("datasets", "materials", "dic", "coupon", "tire", "ttc", "reproduce")
 
 
+#: exit codes of every command (also in ``workbench --help`` and the README)
+EXIT_CODES = {0: "done", 1: "a solve or fit that failed (or a result written but not called good: "
+              "an inadmissible fit, a dataset check with problems)",
+              2: "bad input: a file, option or value to fix (one line on stderr names it)"}
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line and exit 2, as for every other bad input
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="workbench", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="workbench", description=__doc__.splitlines()[0],
+                     formatter_class=argparse.RawDescriptionHelpFormatter,
+                     epilog="exit codes:\n" + "\n".join(f"  {k}  {v}" for k, v in EXIT_CODES.items()))
     parser.add_argument("--version", action="version", version=f"workbench {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
@@ -53,6 +63,14 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into `head` and closed: not an error of ours
         sys.stderr.close()
         return 0
+    except OSError as exc:   # a file the readers did not vet (their own errors name the line)
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"workbench: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except UnicodeDecodeError as exc:
+        print(f"workbench: error: an input file is not UTF-8 text ({exc.reason} at byte "
+              f"{exc.start})", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("workbench: interrupted", file=sys.stderr)
         return 130

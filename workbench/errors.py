@@ -1,7 +1,15 @@
 """User-facing errors: one line, naming the file, line or channel and what was expected.
 
-The CLI prints ``str(error)`` and exits with code 2; no traceback. Anything else that escapes is a
-bug in the workbench and keeps its traceback.
+The CLI prints ``str(error)`` and exits with the error's code, no traceback:
+
+* 2: bad input (:class:`InputError`, :class:`NotBuiltError`: a file, option or value to fix);
+* 1: a solve or fit that failed (:class:`SolverError`): the input was readable, the numerics
+  did not converge; nothing that looks like a result is written;
+* 0: done (a command may also return 1 for a result it wrote but does not call good, e.g. an
+  inadmissible Magic Formula fit, and says so).
+
+Anything else that escapes is a bug in the workbench and keeps its traceback (the CLI maps the
+operating system's file errors to one line and code 2 as a last resort).
 """
 
 from __future__ import annotations
@@ -42,3 +50,5 @@ class NotBuiltError(WorkbenchError):
 
 class SolverError(WorkbenchError):
     """A solve that did not converge: says at which step, load and residual. No result is written."""
+
+    exit_code = 1

@@ -75,10 +75,32 @@ _ALIASES = {"lbs": "lb", "psig": "psi", "inches": "in", "sec.": "s", "newton": "
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
+def _caseless() -> dict[str, str]:
+    """Lower-case spelling -> the table's, for every unit whose lower case is its own (``psi``
+    for ``PSI``, ``kPa`` for ``KPA``); a lower case two units share (none today) is left out,
+    so the exact spelling is needed for those."""
+    names = list(UNITS) + list(_TEMPERATURE) + list(_ALIASES)
+    seen: dict[str, set[str]] = {}
+    for n in names:
+        seen.setdefault(n.lower(), set()).add(_ALIASES.get(n, n))
+    return {k: next(iter(v)) for k, v in seen.items() if len(v) == 1}
+
+
 def canonical_unit(unit: str) -> str:
-    """The table's spelling of ``unit`` (strips parentheses and brackets, resolves aliases)."""
+    """The table's spelling of ``unit`` (strips parentheses and brackets, resolves aliases);
+    case is ignored where it is not needed to tell units apart (``10 PSI``, ``5 MM``)."""
     u = unit.strip().strip("()[]").strip()
-    return _ALIASES.get(u, _ALIASES.get(u.lower(), u))
+    if u in _ALIASES:
+        return _ALIASES[u]
+    if u in UNITS or u in _TEMPERATURE or u in _OTHER_UNITS:
+        return u
+    return _CASELESS.get(u.lower(), u)
+
+
+_CASELESS = _caseless()
+#: real units whose spelling differs from one of ours only in case: never read as ours
+#: (millipascal is not megapascal); they are unknown to the workbench
+_OTHER_UNITS = frozenset({"mPa", "Mm", "Ms", "mN"})
 
 
 def dimension_of(unit: str) -> str:
@@ -139,6 +161,19 @@ def parse_quantity(text: str | float | int, dimension: str, default_unit: str | 
                              f"'{_example(dimension)}'")
         unit = default_unit
     return float(to_si(number, unit, dimension))
+
+
+def parse_positive(text: str | float | int, dimension: str, what: str,
+                   default_unit: str | None = None) -> float:
+    """:func:`parse_quantity` of a quantity that is physically positive (a density, pressure,
+    radius, load, length per pixel); ``what`` names it in the error (``--fnomin``)."""
+    try:
+        value = parse_quantity(text, dimension, default_unit)
+    except InputError as exc:
+        raise InputError(f"{what}: {exc.message}") from None
+    if not (value > 0 and math.isfinite(value)):
+        raise InputError(f"{what} must be a positive {dimension}, got '{text}'")
+    return value
 
 
 def parse_quantity_list(text: str, dimension: str, default_unit: str | None = None) -> list[float]:
