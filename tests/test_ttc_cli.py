@@ -41,8 +41,8 @@ def test_inspect(files, capsys):
 
 def test_curves_json_shape_cornering(files, capsys):
     gen, corner, _, _ = files
-    r = _json(capsys, ["ttc", "curves", str(corner), "--pressure", "10psi", "--load", "150lbf",
-                       "--ia", "0", "--json"])
+    r = _json(capsys, ["ttc", "curves", str(corner), "--pressure", "10psi", "--fz", "150lbf",
+                       "--ia", "0 deg", "--json"])
     assert list(r) == ["curves"]
     assert [c["direction"] for c in r["curves"]] == ["up", "down", "mean"]
     keys = ["pressure_Pa", "load_N", "ia_deg", "direction", "slip_angle_deg", "fy_N",
@@ -63,7 +63,7 @@ def test_curves_json_shape_cornering(files, capsys):
 
 def test_curves_json_shape_drive_brake(files, capsys):
     _, _, drive, _ = files
-    r = _json(capsys, ["ttc", "curves", str(drive), "--load", "200 lbf", "--json"])
+    r = _json(capsys, ["ttc", "curves", str(drive), "--fz", "200 lbf", "--json"])
     keys = ["pressure_Pa", "load_N", "ia_deg", "direction", "slip_ratio", "fx_N",
             "longitudinal_stiffness_N", "peak_mu"]
     assert len(r["curves"]) == 3
@@ -120,9 +120,9 @@ def test_errors_are_one_line_exit_2(files, capsys, tmp_path):
     assert main(["ttc", "inspect", str(bad), "--json"]) == 2
     err = capsys.readouterr()
     assert err.out == "" and err.err.count("\n") == 1 and f"{bad}:4" in err.err
-    assert main(["ttc", "curves", str(corner), "--load", "300 lbf"]) == 2
+    assert main(["ttc", "curves", str(corner), "--fz", "300 lbf"]) == 2
     assert "no condition matches" in capsys.readouterr().err
-    assert main(["ttc", "curves", str(corner), "--load", "300"]) == 2
+    assert main(["ttc", "curves", str(corner), "--fz", "300"]) == 2
     assert "has no unit" in capsys.readouterr().err
 
 

@@ -1,8 +1,8 @@
 """``workbench ttc inspect|curves|fit|compare|plot``: flat-track (TTC/Calspan) run files.
 
     workbench ttc inspect RUN.dat --json
-    workbench ttc curves RUN.dat --pressure 10psi --load 150lbf --ia 0 --json
-    workbench ttc fit RUN1.dat RUN2.mat --tir OUT.tir --json
+    workbench ttc curves RUN.dat --pressure 10psi --fz 150lbf --ia "0 deg" --json
+    workbench ttc fit RUN1.dat RUN2.mat [--tir OUT.tir] --json
     workbench ttc compare A.dat B.dat --json
     workbench ttc plot RUN.dat --out DIR [--tir FIT.tir] --json
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..units import parse_quantity
+from ..units import parse_positive, parse_quantity
 from . import add_json_flag, emit, table
 
 FILE_AXES_HELP = "tire axes of the file: sae (Calspan, default) or iso-w; results are SAE J670"
@@ -23,7 +23,7 @@ FILE_AXES_HELP = "tire axes of the file: sae (Calspan, default) or iso-w; result
 def _run_options(a) -> None:
     """Options every subcommand that reads runs shares."""
     a.add_argument("--file-axes", choices=("sae", "iso-w"), default="sae", help=FILE_AXES_HELP)
-    a.add_argument("--warmup", help="drop everything before this time, e.g. '120 s' "
+    a.add_argument("--warmup", help="drop everything before this time, with unit, e.g. '120 s' "
                    "(default: everything before the first steady condition)")
     a.add_argument("--test", choices=("cornering", "drive-brake"),
                    help="kind of run (default: detected from what is swept)")
@@ -40,16 +40,20 @@ def register(sub) -> None:
     a = s.add_parser("curves", help="force-slip curves per condition (SAE J670)")
     _file_args(a)
     _filter_args(a)
-    a.add_argument("--direction", choices=("up", "down", "mean", "all"), default="all")
-    a.add_argument("--bin-width", type=float, help="bin width on the slip axis (deg or slip ratio)")
+    a.add_argument("--direction", choices=("up", "down", "mean", "all"), default="all",
+                   help="sweep direction of the curves: up, down, their mean, or all three "
+                        "(default all)")
+    a.add_argument("--bin-width", help="bin width on the slip axis: an angle for cornering "
+                   "runs, e.g. '0.5 deg', a slip ratio for drive/brake runs, e.g. 0.01")
     a.add_argument("--slip", choices=("sr_loaded", "sx_sae"), default="sr_loaded",
                    help="slip ratio of drive/brake curves (default SR, the machine's)")
     a.set_defaults(func=_curves)
 
     a = s.add_parser("fit", help="fit the Magic Formula to the direction-averaged curves")
-    a.add_argument("files", nargs="+", metavar="FILE")
+    a.add_argument("files", nargs="+", metavar="FILE", help="TTC run files (.dat or .mat)")
     _run_options(a)
-    a.add_argument("--tir", required=True, help="write the fitted parameters to this .tir file")
+    a.add_argument("--tir", help="write the fitted parameters to this .tir file (default: show "
+                   "the fit, write nothing)")
     a.add_argument("--fittyp", type=int, choices=(61, 52), help="61 (MF 6.1, default) or 52")
     a.add_argument("--start", help="start from this .tir (its FITTYP, FNOMIN, NOMPRES, "
                    "UNLOADED_RADIUS and coefficients)")
@@ -61,8 +65,8 @@ def register(sub) -> None:
     a.set_defaults(func=_fit)
 
     a = s.add_parser("compare", help="table 6.4 metrics of FILE against REFERENCE, per condition")
-    a.add_argument("file", metavar="FILE")
-    a.add_argument("reference", metavar="REFERENCE")
+    a.add_argument("file", metavar="FILE", help="TTC run file compared (.dat or .mat)")
+    a.add_argument("reference", metavar="REFERENCE", help="TTC run file it is compared with")
     _run_options(a)
     a.add_argument("--direction", choices=("up", "down", "mean", "study"), default="study",
                    help="curve compared (default: the study's single curve)")
@@ -84,17 +88,17 @@ def _file_args(a) -> None:
 
 def _filter_args(a) -> None:
     a.add_argument("--pressure", help="only this pressure, e.g. '10 psi'")
-    a.add_argument("--load", help="only this load, e.g. '150 lbf'")
-    a.add_argument("--ia", help="only this inclination angle (deg if no unit)")
+    a.add_argument("--fz", help="only this normal load FZ (a magnitude), e.g. '150 lbf'")
+    a.add_argument("--ia", help="only this inclination angle, with unit, e.g. '0 deg'")
     a.add_argument("--sa", default=None,
-                   help="drive/brake runs: only this slip angle (deg if no unit; default 0, the "
-                        "study's pure longitudinal slip)")
+                   help="drive/brake runs: only this slip angle, with unit, e.g. '2 deg' "
+                        "(default 0 deg, the study's pure longitudinal slip)")
 
 
 def _segment_kw(args) -> dict:
     kw = {"test": args.test}
     if args.warmup:
-        kw["warmup_s"] = parse_quantity(args.warmup, "time", default_unit="s")
+        kw["warmup_s"] = _option(args.warmup, "time", "--warmup")
     return kw
 
 
@@ -139,15 +143,14 @@ def _selected(args, seg):
     tol = Tolerances()
     want = {}
     if args.pressure:
-        want["pressure_Pa"] = (parse_quantity(args.pressure, "pressure"), tol.pressure_Pa)
-    if args.load:
-        want["load_N"] = (parse_quantity(args.load, "force"), tol.load_N)
+        want["pressure_Pa"] = (parse_positive(args.pressure, "pressure", "--pressure"), tol.pressure_Pa)
+    if args.fz:
+        want["load_N"] = (parse_positive(args.fz, "force", "--fz"), tol.load_N)
     if args.ia is not None:
-        want["ia_deg"] = (np.degrees(parse_quantity(args.ia, "angle", default_unit="deg")), tol.ia_deg)
+        want["ia_deg"] = (np.degrees(_option(args.ia, "angle", "--ia")), tol.ia_deg)
     if seg.test == "drive-brake":
-        sa = "0" if args.sa is None else args.sa
-        want["slip_angle_deg"] = (np.degrees(parse_quantity(sa, "angle", default_unit="deg")),
-                                  tol.slip_angle_deg)
+        sa = "0 deg" if args.sa is None else args.sa
+        want["slip_angle_deg"] = (np.degrees(_option(sa, "angle", "--sa")), tol.slip_angle_deg)
     chosen = [c for c in seg.conditions
               if all(abs(getattr(c, k) - v) <= t for k, (v, t) in want.items())]
     if not chosen:
@@ -155,6 +158,14 @@ def _selected(args, seg):
                          f"(found: {', '.join(f'P={c.pressure_Pa:.0f} Pa Fz={c.load_N:.0f} N IA={c.ia_deg:.1f}' for c in seg.conditions)})",
                          path=args.file)
     return chosen
+
+
+def _option(text: str, dimension: str, flag: str) -> float:
+    """A quantity option in SI; the error names the flag."""
+    try:
+        return parse_quantity(text, dimension)
+    except InputError as exc:
+        raise InputError(f"{flag}: {exc.message}") from None
 
 
 def curve_json(curve) -> dict:
@@ -182,9 +193,14 @@ def _curves(args) -> int:
     run, seg = _read(args.file, args)
     dirs = ("up", "down", "mean") if args.direction == "all" else (args.direction,)
     slip = args.slip if seg.test == "drive-brake" else None
+    bin_width = None
+    if args.bin_width is not None:
+        bin_width = (np.degrees(parse_positive(args.bin_width, "angle", "--bin-width"))
+                     if seg.test == "cornering" else
+                     parse_positive(args.bin_width, "dimensionless", "--bin-width", "1"))
     curves = []
     for c in _selected(args, seg):
-        got = condition_curves(run, seg, c, slip=slip, bin_width=args.bin_width)
+        got = condition_curves(run, seg, c, slip=slip, bin_width=bin_width)
         curves += [curve_json(got[d]) for d in dirs if d in got]
     result = {"curves": curves}
 
@@ -214,11 +230,11 @@ def _fit(args) -> int:
                              path=args.start)
         kw.update(start=start, unloaded_radius_m=start.unloaded_radius_m)
     if args.unloaded_radius:
-        kw["unloaded_radius_m"] = parse_quantity(args.unloaded_radius, "length")
+        kw["unloaded_radius_m"] = parse_positive(args.unloaded_radius, "length", "--unloaded-radius")
     if args.fnomin:
-        kw["fnomin_N"] = parse_quantity(args.fnomin, "force")
+        kw["fnomin_N"] = parse_positive(args.fnomin, "force", "--fnomin")
     if args.nompres:
-        kw["nompres_Pa"] = parse_quantity(args.nompres, "pressure")
+        kw["nompres_Pa"] = parse_positive(args.nompres, "pressure", "--nompres")
     ft = analyse_files(args.files, file_axes=args.file_axes, segment_kw=_segment_kw(args),
                        fittyp=args.fittyp or 61, progress=True, **kw)
     fit = ft.fit
@@ -226,8 +242,9 @@ def _fit(args) -> int:
     bad = violations(fit.constraints)
     if bad:
         comments += ("NOT PHYSICALLY ADMISSIBLE: " + ", ".join(f"{k} = {v:.3g}" for k, v in bad.items()),)
-    write_tir(fit.parameters, args.tir, comments)
-    result = {"tir": str(args.tir), "fittyp": fit.parameters.fittyp,
+    if args.tir:
+        write_tir(fit.parameters, args.tir, comments)
+    result = {"tir": str(args.tir) if args.tir else None, "fittyp": fit.parameters.fittyp,
               "synthetic": fit.parameters.provenance.synthetic, "admissible": fit.admissible,
               "unloaded_radius_m": ft.unloaded_radius_m,
               "vertical_stiffness_N_per_m": ft.vertical_stiffness_N_per_m,
@@ -243,10 +260,10 @@ def _fit(args) -> int:
                 + f"\nadmissible: {'yes' if r['admissible'] else 'NO: ' + ', '.join(bad)}"
                 + f"\nUNLOADED_RADIUS {r['unloaded_radius_m']:.5g} m, VERTICAL_STIFFNESS "
                 + f"{r['vertical_stiffness_N_per_m']:.5g} N/m (NaN: not measured)"
-                + f"\nwrote {r['tir']}")
+                + (f"\nwrote {r['tir']}" if r["tir"] else "\nno .tir written (give --tir FILE)"))
 
     emit(args, result, text)
-    return 0 if fit.admissible else 1   # written and labelled, but not called good
+    return 0 if fit.admissible else 1   # shown (and written) with its label, not called good
 
 
 def _compare(args) -> int:
