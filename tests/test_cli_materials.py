@@ -19,7 +19,7 @@ def run(capsys, *argv):
 def test_fit_json_shape_and_card(capsys, tmp_path):
     card = tmp_path / "ogden.toml"
     code, out, err = run(capsys, "materials", "fit", "--uniaxial", str(TRELOAR_FILES["uniaxial"]),
-                         "--planar", str(TRELOAR_FILES["planar"]), "--biaxial", str(TRELOAR_FILES["equibiaxial"]),
+                         "--planar", str(TRELOAR_FILES["planar"]), "--equibiaxial", str(TRELOAR_FILES["equibiaxial"]),
                          "--model", "ogden3", "--json", "--out", str(card), "--starts", "4")
     assert code == 0, err
     s = json.loads(out)

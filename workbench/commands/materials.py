@@ -5,10 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
-from ..units import parse_quantity
+from ..units import parse_positive
 from . import add_json_flag, emit, table
 
-MODE_FLAGS = (("uniaxial", "uniaxial"), ("planar", "planar"), ("biaxial", "equibiaxial"))
+#: data flags, named as the modes they carry (the JSON and the fit say the same names)
+MODE_FLAGS = (("uniaxial", "uniaxial"), ("planar", "planar"), ("equibiaxial", "equibiaxial"))
 
 
 def register(sub) -> None:
@@ -25,18 +26,20 @@ def register(sub) -> None:
     f.add_argument("--check-range", default=None,
                    help="stretch range where Drucker stability must hold (default: fitted range, "
                         "at least 0.5:2.0)")
-    f.add_argument("--starts", type=int, default=None, help="number of starting points")
+    f.add_argument("--starts", type=_positive_int, default=None, help="number of starting points")
     f.add_argument("--out", default=None, help="write a material card (TOML) for the FE layer")
     f.add_argument("--name", default="rubber", help="material name in the card")
-    f.add_argument("--density", default="1122 kg/m^3", help="density for the card")
-    f.add_argument("--bulk-to-shear", type=float, default=1000.0, help="K0/G0 for the card (>= 100)")
+    f.add_argument("--density", default="1122 kg/m^3", help="density for the card, with unit "
+                   "(default 1122 kg/m^3)")
+    f.add_argument("--bulk-to-shear", type=float, default=1000.0,
+                   help="K0/G0 for the card, >= 100 (default 1000)")
     add_json_flag(f)
     f.set_defaults(func=_fit)
 
     r = s.add_parser("prony", help="fit a Prony series to relaxation or DMA data")
     r.add_argument("file", help="CSV: time_s,relaxation_ratio or frequency_Hz,storage_modulus_MPa,"
                    "loss_modulus_MPa")
-    r.add_argument("--terms", type=int, default=3)
+    r.add_argument("--terms", type=_positive_int, default=3, help="Prony terms (default 3)")
     r.add_argument("--out", default=None, help="write the series in table 7.1 form (CSV)")
     add_json_flag(r)
     r.set_defaults(func=_prony)
@@ -46,8 +49,9 @@ def register(sub) -> None:
     q.add_argument("--model", action="append", default=None,
                    help="model(s) to fit and overlay (repeatable; default neo_hookean, "
                         "mooney_rivlin, yeoh)")
-    q.add_argument("--error", choices=("relative", "absolute"), default="relative")
-    q.add_argument("--range", default=None)
+    q.add_argument("--error", choices=("relative", "absolute"), default="relative",
+                   help="relative (eq. 4.28, default) or absolute least squares")
+    q.add_argument("--range", default=None, help="stretch range of the data used, e.g. 1.0:1.7")
     q.add_argument("--out", default="materials_plots", help="output folder for the PNG files")
     add_json_flag(q)
     q.set_defaults(func=_plot)
@@ -58,6 +62,18 @@ def _data_args(p) -> None:
         p.add_argument(f"--{flag}", action="append", default=[], metavar="FILE",
                        help=f"{mode} data: a file, a dataset folder or a dataset id (repeatable)")
     p.add_argument("--lab-data", default=None, help="lab-data folder (default ./lab_data)")
+
+
+def _positive_int(text: str) -> int:
+    import argparse
+
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got '{text}'")
+    return n
 
 
 def parse_range(text: str | None, what: str = "--range") -> tuple[float, float] | None:
@@ -80,7 +96,7 @@ def _curves(args):
         for spec in getattr(args, flag):
             curves += stable_curves(spec, mode=mode, lab_data=args.lab_data)
     if not curves:
-        raise InputError("no data: give --uniaxial FILE (and optionally --planar, --biaxial)")
+        raise InputError("no data: give --uniaxial FILE (and optionally --planar, --equibiaxial)")
     return curves
 
 
@@ -88,6 +104,10 @@ def _fit(args) -> int:
     from ..materials.card import MaterialCard, write_card
     from ..materials.fit import fit_hyperelastic
 
+    density = parse_positive(args.density, "density", "--density")
+    if not args.bulk_to_shear >= 100:   # checked before the fit: the card would refuse it after
+        raise InputError(f"--bulk-to-shear must be >= 100 (nearly incompressible rubber), got "
+                         f"{args.bulk_to_shear:g}")
     fit = fit_hyperelastic(args.model, _curves(args), error=args.error,
                            stretch_range=parse_range(args.range),
                            check_range=parse_range(args.check_range, "--check-range"),
@@ -99,7 +119,7 @@ def _fit(args) -> int:
             summary["card_refused"] = "fit is Drucker-unstable in its check range; no card written"
         else:
             card = MaterialCard(name=args.name, model=fit.model, parameters=fit.values,
-                                density_kg_per_m3=parse_quantity(args.density, "density"),
+                                density_kg_per_m3=density,
                                 bulk_to_shear=args.bulk_to_shear, provenance=fit.provenance)
             summary["card"] = str(write_card(card, args.out))
 
