@@ -28,7 +28,7 @@ def test_synth_run_plot(pair, tmp_path, capsys):
     assert "synthetic = true" in (pair / "dataset.toml").read_text()
     out = tmp_path / "FIELDS.csv"
     r = _json(capsys, ["dic", "run", str(pair / "ref.png"), str(pair / "def.png"), "--out",
-                       str(out), "--scale", "0.05", "--strain-window", "11"])
+                       str(out), "--scale", "0.05 mm", "--strain-window", "11"])
     assert r["synthetic"] is True and r["scale_m_per_px"] == pytest.approx(5e-5)
     assert r["points"] - r["failed"] > 250
     truth = 0.01 + 0.5 * 0.01 ** 2
@@ -111,7 +111,7 @@ def test_compare_with_fe_field_json(tmp_path, capsys):
     fe = FESurfaceField(x_m=x, y_m=y, values={"exx": 0.05 + 2.0 * x, "eyy": -0.02 + 0 * x})
     (tmp_path / "fe.json").write_text(fe.to_json())
     r = _json(capsys, ["dic", "compare", str(tmp_path / "FIELDS.csv"), str(tmp_path / "fe.json"),
-                       "--scale", "0.04", "--origin-mm", "20,4.8", "--plot",
+                       "--scale", "0.04 mm", "--origin-mm", "20,4.8", "--plot",
                        str(tmp_path / "cmp.png")])
     assert [s["x_m"] for s in r["sensors"]] == [-0.015, 0.0, 0.015]
     for s_ in r["sensors"]:
@@ -120,7 +120,7 @@ def test_compare_with_fe_field_json(tmp_path, capsys):
     assert (tmp_path / "cmp.png").is_file()
     (tmp_path / "bad.json").write_text('{"x": 1}')
     assert main(["dic", "compare", str(tmp_path / "FIELDS.csv"), str(tmp_path / "bad.json"),
-                 "--scale", "0.04", "--origin-mm", "0,0"]) == 2
+                 "--scale", "0.04 mm", "--origin-mm", "0,0"]) == 2
     assert "not an FE surface field" in capsys.readouterr().err
     assert main(["dic", "compare", str(tmp_path / "FIELDS.csv"), str(tmp_path / "fe.json"),
                  "--origin-mm", "0,0"]) == 2

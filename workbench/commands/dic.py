@@ -38,7 +38,8 @@ def register(sub) -> None:
     a.add_argument("--quantity", default="exx", help="u, v, exx, eyy, exy, e1, e2, corr")
     a.add_argument("--image", help="reference image underlay")
     a.add_argument("--mm", action="store_true", help="axes and displacements in mm")
-    a.add_argument("--scale", type=float, help="mm per pixel, when the file has no _mm columns")
+    a.add_argument("--scale", help="length per pixel, with unit, e.g. '0.05 mm', when the file "
+                   "has no _mm columns")
     a.add_argument("--out", required=True, help="PNG to write")
     add_json_flag(a)
     a.set_defaults(func=_plot)
@@ -52,7 +53,8 @@ def register(sub) -> None:
     a.add_argument("--rotation-deg", type=float, default=0.0, help="FE x axis from image x")
     a.add_argument("--no-flip-y", action="store_true",
                    help="FE y points down like the image's (default: FE y up)")
-    a.add_argument("--scale", type=float, help="mm per pixel, when the file has no _mm columns")
+    a.add_argument("--scale", help="length per pixel, with unit, e.g. '0.05 mm', when the file "
+                   "has no _mm columns")
     a.add_argument("--quantity", default="exx", help="sensor quantity: exx, eyy or exy")
     a.add_argument("--sensors", default="-15,0;0,0;15,0",
                    help="sensor points X,Y in mm (FE frame), ';'-separated (default table 4.3)")
@@ -90,7 +92,8 @@ def _correlation_options(a) -> None:
                    help="seed position in px (repeatable; default the ROI centre)")
     a.add_argument("--min-corr", type=float, default=0.9,
                    help="ZNCC below which a point fails (default 0.9)")
-    a.add_argument("--scale", type=float, help="mm per pixel: adds x_mm, y_mm, u_mm, v_mm")
+    a.add_argument("--scale", help="length per pixel, with unit, e.g. '0.05 mm': adds x_mm, y_mm, "
+                   "u_mm, v_mm")
     a.add_argument("--known-length", metavar="LENGTH,PIXELS",
                    help="scale from a length seen in the image, e.g. '25 mm,812.5'")
 
@@ -114,7 +117,7 @@ def _settings(args):
 
 def _scale_m(args) -> float | None:
     from ..dic.analysis import scale_from_length
-    from ..units import parse_quantity, to_si
+    from ..units import parse_positive, parse_quantity
 
     known = getattr(args, "known_length", None)
     if known is not None:
@@ -128,9 +131,7 @@ def _scale_m(args) -> float | None:
                              "'25 mm,812.5'") from None
     if args.scale is None:
         return None
-    if not args.scale > 0:
-        raise InputError(f"--scale must be a positive number of mm per pixel, got {args.scale}")
-    return float(to_si(args.scale, "mm", "length"))
+    return parse_positive(args.scale, "length", "--scale (length per pixel)")
 
 
 def _common(args, shape, paths):
@@ -251,7 +252,7 @@ def _plot(args) -> int:
     field = _read_fields(args)
     if args.mm and field.x_m is None:
         raise InputError("--mm needs a scale: the file has no _mm columns; give --scale "
-                         "MM_PER_PX", path=args.fields)
+                         "LENGTH_PER_PX (e.g. '0.05 mm')", path=args.fields)
     image = read_image(args.image) if args.image else None
     out = plot_field(field, args.quantity, args.out, image=image, in_mm=args.mm)
     return emit(args, {"out": str(out), "quantity": args.quantity, "points": field.size,
@@ -304,12 +305,13 @@ def _read_fe(path: Path):
 
     from ..dic.compare import FESurfaceField
 
+    from ..io.text import read_text
+
+    text = read_text(path, "JSON file", "FE field file not found")
     try:
-        data = json.loads(path.read_text())
+        data = json.loads(text)
         return FESurfaceField.from_dict(data)
-    except FileNotFoundError:
-        raise InputError("FE field file not found", path=path) from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+    except json.JSONDecodeError as exc:
         raise InputError(f"not JSON ({exc})", path=path) from None
     except (TypeError, KeyError, AttributeError, ValueError):
         raise InputError("not an FE surface field (expected keys x_m, y_m, values)",

@@ -88,8 +88,8 @@ class DICField(Record):
     def metres(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(x_m, y_m, u_m, v_m); a one-line error when the field has no scale."""
         if self.x_m is None:
-            raise InputError("DIC field has no physical scale: give --scale MM_PER_PX "
-                             "(mm per pixel, from a known length or the camera metadata)")
+            raise InputError("DIC field has no physical scale: give --scale LENGTH_PER_PX "
+                             "(e.g. '0.05 mm', from a known length or the camera metadata)")
         return self.x_m, self.y_m, self.u_m, self.v_m
 
 
