@@ -75,14 +75,14 @@ def test_synthetic_raw_frame_is_read_by_the_tensile_reader(tmp_path):
     assert test.force_N[-1] == pytest.approx(20.0, abs=0.1)
 
 
-def test_unbuilt_formulation_raises_not_built():
-    from workbench.errors import NotBuiltError
-    from workbench.fe.model import yeoh_coefficients
+def test_card_outside_the_fe_family_is_refused():
+    from workbench.errors import InputError
+    from workbench.fe.model import rubber_coefficients
     from workbench.materials.card import MaterialCard
 
-    card = MaterialCard(name="mr", model="mooney_rivlin", parameters={"C10": 0.5e6, "C01": 0.09e6})
-    with pytest.raises(NotBuiltError):
-        yeoh_coefficients(card)
+    card = MaterialCard(name="ab", model="arruda_boyce", parameters={"mu": 0.4e6, "lambda_m": 4.0})
+    with pytest.raises(InputError, match="not usable by the FE"):
+        rubber_coefficients(card)
 
 
 def test_cli_simulate_json_shape(capsys, tmp_path):

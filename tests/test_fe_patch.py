@@ -50,6 +50,44 @@ def test_yeoh_mixed_up_uniaxial_matches_closed_form(engine):
     assert path.solve_log().n_iterations <= 15
 
 
+POLYNOMIAL_CARDS = {
+    "neo_hookean": dict(C10=0.6e6),
+    "mooney_rivlin": dict(C10=0.5e6, C01=0.09e6),
+    "yeoh": YEOH,
+    "polynomial2": dict(C10=0.4e6, C01=0.08e6, C20=0.05e6, C11=-0.02e6, C02=0.01e6),
+}
+
+
+def _homogeneous(card, mode, stretch=1.4):
+    """One homogeneous mode on a single cell: uniaxial (y, z free), planar (y held), equibiaxial
+    (x and y pulled alike); nominal stress on the x face."""
+    mesh = _block(nx=1)
+    model = FEModel(Body(mesh, {"rubber": card}))
+    pull = (stretch - 1) * L
+    bcs = [Dirichlet(mesh.nodes("xmin"), 0), Dirichlet(mesh.nodes("ymin"), 1),
+           Dirichlet(mesh.nodes("zmin"), 2), Dirichlet(mesh.nodes("xmax"), 0, pull)]
+    if mode == "planar":
+        bcs.append(Dirichlet(mesh.nodes("ymax"), 1))
+    if mode == "equibiaxial":
+        bcs.append(Dirichlet(mesh.nodes("ymax"), 1, pull))
+    path = LoadPath(model, bcs, volume_m3=L**3, n_u=model.n_u)
+    for lam in np.linspace(0.2, 1, 5):
+        path.advance(lam)
+    return path.residual_now()[model.dof(mesh.nodes("xmax"), 0)].sum() / L**2
+
+
+@pytest.mark.parametrize("mode", ("uniaxial", "planar", "equibiaxial"))
+@pytest.mark.parametrize("name", sorted(POLYNOMIAL_CARDS))
+def test_polynomial_family_homogeneous_modes_match_the_fit_definition(name, mode):
+    """The kernel's law and the fit's (workbench.materials.hyperelastic) are one definition: the
+    homogeneous uniaxial / planar / equibiaxial nominal stress of every FE-usable rubber model
+    equals the fit's closed form (K/G = 1e4: the compressibility costs < 0.1 %)."""
+    params = POLYNOMIAL_CARDS[name]
+    card = MaterialCard(name=name, model=name, parameters=params, bulk_to_shear=1e4)
+    exact = get_model(name).nominal_stress(mode, 1.4, **params)
+    assert _homogeneous(card, mode) == pytest.approx(exact, rel=1e-3)
+
+
 def test_svk_uniaxial_matches_closed_form():
     E, nu = 15e6, 0.3
     card = MaterialCard(name="filler", model="linear_elastic", parameters={"E": E, "nu": nu})

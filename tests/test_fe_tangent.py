@@ -12,6 +12,9 @@ from workbench.materials.card import MaterialCard
 
 YEOH = MaterialCard(name="tread", model="yeoh",
                     parameters=dict(C10=0.566e6, C20=-0.422e6, C30=0.229e6))
+MOONEY = MaterialCard(name="mr", model="mooney_rivlin", parameters=dict(C10=0.5e6, C01=0.09e6))
+POLY2 = MaterialCard(name="poly", model="polynomial2",
+                     parameters=dict(C10=0.4e6, C01=0.08e6, C20=0.05e6, C11=-0.02e6, C02=0.01e6))
 SVK = MaterialCard(name="filler", model="linear_elastic", parameters={"E": 15e6, "nu": 0.45})
 CORD = MaterialCard(name="cord", model="rebar",
                     parameters={"E": 3.415e9, "area_m2": 0.2826e-6, "spacing_m": 0.838e-3})
@@ -49,7 +52,25 @@ def test_yeoh_only_tangent_matches_fd(engine):
     assert _fd_error(model, seed=3) < 1e-6
 
 
-@pytest.mark.parametrize("matrix", [YEOH, SVK])
+@pytest.mark.parametrize("card", [MOONEY, POLY2], ids=["mooney_rivlin", "polynomial2"])
+def test_invariant_i2_laws_tangent_matches_fd(card):
+    """The I2bar part of the kernel's polynomial law (W2, W12, W22 and dG2/dC), larger strains
+    than the other checks so the second derivatives matter."""
+    model = FEModel(Body(_mesh(), {"ply": card, "top": card}))
+    rng = np.random.default_rng(11)
+    x = np.zeros(model.n_dofs)
+    x[: model.n_u] = rng.normal(size=model.n_u) * 3e-4
+    x[model.n_u:] = rng.normal(size=model.n_dofs - model.n_u) * 1e4
+    d = rng.normal(size=model.n_dofs)
+    d[model.n_u:] *= 1e9
+    model.residual(x)
+    K = model.tangent(x)
+    h = 1e-8
+    fd = (model.residual(x + h * d) - model.residual(x - h * d)) / (2 * h)
+    assert np.linalg.norm(fd - K @ d) / np.linalg.norm(fd) < 1e-6
+
+
+@pytest.mark.parametrize("matrix", [YEOH, SVK, MOONEY], ids=["yeoh", "svk", "mooney_rivlin"])
 @pytest.mark.parametrize("tension_only", [False, True])
 def test_kernel_and_sfepy_terms_agree(matrix, tension_only):
     ply = RebarPly("ply", CORD, 0.002, np.array([np.cos(0.5), np.sin(0.5), 0.1]), tension_only)
@@ -87,3 +108,15 @@ def test_solver_failure_names_step_and_load():
                     options=NewtonOptions(max_iterations=2, min_increment=0.25))
     with pytest.raises(SolverError, match=r"step 1, load factor"):
         path.advance(1.0)
+
+
+def test_fe_refuses_cards_outside_the_polynomial_family():
+    """An Ogden card fits the tensile data but has no FE law here: one line, not a traceback."""
+    from workbench.errors import InputError, NotBuiltError
+
+    ogden = MaterialCard(name="og", model="ogden1", parameters={"mu1": 0.8e6, "alpha1": 1.5})
+    with pytest.raises(InputError, match="ogden1 card is not usable by the FE"):
+        FEModel(Body(_mesh(), {"ply": ogden, "top": YEOH}))
+    assert not ogden.fe_usable and YEOH.fe_usable and POLY2.fe_usable
+    with pytest.raises(NotBuiltError, match="sfepy engine has no term"):
+        FEModel(Body(_mesh(), {"ply": POLY2, "top": YEOH}), engine="sfepy")

@@ -12,6 +12,7 @@ PARAMS = {
     "neo_hookean": {"C10": 0.3e6},
     "mooney_rivlin": {"C10": 0.25e6, "C01": 0.05e6},
     "yeoh": HOOSIER_YEOH,
+    "polynomial2": {"C10": 0.25e6, "C01": 0.04e6, "C20": 0.01e6, "C11": -0.005e6, "C02": 0.002e6},
     "arruda_boyce": {"mu": 0.4e6, "lambda_m": 4.0},
     "gent": {"mu": 0.4e6, "Jm": 60.0},
     "ogden1": {"mu1": 0.8e6, "alpha1": 1.5},
@@ -93,3 +94,15 @@ def test_unknown_model_and_mode_are_one_line_errors():
         get_model("yeoh").nominal_stress("torsion", 1.1, **HOOSIER_YEOH)
     with pytest.raises(InputError, match="missing C30"):
         get_model("yeoh").check({"C10": 1, "C20": 2})
+
+
+def test_polynomial2_closed_form():
+    """Generalised polynomial, order 2: T = 2 (lambda - lambda^-2) (W1 + W2 / lambda) (uniaxial)
+    with W1 = C10 + 2 C20 (I1 - 3) + C11 (I2 - 3), W2 = C01 + C11 (I1 - 3) + 2 C02 (I2 - 3)."""
+    p = PARAMS["polynomial2"]
+    lam = np.linspace(1.01, 2.0, 15)
+    x1, x2 = lam**2 + 2 / lam - 3, 2 * lam + lam**-2 - 3
+    W1 = p["C10"] + 2 * p["C20"] * x1 + p["C11"] * x2
+    W2 = p["C01"] + p["C11"] * x1 + 2 * p["C02"] * x2
+    np.testing.assert_allclose(get_model("polynomial").nominal_stress("uniaxial", lam, **p),
+                               2 * (lam - lam**-2) * (W1 + W2 / lam), rtol=1e-12)

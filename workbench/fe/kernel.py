@@ -14,17 +14,23 @@ Trilinear hexahedra (VTK node order), 2 x 2 x 2 Gauss points, reference gradient
 weights w = det(dX/dxi) stored once. At each point F = I + sum_a u_a (x) dN_a/dX, C = F^T F,
 J = det F, E = (C - I) / 2 and the second Piola-Kirchhoff stress is the sum of
 
-* rubber (Yeoh, eq. 4.26, W = sum_i C_i0 (I1bar - 3)^i, in the mixed u-p form with one pressure
-  per cell, Q1-P0):  S = 2 W' G - p J C^-1,  G = dI1bar/dC = J^-2/3 (I - I1/3 C^-1);
+* rubber (the polynomial family of :mod:`workbench.materials.hyperelastic`: neo-Hookean eq.
+  4.20, Mooney-Rivlin eq. 4.23, Yeoh eq. 4.26, the generalised polynomial;
+  W = sum C_ij (I1bar - 3)^i (I2bar - 3)^j, in the mixed u-p form with one pressure per cell,
+  Q1-P0):  S = 2 (W1 G1 + W2 G2) - p J C^-1  with  G1 = dI1bar/dC = J^-2/3 (I - I1/3 C^-1),
+  G2 = dI2bar/dC = J^-4/3 (I1 I - C) - (2/3) I2bar C^-1;
 * St. Venant-Kirchhoff (linear elastic regions): S = lambda tr(E) I + 2 mu E;
 * rebar cords (eq. 4.29's rebar layer, :mod:`workbench.fe.terms`): S = k E_aa a0 (x) a0,
 
-with W' = C10 + 2 C20 (I1bar - 3) + 3 C30 (I1bar - 3)^2 and W'' = 2 C20 + 6 C30 (I1bar - 3).
-Material tangent D = dS/dE at fixed p (4th order, I (x)_s B the symmetrised
+with W1, W2 (W11, W12, W22) the first (second) derivatives of W in I1bar, I2bar. Material
+tangent D = dS/dE = 4 d2W/dC2 at fixed p (4th order, A (x)_s B the symmetrised
 (A_IK B_JL + A_IL B_JK) / 2):
 
-    D_rubber = 4 W'' G (x) G + 4 W' [-(1/3) J^-2/3 (I (x) C^-1 + C^-1 (x) I)
-               + (I1bar / 9) C^-1 (x) C^-1 + (I1bar / 3) C^-1 (x)_s C^-1]
+    D_rubber = 4 [W11 G1 (x) G1 + W12 (G1 (x) G2 + G2 (x) G1) + W22 G2 (x) G2]
+               + 4 W1 [-(1/3) J^-2/3 (I (x) C^-1 + C^-1 (x) I)
+                       + (I1bar / 9) C^-1 (x) C^-1 + (I1bar / 3) C^-1 (x)_s C^-1]
+               + 4 W2 [J^-4/3 (I (x) I - I (x)_s I) - (2/3) (G2 (x) C^-1 + C^-1 (x) G2)
+                       - (4/9) I2bar C^-1 (x) C^-1 + (2/3) I2bar C^-1 (x)_s C^-1]
                - p J (C^-1 (x) C^-1 - 2 C^-1 (x)_s C^-1)
     D_svk = lambda I (x) I + 2 mu I (x)_s I,     D_cord = k omega omega^T (Voigt)
 
@@ -74,12 +80,13 @@ def hex_gauss_gradients():
 
 @dataclasses.dataclass(frozen=True)
 class CellMaterials:
-    """Per-cell parameters in the kernel's arrays (SI). Rubber cells carry Yeoh C10, C20, C30 and
-    1/K and a pressure DOF; the others St. Venant-Kirchhoff lambda, mu. Every cell may host
+    """Per-cell parameters in the kernel's arrays (SI). Rubber cells carry the coefficients C_ij
+    of W = sum C_ij (I1bar - 3)^i (I2bar - 3)^j (neo-Hookean, Mooney-Rivlin, Yeoh, generalised
+    polynomial) and 1/K and a pressure DOF; the others St. Venant-Kirchhoff lambda, mu. Every cell may host
     cords: stiffness k (0: none), unit reference direction a0, tension-only flag."""
 
     rubber: np.ndarray            # (m,) bool
-    yeoh: np.ndarray              # (m, 3) C10, C20, C30 (rubber cells)
+    polynomial_Pa: np.ndarray     # (m, n, n) C_ij (rubber cells)
     inv_bulk_per_Pa: np.ndarray   # (m,) 1 / K (rubber cells)
     lame_Pa: np.ndarray           # (m, 2) lambda, mu (other cells)
     cord_k_Pa: np.ndarray         # (m,)
@@ -91,18 +98,45 @@ class CellMaterials:
 # Each adds its S (3, 3) and, when D is given with tangent=True, its D (3, 3, 3, 3).
 
 @njit(cache=True)
-def yeoh_up_point(C, Ci, J, p, C10, C20, C30, S, D, tangent):
-    """Mixed u-p Yeoh: S = 2 W' G - p J C^-1 and D (module docstring)."""
+def polynomial_up_point(C, Ci, J, p, Cij, S, D, tangent):
+    """Mixed u-p polynomial rubber: S = 2 (W1 G1 + W2 G2) - p J C^-1 and D (module docstring)."""
     J23 = J ** (-2.0 / 3.0)
-    I1bar = J23 * (C[0, 0] + C[1, 1] + C[2, 2])
-    x = I1bar - 3.0
-    W1 = C10 + 2.0 * C20 * x + 3.0 * C30 * x * x
-    W2 = 2.0 * C20 + 6.0 * C30 * x
-    G = np.empty((3, 3))
+    J43 = J23 * J23
+    I1 = C[0, 0] + C[1, 1] + C[2, 2]
+    CC2 = 0.0
     for I in range(3):
         for K in range(3):
-            G[I, K] = (J23 if I == K else 0.0) - I1bar / 3.0 * Ci[I, K]
-            S[I, K] += 2.0 * W1 * G[I, K] - p * J * Ci[I, K]
+            CC2 += C[I, K] * C[I, K]
+    I1bar = J23 * I1
+    I2bar = J43 * 0.5 * (I1 * I1 - CC2)
+    x1, x2 = I1bar - 3.0, I2bar - 3.0
+    n = Cij.shape[0]
+    W1 = W2 = W11 = W12 = W22 = 0.0
+    for i in range(n):
+        for j in range(n):
+            c = Cij[i, j]
+            if c == 0.0:
+                continue
+            if i >= 1:
+                W1 += i * c * x1 ** (i - 1) * x2 ** j
+                if i >= 2:
+                    W11 += i * (i - 1) * c * x1 ** (i - 2) * x2 ** j
+                if j >= 1:
+                    W12 += i * j * c * x1 ** (i - 1) * x2 ** (j - 1)
+            if j >= 1:
+                W2 += j * c * x1 ** i * x2 ** (j - 1)
+                if j >= 2:
+                    W22 += j * (j - 1) * c * x1 ** i * x2 ** (j - 2)
+    second = W2 != 0.0 or W12 != 0.0 or W22 != 0.0      # I2bar terms (Yeoh and neo-Hookean: none)
+    G1 = np.empty((3, 3))
+    G2 = np.zeros((3, 3))
+    for I in range(3):
+        for K in range(3):
+            dIK = 1.0 if I == K else 0.0
+            G1[I, K] = J23 * dIK - I1bar / 3.0 * Ci[I, K]
+            if second:
+                G2[I, K] = J43 * (I1 * dIK - C[I, K]) - 2.0 / 3.0 * I2bar * Ci[I, K]
+            S[I, K] += 2.0 * (W1 * G1[I, K] + W2 * G2[I, K]) - p * J * Ci[I, K]
     if not tangent:
         return
     for I in range(3):
@@ -113,10 +147,19 @@ def yeoh_up_point(C, Ci, J, p, C10, C20, C30, S, D, tangent):
                     dLM = 1.0 if L == M else 0.0
                     CC = Ci[I, K] * Ci[L, M]
                     CsC = 0.5 * (Ci[I, L] * Ci[K, M] + Ci[I, M] * Ci[K, L])
-                    D[I, K, L, M] += (4.0 * W2 * G[I, K] * G[L, M]
-                                      + 4.0 * W1 * (-J23 / 3.0 * (dIK * Ci[L, M] + Ci[I, K] * dLM)
-                                                    + I1bar / 9.0 * CC + I1bar / 3.0 * CsC)
-                                      - p * J * (CC - 2.0 * CsC))
+                    d = (4.0 * W11 * G1[I, K] * G1[L, M]
+                         + 4.0 * W1 * (-J23 / 3.0 * (dIK * Ci[L, M] + Ci[I, K] * dLM)
+                                       + I1bar / 9.0 * CC + I1bar / 3.0 * CsC)
+                         - p * J * (CC - 2.0 * CsC))
+                    if second:
+                        IsI = 0.5 * ((1.0 if I == L else 0.0) * (1.0 if K == M else 0.0)
+                                     + (1.0 if I == M else 0.0) * (1.0 if K == L else 0.0))
+                        d += (4.0 * W12 * (G1[I, K] * G2[L, M] + G2[I, K] * G1[L, M])
+                              + 4.0 * W22 * G2[I, K] * G2[L, M]
+                              + 4.0 * W2 * (J43 * (dIK * dLM - IsI)
+                                            - 2.0 / 3.0 * (G2[I, K] * Ci[L, M] + Ci[I, K] * G2[L, M])
+                                            - 4.0 / 9.0 * I2bar * CC + 2.0 / 3.0 * I2bar * CsC))
+                    D[I, K, L, M] += d
 
 
 @njit(cache=True)
@@ -157,7 +200,7 @@ def cord_point(C, a, k, tension_only, S, D, tangent):
 # ------------------------------------------------------------------------- the cell loop
 
 @njit(parallel=True, cache=True)
-def _cells(x, dofs, pdof, grad, weight, rubber, yeoh, inv_bulk, lame, cord_k, cord_a0,
+def _cells(x, dofs, pdof, grad, weight, rubber, poly, inv_bulk, lame, cord_k, cord_a0,
            tension_only, tangent, r_e, rp_e, K_e, Kup_e, status):
     """Element residuals r_e (m, 24), pressure residuals rp_e (m,) and, with ``tangent``, K_uu
     (m, 24, 24) and K_up (m, 24); status[c] = 1 where det F <= 0."""
@@ -212,7 +255,7 @@ def _cells(x, dofs, pdof, grad, weight, rubber, yeoh, inv_bulk, lame, cord_k, co
                 Ci[1, 2] = (C[0, 2] * C[1, 0] - C[0, 0] * C[1, 2]) / detC
                 Ci[2, 2] = (C[0, 0] * C[1, 1] - C[0, 1] * C[1, 0]) / detC
                 Ci[1, 0], Ci[2, 0], Ci[2, 1] = Ci[0, 1], Ci[0, 2], Ci[1, 2]
-                yeoh_up_point(C, Ci, det, p, yeoh[c, 0], yeoh[c, 1], yeoh[c, 2], S, D, tangent)
+                polynomial_up_point(C, Ci, det, p, poly[c], S, D, tangent)
                 vol_err += w * (det - 1.0)
             else:
                 svk_point(C, lame[c, 0], lame[c, 1], S, D, tangent)
@@ -323,7 +366,7 @@ class HexKernel:
         K_e = np.empty((m, 24, 24) if tangent else (1, 1, 1))
         Kup_e = np.empty((m, 24) if tangent else (1, 1))
         _cells(np.ascontiguousarray(x, float), self.dofs, self.pressure_dof, self.grad,
-               self.weight, mat.rubber, mat.yeoh, mat.inv_bulk_per_Pa, mat.lame_Pa,
+               self.weight, mat.rubber, mat.polynomial_Pa, mat.inv_bulk_per_Pa, mat.lame_Pa,
                mat.cord_k_Pa * cord_scale, mat.cord_a0, mat.cord_tension_only, tangent,
                r_e, rp_e, K_e, Kup_e, status)
         if status.any():

@@ -5,7 +5,8 @@ Users describe a :class:`Body` - a :class:`~workbench.fe.mesh.HexMesh`, a
 :class:`FEModel` with the assembled residual and tangent as functions of the full state vector
 (no equation strings leave the FE layer). Mapping (total Lagrangian, trilinear hexahedra):
 
-* hyperelastic card (Yeoh, neo-Hookean: ``W = sum C_i0 (I1bar - 3)^i``, eq. 4.26) -> mixed u-p
+* hyperelastic card of the polynomial family (neo-Hookean, Mooney-Rivlin, Yeoh, generalised
+  polynomial: ``W = sum C_ij (I1bar - 3)^i (I2bar - 3)^j``, eqs. 4.20, 4.23, 4.26) -> mixed u-p
   with an element-constant pressure p (Q1-P0): S_vol = -p J C^-1 and the constraint
   int q (J - 1) + int q p / K = 0, i.e. U(J) = K/2 (J - 1)^2 with K = bulk_to_shear * G0
   (K/G >= 100; displacement-only trilinear elements lock);
@@ -68,15 +69,30 @@ class Body:
             raise InputError(f"no material for region(s) {', '.join(missing)}")
 
 
-def yeoh_coefficients(card: MaterialCard) -> list[float]:
-    """(K1, K2, K3, m, p, q) of ``dw_tl_he_genyeoh`` for a card of the Yeoh family."""
-    p = card.parameters
-    if card.model == "yeoh":
-        return [p["C10"], p["C20"], p["C30"], 1.0, 2.0, 3.0]
-    if card.model == "neo_hookean":
-        return [p["C10"], 0.0, 0.0, 1.0, 2.0, 3.0]
-    raise NotBuiltError(f"material {card.name}: FE term for model '{card.model}' is not built "
-                        "(Yeoh and neo-Hookean are)")
+def rubber_coefficients(card: MaterialCard) -> np.ndarray:
+    """C_ij (Pa) of W = sum C_ij (I1bar - 3)^i (I2bar - 3)^j for a card of the polynomial family
+    (neo-Hookean, Mooney-Rivlin, Yeoh, polynomial2: :data:`~workbench.materials.hyperelastic.
+    POLYNOMIAL_TERMS`, the fit's own definition); any other hyperelastic card is refused."""
+    from ..materials.hyperelastic import POLYNOMIAL_TERMS, polynomial_coefficients
+
+    C = polynomial_coefficients(card.model, card.parameters)
+    if C is None:
+        raise InputError(f"material {card.name}: a {card.model} card is not usable by the FE "
+                         f"(it takes {', '.join(POLYNOMIAL_TERMS)}; refit with one of them)")
+    return C
+
+
+def genyeoh_coefficients(card: MaterialCard) -> tuple[list[float], float]:
+    """SfePy's terms for a polynomial card: (K1, K2, K3, m, p, q) of ``dw_tl_he_genyeoh`` (the
+    I1bar powers) and kappa = 2 C01 of ``dw_tl_he_mooney_rivlin`` (S = kappa dI2bar/dC); cross
+    and higher I2bar terms have no SfePy term."""
+    C = rubber_coefficients(card)
+    rest = C.copy()
+    rest[1:4, 0] = rest[0, 1] = 0.0
+    if np.any(rest):
+        raise NotBuiltError(f"material {card.name}: the sfepy engine has no term for the "
+                            f"{card.model} card's I1-I2 cross or higher I2 terms (use the kernel)")
+    return [C[1, 0], C[2, 0], C[3, 0], 1.0, 2.0, 3.0], 2.0 * C[0, 1]
 
 
 def ply_arrays(mesh: HexMesh, cells: np.ndarray, plies) -> tuple[np.ndarray, ...]:
@@ -107,17 +123,20 @@ def _cell_materials(body: Body):
     m = mesh.n_cells
     k, a0, flag = ply_arrays(mesh, np.arange(m), body.plies)
     rubber = np.zeros(m, bool)
-    yeoh, inv_bulk, lame = np.zeros((m, 3)), np.zeros(m), np.zeros((m, 2))
+    from ..materials.hyperelastic import POLYNOMIAL_ORDER
+
+    poly = np.zeros((m, POLYNOMIAL_ORDER + 1, POLYNOMIAL_ORDER + 1))
+    inv_bulk, lame = np.zeros(m), np.zeros((m, 2))
     for name in mesh.region_names:
         cells, card = mesh.region_cells(name), body.materials[name]
         if card.is_hyperelastic:
             rubber[cells] = True
-            yeoh[cells] = yeoh_coefficients(card)[:3]
+            poly[cells] = rubber_coefficients(card)
             inv_bulk[cells] = 1.0 / card.bulk_modulus_Pa
         else:
             E, nu = card.parameters["E"], card.parameters["nu"]
             lame[cells] = E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
-    return CellMaterials(rubber=rubber, yeoh=yeoh, inv_bulk_per_Pa=inv_bulk, lame_Pa=lame,
+    return CellMaterials(rubber=rubber, polynomial_Pa=poly, inv_bulk_per_Pa=inv_bulk, lame_Pa=lame,
                          cord_k_Pa=k, cord_a0=a0, cord_tension_only=flag)
 
 
@@ -126,6 +145,7 @@ class FEModel:
 
     ``engine="kernel"`` (default): :class:`~workbench.fe.kernel.HexKernel`, the whole body in
     one compiled pass (fast). ``engine="sfepy"``: SfePy's own terms (``dw_tl_he_genyeoh``,
+    ``dw_tl_he_mooney_rivlin``,
     ``dw_tl_bulk_pressure``, ``dw_tl_volume``, ``dw_integrate``, ``dw_dot``) plus ours on SfePy
     (``dw_tl_he_svk``, ``dw_tl_rebar``): the checked reference, equal to round-off.
     """
@@ -145,6 +165,8 @@ class FEModel:
                     and len(mesh.region_cells(name)):
                 raise InputError(f"region '{name}': a {card.model} card cannot be a matrix "
                                  "material (give it as a ply)")
+            if card.is_hyperelastic:
+                rubber_coefficients(card)
         hyper = [n for n in mesh.region_names if body.materials[n].is_hyperelastic]
         self.pressure_cells = np.sort(np.concatenate(
             [mesh.region_cells(n) for n in hyper])) if hyper else np.zeros(0, int)

@@ -1,7 +1,7 @@
 """The reference engine of :class:`~workbench.fe.model.FEModel`: the body as SfePy terms.
 
-* hyperelastic card (Yeoh, neo-Hookean) -> ``dw_tl_he_genyeoh`` (all three coefficients in one
-  term) in the mixed u-p form with an element-constant pressure (Q1-P0):
+* hyperelastic card -> ``dw_tl_he_genyeoh`` (the I1bar powers of neo-Hookean, Yeoh, in one
+  term; Mooney-Rivlin adds ``dw_tl_he_mooney_rivlin`` for C01) in the mixed u-p form with an element-constant pressure (Q1-P0):
   ``dw_tl_bulk_pressure`` (S_vol = -p J C^-1) and the constraint int q (J - 1) + int q p / K = 0
   (``dw_tl_volume``, ``dw_integrate``, ``dw_dot``);
 * linear elastic card -> ``dw_tl_he_svk`` (ours, :mod:`workbench.fe.terms`);
@@ -30,7 +30,7 @@ class SfepyBody:
         from sfepy.discrete.fem import FEDomain, Field
         from sfepy.terms import Term
 
-        from .model import ply_arrays, yeoh_coefficients
+        from .model import genyeoh_coefficients, ply_arrays
 
         self.cord_scale = 1.0
         mesh = body.mesh
@@ -67,11 +67,15 @@ class SfepyBody:
         for i, names in enumerate(groups.values()):
             card, reg = body.materials[names[0]], union(f"M{i}", names)
             if card.is_hyperelastic:
-                mat = Material(f"m{i}", par=np.array([yeoh_coefficients(card)]),
+                genyeoh, kappa = genyeoh_coefficients(card)
+                mat = Material(f"m{i}", par=np.array([genyeoh]), kappa=kappa,
                                inv_bulk=1.0 / card.bulk_modulus_Pa)
                 balance += [Term.new(f"dw_tl_he_genyeoh(m{i}.par, v, u)", integral, reg,
                                      **{f"m{i}": mat}, v=v, u=u),
                             Term.new("dw_tl_bulk_pressure(v, u, p)", integral, reg, v=v, u=u, p=p)]
+                if kappa:
+                    balance.append(Term.new(f"dw_tl_he_mooney_rivlin(m{i}.kappa, v, u)", integral,
+                                            reg, **{f"m{i}": mat}, v=v, u=u))
                 volume += [Term.new("dw_tl_volume(q, u)", integral, reg, q=q, u=u),
                            Term.new("dw_integrate(q)", integral, reg, q=q) * -1.0,
                            Term.new(f"dw_dot(m{i}.inv_bulk, q, p)", integral, reg,

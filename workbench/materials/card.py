@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import InputError
 from ..tomlfile import read_toml, table, value
 from ..records import Provenance, Record, write_atomic
-from .hyperelastic import get_model
+from .hyperelastic import POLYNOMIAL_TERMS, get_model
 
 LINEAR = {"linear_elastic": ("E", "nu"), "rebar": ("E", "area_m2", "spacing_m")}
 
@@ -76,6 +76,13 @@ class MaterialCard(Record):
     @property
     def is_hyperelastic(self) -> bool:
         return self.model not in LINEAR
+
+    @property
+    def fe_usable(self) -> bool:
+        """Whether the FE has a law for this card: linear elastic, rebar and the polynomial
+        family (neo-Hookean, Mooney-Rivlin, Yeoh, polynomial2); Ogden, Arruda-Boyce and Gent
+        fit tensile data but the FE refuses them."""
+        return not self.is_hyperelastic or self.model in POLYNOMIAL_TERMS
 
     @property
     def shear_modulus_Pa(self) -> float:
@@ -142,7 +149,9 @@ def card_toml(card: MaterialCard) -> str:
 
     data = {"material": {"name": card.name, "model": card.model,
                          "density_kg_per_m3": card.density_kg_per_m3,
-                         "bulk_to_shear": card.bulk_to_shear},
+                         "bulk_to_shear": card.bulk_to_shear,
+                         # informative only (read_card derives it from the model)
+                         "fe_usable": card.fe_usable},
             "parameters": dict(card.parameters)}
     if card.prony_g:
         data["viscoelastic"] = {"g": list(card.prony_g), "tau_s": list(card.prony_tau_s)}

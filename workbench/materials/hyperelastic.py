@@ -17,7 +17,9 @@ direction is T_1 = (tau_1 - tau_3) / lambda_1 (eq. 4.15). The homogeneous modes 
 (eqs. 4.22, 4.24, 4.27 for uniaxial), with I1 = sum lambda_i^2 (eq. 4.5), I2 = sum lambda_i^-2
 (eq. 4.6, valid for J = 1), W1 = dW/dI1, W2 = dW/dI2.
 
-Models: neo-Hookean (eq. 4.20), Mooney-Rivlin (eq. 4.23), Yeoh (eq. 4.26), Ogden N = 1..3
+Models: neo-Hookean (eq. 4.20), Mooney-Rivlin (eq. 4.23), Yeoh (eq. 4.26), the generalised
+polynomial of order 2 (``polynomial2``: C10, C01, C20, C11, C02; initial shear modulus
+2 (C10 + C01) like Mooney-Rivlin), Ogden N = 1..3
 (Ogden 1972: W = sum mu_p/alpha_p (lambda1^alpha_p + lambda2^alpha_p + lambda3^alpha_p - 3),
 initial shear modulus sum mu_p alpha_p / 2), Arruda-Boyce (eight-chain, five-term series as in
 Abaqus), Gent (W = -mu Jm/2 ln(1 - (I1 - 3)/Jm)).
@@ -47,35 +49,44 @@ def mode_stretches(mode: str, stretch):
     raise InputError(f"unknown deformation mode '{mode}' (expected one of {', '.join(MODES)})")
 
 
-# --- strain energies as functions of the invariants: W(I1, I2) and (W1, W2) ------------------
+# --- the polynomial family: W(I1, I2) = sum C_ij (I1 - 3)^i (I2 - 3)^j -----------------------
+# neo-Hookean (eq. 4.20), Mooney-Rivlin (eq. 4.23), Yeoh (eq. 4.26) and the generalised
+# polynomial of order 2 are members: each is its tuple of (parameter, i, j) terms, and that one
+# definition gives the fit its W and (W1, W2) and the FE kernel its coefficients C_ij
+# (:func:`polynomial_coefficients`; the kernel evaluates W in the isochoric invariants).
 
-def neo_hookean(I1, I2, *, C10):
-    """W = C10 (I1 - 3)  (eq. 4.20)."""
-    return C10 * (I1 - 3.0)
-
-
-def neo_hookean_d(I1, I2, *, C10):
-    return C10 + 0.0 * I1, 0.0 * I1
-
-
-def mooney_rivlin(I1, I2, *, C10, C01):
-    """W = C10 (I1 - 3) + C01 (I2 - 3)  (eq. 4.23)."""
-    return C10 * (I1 - 3.0) + C01 * (I2 - 3.0)
-
-
-def mooney_rivlin_d(I1, I2, *, C10, C01):
-    return C10 + 0.0 * I1, C01 + 0.0 * I2
+POLYNOMIAL_TERMS: dict[str, tuple[tuple[str, int, int], ...]] = {
+    "neo_hookean": (("C10", 1, 0),),
+    "mooney_rivlin": (("C10", 1, 0), ("C01", 0, 1)),
+    "yeoh": (("C10", 1, 0), ("C20", 2, 0), ("C30", 3, 0)),
+    "polynomial2": (("C10", 1, 0), ("C01", 0, 1), ("C20", 2, 0), ("C11", 1, 1), ("C02", 0, 2)),
+}
+POLYNOMIAL_ORDER = 3          # the largest i or j any member uses (the kernel's array size - 1)
 
 
-def yeoh(I1, I2, *, C10, C20, C30):
-    """W = C10 (I1 - 3) + C20 (I1 - 3)^2 + C30 (I1 - 3)^3  (eq. 4.26)."""
-    x = I1 - 3.0
-    return C10 * x + C20 * x**2 + C30 * x**3
+def _polynomial_energy(terms):
+    def W(I1, I2, **p):
+        x1, x2 = I1 - 3.0, I2 - 3.0
+        return sum(p[name] * x1**i * x2**j for name, i, j in terms) + 0.0 * x1
+
+    def dW(I1, I2, **p):
+        x1, x2 = I1 - 3.0, I2 - 3.0
+        W1 = sum(i * p[name] * x1 ** (i - 1) * x2**j for name, i, j in terms if i) + 0.0 * x1
+        W2 = sum(j * p[name] * x1**i * x2 ** (j - 1) for name, i, j in terms if j) + 0.0 * x2
+        return W1, W2
+
+    return W, dW
 
 
-def yeoh_d(I1, I2, *, C10, C20, C30):
-    x = I1 - 3.0
-    return C10 + 2.0 * C20 * x + 3.0 * C30 * x**2, 0.0 * I1
+def polynomial_coefficients(model: str, params: dict) -> np.ndarray | None:
+    """C_ij ((order + 1) x (order + 1), Pa) of a member of the polynomial family, else None."""
+    terms = POLYNOMIAL_TERMS.get(get_model(model).name)
+    if terms is None:
+        return None
+    C = np.zeros((POLYNOMIAL_ORDER + 1,) * 2)
+    for name, i, j in terms:
+        C[i, j] = float(params[name])
+    return C
 
 
 _AB_C = (0.5, 1.0 / 20.0, 11.0 / 1050.0, 19.0 / 7000.0, 519.0 / 673750.0)
@@ -204,14 +215,10 @@ def _ogden_model(n: int) -> Model:
 
 
 MODELS: dict[str, Model] = {
-    "neo_hookean": _invariant_model("neo_hookean", ("C10",), neo_hookean, neo_hookean_d,
-                                    lambda C10: 2.0 * C10, {"C10": "modulus"}),
-    "mooney_rivlin": _invariant_model("mooney_rivlin", ("C10", "C01"), mooney_rivlin,
-                                      mooney_rivlin_d, lambda C10, C01: 2.0 * (C10 + C01),
-                                      {"C10": "modulus", "C01": "modulus"}),
-    "yeoh": _invariant_model("yeoh", ("C10", "C20", "C30"), yeoh, yeoh_d,
-                             lambda C10, C20, C30: 2.0 * C10,
-                             {"C10": "modulus", "C20": "modulus", "C30": "modulus"}),
+    **{name: _invariant_model(name, tuple(t[0] for t in terms), *_polynomial_energy(terms),
+                              lambda **p: 2.0 * (p["C10"] + p.get("C01", 0.0)),
+                              {t[0]: "modulus" for t in terms})
+       for name, terms in POLYNOMIAL_TERMS.items()},
     "arruda_boyce": _invariant_model("arruda_boyce", ("mu", "lambda_m"), arruda_boyce,
                                      arruda_boyce_d, _ab_shear,
                                      {"mu": "modulus", "lambda_m": "stretch"}),
@@ -221,7 +228,7 @@ MODELS: dict[str, Model] = {
 }
 
 ALIASES = {"neohookean": "neo_hookean", "neo-hookean": "neo_hookean", "mooney-rivlin": "mooney_rivlin",
-           "mr": "mooney_rivlin", "ogden": "ogden3", "arruda-boyce": "arruda_boyce", "ab": "arruda_boyce"}
+           "mr": "mooney_rivlin", "polynomial": "polynomial2", "ogden": "ogden3", "arruda-boyce": "arruda_boyce", "ab": "arruda_boyce"}
 
 
 def get_model(name: str) -> Model:
