@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..pipeline import stage_names
 from . import add_json_flag, emit
 
 
@@ -9,16 +10,31 @@ def register(sub) -> None:
     p = sub.add_parser("reproduce", help="run a study's whole workflow and write its HTML report")
     p.add_argument("study", help="study folder under lab_data, e.g. hoosier_lc0")
     p.add_argument("--out", default=None, help="report folder (default reports/STUDY)")
-    p.add_argument("--lab-data", default=None)
-    p.add_argument("--fe-models", default=None)
-    p.add_argument("--stages", default=None, help="comma-separated subset of the stages (default all)")
+    p.add_argument("--lab-data", default=None, help="lab-data folder (default ./lab_data)")
+    p.add_argument("--fe-models", default=None,
+                   help="model folder (default fe_models beside the lab-data folder)")
+    p.add_argument("--stages", default=None, type=_stages,
+                   help=f"comma-separated subset of the stages {', '.join(stage_names())} "
+                        "(default all)")
     add_json_flag(p)
     p.set_defaults(func=_run)
+
+
+def _stages(text: str) -> list[str]:
+    """Stage names, checked before anything runs or is written."""
+    import argparse
+
+    names = [s.strip() for s in text.split(",") if s.strip()]
+    unknown = [s for s in names if s not in stage_names()]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(f"unknown stage(s) {', '.join(unknown) or '(none given)'}"
+                                         f" (known: {', '.join(stage_names())})")
+    return names
 
 
 def _run(args) -> int:
     from ..pipeline import reproduce
 
-    stages = [s.strip() for s in args.stages.split(",")] if args.stages else None
+    stages = args.stages
     summary = reproduce(args.study, args.out, args.lab_data, args.fe_models, stages=stages)
     return emit(args, summary, lambda s: f"report: {s['report']}\nstages: {', '.join(s['stages'])}")
