@@ -24,10 +24,10 @@ def _mesh():
     return layered_box(0.01, 0.01, [Layer("ply", 0.002, 1), Layer("top", 0.003, 2)], 2, 2)
 
 
-def _fd_error(model, seed=0):
+def _fd_error(model, seed=0, displacement_m=2e-5):
     rng = np.random.default_rng(seed)
     x = np.zeros(model.n_dofs)
-    x[: model.n_u] = rng.normal(size=model.n_u) * 2e-5
+    x[: model.n_u] = rng.normal(size=model.n_u) * displacement_m
     x[model.n_u:] = rng.normal(size=model.n_dofs - model.n_u) * 1e4
     direction = rng.normal(size=model.n_dofs)
     direction[model.n_u:] *= 1e9
@@ -57,17 +57,7 @@ def test_invariant_i2_laws_tangent_matches_fd(card):
     """The I2bar part of the kernel's polynomial law (W2, W12, W22 and dG2/dC), larger strains
     than the other checks so the second derivatives matter."""
     model = FEModel(Body(_mesh(), {"ply": card, "top": card}))
-    rng = np.random.default_rng(11)
-    x = np.zeros(model.n_dofs)
-    x[: model.n_u] = rng.normal(size=model.n_u) * 3e-4
-    x[model.n_u:] = rng.normal(size=model.n_dofs - model.n_u) * 1e4
-    d = rng.normal(size=model.n_dofs)
-    d[model.n_u:] *= 1e9
-    model.residual(x)
-    K = model.tangent(x)
-    h = 1e-8
-    fd = (model.residual(x + h * d) - model.residual(x - h * d)) / (2 * h)
-    assert np.linalg.norm(fd - K @ d) / np.linalg.norm(fd) < 1e-6
+    assert _fd_error(model, seed=11, displacement_m=3e-4) < 1e-6
 
 
 @pytest.mark.parametrize("matrix", [YEOH, SVK, MOONEY], ids=["yeoh", "svk", "mooney_rivlin"])
