@@ -21,6 +21,6 @@ def test_invert_json_shape(capsys):
     tc45 = out["predictions"]["TC45D"]
     planar = out["predictions"]["planar"]
     assert len(tc45["displacement_m"]) == len(tc45["force_N"]) == 9
-    assert len(planar["extension_m"]) == len(planar["force_N"]) == 6
-    assert planar["extension_m"][-1] == pytest.approx(2.5e-3)
+    assert len(planar["displacement_m"]) == len(planar["force_N"]) == 6
+    assert planar["displacement_m"][-1] == pytest.approx(2.5e-3)
     assert {f["coupon"] for f in out["curve_fits"]} == {"TC0D", "TC90D"}

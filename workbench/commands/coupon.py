@@ -83,9 +83,8 @@ def _invert(args) -> int:
            "n_simulations": fit.n_simulations, "wall_s": fit.wall_s,
            "predictions": {}}
     stats = prediction_fits(preds, curves, models)
-    for name, res in preds.items():
-        key = "extension_m" if res.test == "planar" else "displacement_m"
-        out["predictions"][name] = {key: res.displacement_m, "force_N": res.force_N,
+    for name, res in preds.items():   # one name for the grip travel, as coupon simulate says
+        out["predictions"][name] = {"displacement_m": res.displacement_m, "force_N": res.force_N,
                                     "sensor_strain": res.sensor_strain,
                                     "curve_fits": [f for f in stats if f.coupon == name]}
 
