@@ -18,7 +18,7 @@ def register(sub) -> None:
     add_json_flag(a)
     a.set_defaults(func=_list)
     a = s.add_parser("show", help="one dataset's metadata and files")
-    a.add_argument("id")
+    a.add_argument("id", help="dataset id: its folder below lab_data, e.g. hoosier_lc0/tensile")
     add_json_flag(a)
     a.set_defaults(func=_show)
     a = s.add_parser("check", help="hashes match dataset.toml and every file parses")
