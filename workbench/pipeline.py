@@ -228,12 +228,104 @@ def stage_names() -> list[str]:
     return [s.__name__.removesuffix("_stage") for s in STAGES]
 
 
+@dataclasses.dataclass(frozen=True)
+class StageInputs:
+    """What a stage's result depends on besides the code: the parts of its cache key."""
+
+    datasets: tuple[str, ...] = ()     # folders under lab_data/<study>/
+    models: tuple[str, ...] = ()       # folders under fe_models/; "{study}" is the study's own
+    upstream: tuple[str, ...] = ()     # stages whose results it takes from ``done``
+
+
+#: each stage's inputs (:mod:`workbench.cache`); a stage not declared here always runs, and so
+#: do the stages downstream of it
+STAGE_INPUTS: dict[str, StageInputs] = {
+    "rubber": StageInputs(datasets=("tensile",)),
+    "coupon": StageInputs(datasets=("coupons",), models=("coupons",), upstream=("rubber",)),
+    "tire_model": StageInputs(models=("{study}",), upstream=("rubber", "coupon")),
+    "static_tire": StageInputs(datasets=("load_deflection",), upstream=("tire_model",)),
+    "flat_track": StageInputs(datasets=("flat_track",)),
+    "rolling": StageInputs(models=("{study}",), upstream=("rubber", "coupon", "flat_track")),
+}
+
+
+def stage_inputs(ctx: Context, name: str, keys: dict[str, str | None]) -> dict | None:
+    """The plain document of everything stage ``name`` reads (its key is this document's
+    digest): datasets with their digests and file hashes, model folders, upstream keys (None:
+    the upstream stage gave no result), the code version and the roots. None when the stage is
+    undeclared or an upstream result it takes could not be cached (``keys[u]`` None)."""
+    from .cache import code_version, tree_digest
+    from .catalogue import dataset_digest
+
+    decl = STAGE_INPUTS.get(name)
+    if decl is None or any(u in keys and keys[u] is None for u in decl.upstream):
+        return None
+    datasets = {}
+    for d in decl.datasets:
+        ds = ctx.dataset(d)
+        datasets[d] = None if ds is None else {
+            "id": ds.id, "digest": dataset_digest(ds), "synthetic": ds.synthetic,
+            "files": {f.path: f.sha256 for f in ds.files}}
+    models = {m.format(study=ctx.study): tree_digest(ctx.fe_models / m.format(study=ctx.study))
+              for m in decl.models}
+    return {"stage": name, "workbench": code_version(), "datasets": datasets, "models": models,
+            "upstream": {u: keys.get(u) for u in decl.upstream},
+            "roots": {"lab_data": str(ctx.lab_data), "fe_models": str(ctx.fe_models), "report": str(ctx.outdir)}}
+
+
+def prediction_rows(summaries: dict[str, dict]) -> list[dict]:
+    """The report's top table: each model number beside the test number it is judged by (SI),
+    from the stage summaries. ``basis`` says whether the model number was predicted blind or
+    fitted to that test. A stage may add rows of its own as ``summary["predictions_vs_tests"]``
+    (same keys)."""
+    rows = []
+
+    def row(stage, quantity, unit, model, test, basis, difference=None):
+        if difference is None and model is not None and test:
+            difference = 100.0 * (model / test - 1.0)
+        rows.append({"stage": stage, "quantity": quantity, "unit": unit, "model": model, "test": test,
+                     "difference_percent": difference, "basis": basis})
+
+    for model, fit in summaries.get("rubber", {}).get("fits", {}).items():
+        for mode, e in fit.get("modes", {}).items():
+            rows.append({"stage": "rubber", "quantity": f"{model} {mode} stress: mean relative error "
+                                                         f"(eq. 4.28)", "unit": "1", "model": None, "test": None,
+                         "difference_percent": 100.0 * e["mean_rel_error"], "basis": "fit"})
+    for r in summaries.get("static_tire", {}).get("model_vs_static_test", ()):
+        row("static_tire", f"spring rate at {r['pressure_Pa'] / 6894.757:.3g} psi", "N/m",
+            r["model_N_per_m"], r["test_N_per_m"], "blind prediction (FE tire)", r["error_percent"])
+    for f in summaries.get("coupon", {}).get("prediction_fits", ()):
+        rows.append({"stage": "coupon", "quantity": f"{f['specimen']} force, mean residual (model - test)",
+                     "unit": "N", "model": f["residual_mean_N"], "test": None,
+                     "difference_percent": None, "basis": f"blind prediction, residual SD {f['residual_sd_N']:.3g} N"})
+    for c in summaries.get("flat_track", {}).get("comparisons", ()):
+        at = f"{c['test']} at {c['load_N']:.0f} N"
+        row("flat_track", f"{at}: slip stiffness", c["stiffness_unit"], c["stiffness_other"],
+            c["stiffness_reference"], "Magic Formula fit")
+        row("flat_track", f"{at}: peak friction coefficient", "1", c["peak_mu_other"],
+            c["peak_mu_reference"], "Magic Formula fit")
+    for name, s in summaries.items():
+        rows.extend(dict(r, stage=name) for r in s.get("predictions_vs_tests", ()))
+    return rows
+
+
 def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path | None = None,
               fe_models: str | Path | None = None, progress: bool = True,
-              stages: list[str] | None = None) -> dict:
-    """Run the stages of ``study`` (all, or those named); write the report and ``results.json``."""
+              stages: list[str] | None = None, force: list[str] | None = None,
+              cache: bool = True) -> dict:
+    """Run the stages of ``study`` (all, or those named); write the report and ``results.json``.
+
+    Each declared stage (:data:`STAGE_INPUTS`) whose inputs are unchanged is taken from the cache
+    of the report folder (:mod:`workbench.cache`) instead of running; ``force`` names stages that
+    run anyway; ``cache=False`` runs everything and stores nothing. Returns what results.json
+    holds; which stages ran and which came from the cache goes to stderr.
+    """
+    import sys
+    import time
+
     from tqdm import tqdm
 
+    from .cache import StageCache, digest_json, snapshot
     from .report.html import write_report
 
     root = lab_data_root(lab_data)
@@ -242,17 +334,51 @@ def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path
     ctx = Context(study, root, Path(outdir or Path("reports") / study).resolve(),
                   Path(fe_models or root.parent / "fe_models").resolve())
     ctx.outdir.mkdir(parents=True, exist_ok=True)
-    unknown = sorted(set(stages or ()) - set(stage_names()))
-    if unknown:
-        raise InputError(f"unknown stage(s) {', '.join(unknown)} (known: {', '.join(stage_names())})")
+    for what, names in (("stage", stages), ("--force stage", force)):
+        unknown = sorted(set(names or ()) - set(stage_names()))
+        if unknown:
+            raise InputError(f"unknown {what}(s) {', '.join(unknown)} (known: {', '.join(stage_names())})")
     chosen = [s for s in STAGES if stages is None or s.__name__.removesuffix("_stage") in stages]
+    store = StageCache(ctx.outdir) if cache else None
     done: dict[str, StageResult] = {}
-    for stage in tqdm(chosen, desc=f"{study}", unit="stage", disable=not progress):
-        r = stage(ctx, done)
-        if r is not None:
-            done[r.name] = r
-    results = list(done.values())
-    index = write_report([r.section for r in results], ctx.outdir, f"{study}: tire characterisation report")
-    summary = {"study": study, "report": str(index), "stages": {r.name: r.summary for r in results}}
+    keys: dict[str, str | None] = {}
+    inputs: dict[str, dict] = {}
+    bar = tqdm(chosen, desc=f"{study}", unit="stage", disable=not progress, file=sys.stderr)
+    for stage in bar:
+        name = stage.__name__.removesuffix("_stage")
+        bar.set_postfix_str(name)
+        doc = stage_inputs(ctx, name, keys)
+        key = None if doc is None else digest_json(doc)
+        t0 = time.perf_counter()
+        r = store.load(name, key) if store and key and name not in (force or ()) else None
+        note = "from the cache"
+        if r is None:
+            before = snapshot(ctx.outdir) if store and key else None
+            r = stage(ctx, done)
+            note = f"ran in {time.perf_counter() - t0:.1f} s"
+            if r is not None and before is not None:
+                why = store.store(name, key, r, before)
+                if why:
+                    key, note = None, f"{note}, not cached: {why}"
+            elif r is not None and store:
+                note += ", not cached: its inputs are not declared in STAGE_INPUTS" if doc is None \
+                    else ""
+        if r is None:
+            continue
+        done[r.name], keys[r.name] = r, key
+        inputs[r.name] = {"key": key, **{k: v for k, v in (doc or {}).items() if k != "stage"}}
+        if progress:
+            tqdm.write(f"workbench: {name}: {note}", file=sys.stderr)
+    sections = []
+    for r in done.values():   # synthetic where any of its data, or of a result it took, is
+        own = any(d and d["synthetic"] for d in inputs[r.name].get("datasets", {}).values())
+        took = any(done[u].section.synthetic for u in inputs[r.name].get("upstream", {}) if u in done)
+        sections.append(dataclasses.replace(r.section, synthetic=r.section.synthetic or own or took))
+    stage_summaries = {r.name: r.summary for r in done.values()}
+    rows = prediction_rows(to_plain(stage_summaries))
+    index = write_report(sections, ctx.outdir, f"{study}: tire characterisation report", summary=rows,
+                         inputs=[inputs[r.name] for r in done.values()])
+    summary = {"study": study, "report": str(index), "predictions_vs_tests": rows,
+               "stages": stage_summaries, "inputs": inputs}
     write_atomic(ctx.outdir / "results.json", json.dumps(to_plain(summary), indent=1, allow_nan=False))
-    return summary
+    return to_plain(summary)

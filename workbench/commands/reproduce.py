@@ -1,4 +1,7 @@
-"""``workbench reproduce STUDY``: the whole workflow on lab_data/STUDY -> reports/STUDY/index.html."""
+"""``workbench reproduce STUDY``: the whole workflow on lab_data/STUDY -> reports/STUDY/index.html.
+
+Stages whose inputs are unchanged come from the report folder's cache (workbench.cache);
+``--force STAGE`` re-runs one, ``--no-cache`` runs all and stores nothing."""
 
 from __future__ import annotations
 
@@ -16,6 +19,10 @@ def register(sub) -> None:
     p.add_argument("--stages", default=None, type=_stages,
                    help=f"comma-separated subset of the stages {', '.join(stage_names())} "
                         "(default all)")
+    p.add_argument("--force", default=None, metavar="STAGES", type=_stages,
+                   help="comma-separated stages to re-run even when their inputs are unchanged")
+    p.add_argument("--no-cache", action="store_true",
+                   help="run every stage and store nothing in the report folder's .cache/")
     add_json_flag(p)
     p.set_defaults(func=_run)
 
@@ -36,5 +43,6 @@ def _run(args) -> int:
     from ..pipeline import reproduce
 
     stages = args.stages
-    summary = reproduce(args.study, args.out, args.lab_data, args.fe_models, stages=stages)
+    summary = reproduce(args.study, args.out, args.lab_data, args.fe_models, stages=stages, force=args.force,
+                        cache=not args.no_cache)
     return emit(args, summary, lambda s: f"report: {s['report']}\nstages: {', '.join(s['stages'])}")
