@@ -27,8 +27,12 @@ to a requested load factor
    step, the load factor and the residual.
 
 Convergence: ||r_u,free|| <= rtol * max(||r_u,fixed||, force_floor_N) and, for the pressure
-equations, ||r_p|| <= rtol * V (V: the model volume); or, below 100 rtol, when an iteration no
-longer halves the residual (the round-off floor of stiff cords in soft rubber).
+equations, ||r_p|| <= rtol * V (V: the model volume); or, below ``loose_factor`` (100) x rtol,
+when an iteration on a fresh tangent no longer halves the residual (the round-off floor of stiff
+cords in soft rubber). Such a step is *loose*: accepted above rtol. Every loose step is flagged
+(:attr:`IterationLog.loose` on its accepting iteration, :attr:`SolveLog.loose_steps` with its
+residual, ``loose_steps`` in :meth:`SolveLog.summary`) so a result can say so; with
+``loose_factor = 1`` none is accepted and the step is cut back instead.
 Linear multi-point constraints (:class:`Tie`) are eliminated: x_free = T z.
 Linear solves: the element pressures condensed out (:class:`CondensedSolver`), then MKL pardiso:
 real symmetric indefinite when the system says its tangent is symmetric (``system.symmetric``,
@@ -88,6 +92,7 @@ class NewtonOptions:
     first_increment: float = 1.0            # first trial increment as a fraction of a step
     growth: float = 4.0                     # line search: accept ||r|| up to growth x before
     reuse_below: float | None = 100.0       # keep the factored tangent once ||r|| <= this x rtol
+    loose_factor: float = 100.0             # accept a stalled fresh-tangent step below this x rtol
 
 
 @dataclasses.dataclass(frozen=True)
@@ -100,15 +105,34 @@ class IterationLog(Record):
     assembly_s: float
     solve_s: float
     tangent: bool = True                    # a fresh tangent was evaluated and factored
+    loose: bool = False                     # this iteration accepted its step above rtol
+
+
+@dataclasses.dataclass(frozen=True)
+class LooseStep(Record):
+    """A step accepted above the tolerance: its residual no longer halved on a fresh tangent
+    and was below ``loose_factor`` x rtol (see the module docstring)."""
+
+    step: int
+    load_factor: float
+    residual_rel: float
+    rtol: float
+
+    @property
+    def ratio(self) -> float:
+        """residual_rel / rtol: how far above the tolerance the step was accepted (1..100)."""
+        return self.residual_rel / self.rtol
 
 
 @dataclasses.dataclass(frozen=True)
 class SolveLog(Record):
-    """What the solve did: every Newton iteration, the cut-backs, the time split."""
+    """What the solve did: every Newton iteration, the cut-backs, the time split, and the steps
+    accepted above the tolerance (``loose_steps``)."""
 
     n_dofs: int
     iterations: tuple[IterationLog, ...] = ()
     cutbacks: int = 0
+    loose_steps: tuple[LooseStep, ...] = ()
 
     @property
     def n_iterations(self) -> int:
@@ -127,7 +151,8 @@ class SolveLog(Record):
         return {"n_dofs": self.n_dofs, "newton_iterations": self.n_iterations,
                 "tangents": int(sum(i.tangent for i in self.iterations)),
                 "cutbacks": self.cutbacks, "assembly_s_per_iteration": self.assembly_s / n,
-                "solve_s_per_iteration": self.solve_s / n}
+                "solve_s_per_iteration": self.solve_s / n,
+                "loose_steps": [dict(s.to_dict(), ratio=s.ratio) for s in self.loose_steps]}
 
 
 def _same_pattern(cached, A) -> bool:
@@ -332,6 +357,7 @@ class LoadPath:
         self._K = None
         self._stale = False             # the factored tangent predates the converged state
         self.log: list[IterationLog] = []
+        self.loose: list[LooseStep] = []
         self.cutbacks = 0
         self.step = 0
 
@@ -483,10 +509,13 @@ class LoadPath:
             if r_trial is None:
                 self._last_err = err
                 return False
-            stalled = not reuse and err_trial <= 100 * o.rtol and err_trial > 0.5 * err
+            stalled = not reuse and err_trial <= o.loose_factor * o.rtol and err_trial > 0.5 * err
             x, r, err = trial, r_trial, err_trial
             self._last_err = err
             if err <= o.rtol or stalled:     # stalled: the round-off floor of a fresh tangent
+                if err > o.rtol:
+                    self.log[-1] = dataclasses.replace(self.log[-1], loose=True)
+                    self.loose.append(LooseStep(self.step + 1, lam, err, o.rtol))
                 self.x, self.load_factor = x, lam
                 self._r = r
                 self._stale = reuse
@@ -498,7 +527,7 @@ class LoadPath:
 
     def solve_log(self) -> SolveLog:
         return SolveLog(n_dofs=self.system.n_dofs, iterations=tuple(self.log),
-                        cutbacks=self.cutbacks)
+                        cutbacks=self.cutbacks, loose_steps=tuple(self.loose))
 
     def refresh_tangent(self) -> None:
         """Evaluate and factor the tangent at the converged state if the last iteration reused
