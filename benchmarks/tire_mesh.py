@@ -6,8 +6,8 @@ import time
 from pathlib import Path
 
 from workbench.tire.mass import tire_mass
-from workbench.tire.mesh import quality, read_mesh_spec, section_mesh, tire_mesh_3d, wedge_mesh
-from workbench.tire.section import load_section
+from workbench.tire.mesh import quality, section_mesh, tire_mesh_3d, wedge_mesh
+from workbench.tire.model import build_tire, read_tire_model
 
 MODEL = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"
 
@@ -20,15 +20,15 @@ def timed(label, f, *args):
 
 
 def main():
-    section = timed("load_section (generate + fit profile)", load_section, MODEL)
-    spec = read_mesh_spec(MODEL)
+    tire = timed("read_tire_model (generate + fit profile)", read_tire_model, MODEL)
+    section, spec = tire.section, tire.mesh_spec
     sm = timed("section mesh", section_mesh, section, spec)
     wedge = timed("wedge mesh", wedge_mesh, sm, spec)
     m3 = timed("3D mesh (revolve)", tire_mesh_3d, sm, spec)
-    timed("3D mesh to FE body", m3.to_fe_body, section)
+    timed("3D FE tire (ply rows, body, kernel)", build_tire, tire, "3d")
     with tempfile.TemporaryDirectory() as tmp:
         timed("3D mesh VTU write", m3.write_vtu, Path(tmp) / "m.vtu")
-    mass = tire_mass(section, sm)
+    mass = tire_mass(tire, sm)
     for name, m in (("section", sm), ("wedge", wedge), ("3D", m3)):
         q = quality(m)
         dofs = f", {3 * q['nodes']} displacement DOFs" if name != "section" else ""

@@ -24,7 +24,8 @@ import time
 
 import numpy as np
 
-from workbench.tire.virtual import LBF_N, PSI_PA, SWEEP_MESH, deflect
+from workbench.tire.deflect import SWEEP_MESH, deflect
+from workbench.tire.model import LBF_N, PSI_PA, read_tire_model
 
 MODEL = "fe_models/hoosier_lc0"
 
@@ -38,7 +39,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     pressures = [float(p) * PSI_PA for p in args.pressures.split(",")]
     t0 = time.perf_counter()
-    result = deflect(MODEL, pressures, args.load * LBF_N, mode=args.mode,
+    result = deflect(read_tire_model(MODEL), pressures, args.load * LBF_N, mode=args.mode,
                      mesh_overrides=SWEEP_MESH, workers=args.workers)
     total = time.perf_counter() - t0
     print(f"sweep mesh: {SWEEP_MESH}")

@@ -15,11 +15,12 @@ import numpy as np
 import pytest
 
 from workbench.errors import InputError, SolverError
-from workbench.tire.virtual import (LANDING_TOLERANCE_N, LBF_N, PRELOAD_N, PSI_PA, SWEEP_MESH,
-                                    _load_levels, _plane_stiffness_N_per_m, deflect, deflect_case,
+from workbench.tire.deflect import (LANDING_TOLERANCE_N, PRELOAD_N, SWEEP_MESH, _load_levels,
+                                    _plane_stiffness_N_per_m, deflect, deflect_case,
                                     deflect_spring_rate, land_on_load, regression_range_N)
+from workbench.tire.model import LBF_N, PSI_PA, read_tire_model
 
-MODEL = "fe_models/hoosier_lc0"
+MODEL = read_tire_model("fe_models/hoosier_lc0")
 BAND_N_PER_M = (300 * LBF_N / 0.0254, 900 * LBF_N / 0.0254)
 
 
@@ -114,7 +115,7 @@ def test_spring_rate_at_10psi_in_band(case_10psi):
     c = case_10psi
     assert BAND_N_PER_M[0] < c.spring_rate_N_per_m < BAND_N_PER_M[1]
     # measured R^2 0.9924 (79.85 N/mm over 50-250 lbf, regression "fixed"): the FE curve stiffens
-    # from 64 to 99 N/mm over 50-250 lbf (the measured cause: workbench.tire.virtual's docstring)
+    # from 64 to 99 N/mm over 50-250 lbf (the measured cause: workbench.tire.deflect's docstring)
     assert c.r2 > 0.99
     assert c.load_N[-1] == pytest.approx(250 * LBF_N, rel=1e-6)
     assert np.all(np.diff(c.deflection_m) > 0)
@@ -161,7 +162,7 @@ def test_pressure_sweep_stiffens_and_gives_the_issue_json(tmp_path):
     assert all(c.r2 > 0.99 for c in result.cases)
     assert BAND_N_PER_M[0] < rates[1] < BAND_N_PER_M[1]
     s = json.loads(json.dumps(result.summary()))
-    assert set(s) == {"cases", "mass_kg"}
+    assert set(s) == {"cases", "mass_kg", "engine", "cards"}
     assert set(s["cases"][0]) == {"pressure_Pa", "load_N", "deflection_m", "spring_rate_N_per_m", "r2"}
     assert s["mass_kg"] == pytest.approx(3.19, rel=0.10)
-    assert len(result.files) == 2 * 4 + 1 and all((tmp_path / f).exists() for f in result.files)
+    assert len(result.files) == 4 and all((tmp_path / f).exists() for f in result.files)

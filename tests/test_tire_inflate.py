@@ -13,9 +13,10 @@ import pytest
 
 from workbench.errors import SolverError
 from workbench.fe.solver import NewtonOptions
-from workbench.tire.virtual import PSI_PA, inflate
+from workbench.tire.inflate import inflate
+from workbench.tire.model import PSI_PA, read_tire_model
 
-MODEL = "fe_models/hoosier_lc0"
+MODEL = read_tire_model("fe_models/hoosier_lc0")
 
 
 @pytest.fixture(scope="module")
@@ -30,12 +31,13 @@ def test_wedge_midsurface_matches_phb(wedge_10psi):
     growth = r.r_m[0] - r.r0_m[0]
     assert 1e-4 < growth < 5e-3
     assert r.r_w_m < r.r_c_m
-    assert all(f.endswith((".vtu", ".png")) for f in r.files) and len(r.files) == 2
+    assert len(r.files) == 1 and r.files[0].endswith(".vtu")
 
 
 def test_inflate_summary_is_the_issue_json(wedge_10psi):
     s = json.loads(json.dumps(wedge_10psi.summary()))
-    assert set(s) == {"pressure_Pa", "midsurface", "phb_max_rel_diff"}
+    assert set(s) == {"pressure_Pa", "midsurface", "phb_max_rel_diff", "engine", "cards"}
+    assert s["engine"] == "kernel" and s["cards"]["tread"]["origin"]["how"] == "model file"
     assert set(s["midsurface"]) == {"r_m", "z_m"}
     assert s["pressure_Pa"] == pytest.approx(68947.57, rel=1e-6)
     assert len(s["midsurface"]["r_m"]) == len(s["midsurface"]["z_m"]) > 20

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from workbench.tire.mass import WEIGHED_MASS_KG, tire_mass
-from workbench.tire.mesh import SectionMesh, read_mesh_spec, section_mesh
-from workbench.tire.section import load_section
+from workbench.tire.mesh import SectionMesh
+from workbench.tire.model import read_tire_model
 
 MODEL = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"
 
@@ -22,8 +22,7 @@ def test_revolved_volume_of_a_ring_is_exact():
 
 
 def test_hoosier_mass_within_10_percent_with_the_rubber_bead_split():
-    section = load_section(MODEL)
-    mass = tire_mass(section, section_mesh(section, read_mesh_spec(MODEL)))
+    mass = tire_mass(read_tire_model(MODEL))
     assert WEIGHED_MASS_KG == pytest.approx(3.1888, abs=1e-4)                # 7.03 lbf
     assert abs(mass.relative_difference) < 0.10
     assert mass.mass_kg == pytest.approx(sum(mass.parts.values()))

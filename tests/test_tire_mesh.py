@@ -1,5 +1,5 @@
 """Section, wedge and 3D meshes of the Hoosier LC0: quality, volumes, node and face sets, rebar
-directions, ring structure, VTU and the FE-layer hand-over."""
+directions, ring structure, VTU and the FE body of the builder."""
 
 from pathlib import Path
 
@@ -125,28 +125,29 @@ def test_rebar_directions_in_3d(meshes):
                   np.einsum("ki,ki->k", m3.rebar[1].directions, hoop) < 0)
 
 
-def test_vtu_and_fe_hand_over(meshes, tmp_path):
+def test_vtu(meshes, tmp_path):
     _, _, sm, wedge, m3 = meshes
     back = meshio.read(wedge.write_vtu(tmp_path / "wedge.vtu"))
     assert back.points.shape == (wedge.n_nodes, 3) and back.cells[0].data.shape == (wedge.n_cells, 8)
     assert np.array_equal(back.cell_data["region"][0], wedge.cell_region)
     back = meshio.read(sm.write_vtu(tmp_path / "section.vtu"))
     assert back.cells[0].type == "quad"
-    fe, materials, plies = wedge.to_fe()
-    assert fe.n_cells == wedge.n_cells and set(materials.values()) <= set(REGIONS)
-    n_host = sum(len(p[4]) for p in plies)
-    assert n_host == sum(len(h.cells) for h in wedge.rebar)
-    for name, region, card, thickness, dirs in plies:
-        assert "/" in region and len(fe.region_cells(region)) == len(dirs)
 
 
-def test_fe_body(meshes):
-    section, _, _, wedge, _ = meshes
-    body = wedge.to_fe_body(section)
+def test_fe_body_of_the_builder():
+    """The FE tire's body: the record's cards per region, one ply per host element row."""
+    from workbench.tire.model import build_tire, read_tire_model
+
+    fe = build_tire(read_tire_model(MODEL), "wedge")
+    body = fe.model.body
     assert set(body.materials) == set(body.mesh.region_names)
     assert body.materials["bead_coil"].parameters["E"] == 2e11
-    assert body.materials["tread/carcass"].model == "yeoh"
+    assert body.materials["tread/ply1"].model == "yeoh"
     ply = body.plies[0]
-    # k = E A / (s t): 3415 MPa x 0.2826 mm^2 / (0.838 mm x 1.3 mm)
-    assert ply.stiffness_Pa == pytest.approx(3415e6 * 0.2826e-6 / (0.838e-3 * 1.3e-3))
-    assert len(body.plies) == 16
+    # k = E A / (s t): 3415 MPa x 0.2826 mm^2 / (0.838 mm x 0.65 mm), half the 1.3 mm carcass
+    # band per ply row
+    assert ply.stiffness_Pa == pytest.approx(3415e6 * 0.2826e-6 / (0.838e-3 * 0.65e-3))
+    assert all("/" in p.region for p in body.plies)
+    hosts = np.concatenate([body.mesh.region_cells(p.region) for p in body.plies])
+    assert len(hosts) == len(np.unique(hosts))          # one ply per cell
+    assert {p.region.split("/")[1] for p in body.plies} == {"ply1", "ply2", "turnup1", "turnup2"}

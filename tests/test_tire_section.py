@@ -87,7 +87,7 @@ def test_section_from_a_photo_of_the_cut_section(section, tmp_path):
     import cv2
 
     from workbench.tire.mass import tire_mass
-    from workbench.tire.mesh import read_mesh_spec, section_mesh
+    from workbench.tire.model import read_tire_model
 
     model = tmp_path / "model"
     shutil.copytree(MODEL, model)
@@ -107,9 +107,8 @@ def test_section_from_a_photo_of_the_cut_section(section, tmp_path):
     dense = from_photo.profile.outer.polyline(1000)
     gap = np.min(np.linalg.norm(outer[::10, None] - dense[None], axis=2), axis=1)
     assert gap.max() < 2 * mm * 1e-3
-    spec = read_mesh_spec(model)
-    m_photo = tire_mass(from_photo, section_mesh(from_photo, spec)).mass_kg
-    m_gen = tire_mass(section, section_mesh(section, spec)).mass_kg
+    m_photo = tire_mass(read_tire_model(model)).mass_kg
+    m_gen = tire_mass(read_tire_model(MODEL)).mass_kg
     assert m_photo == pytest.approx(m_gen, rel=0.03)
 
 

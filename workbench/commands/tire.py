@@ -15,18 +15,18 @@ def register(sub) -> None:
     add_json_flag(a)
     a.set_defaults(func=_mesh)
     a = s.add_parser("mass", help="mass by region from densities, against the weighed tire")
-    a.add_argument("model")
+    _add_model_args(a)
     add_json_flag(a)
     a.set_defaults(func=_mass)
     a = s.add_parser("inflate", help="inflate the wedge (or 3D tire) and compare with the PHB contour")
-    a.add_argument("model")
+    _add_model_args(a, engine=True)
     a.add_argument("--pressure", default="10psi", help="inflation pressure with unit")
     a.add_argument("--kind", choices=("wedge", "3d"), default="wedge", help="axisymmetric wedge or 3D mesh")
     a.add_argument("--out", help="folder for the VTU and PNG files")
     add_json_flag(a)
     a.set_defaults(func=_inflate)
     a = s.add_parser("deflect", help="static load-deflection on a rigid plate; spring rates")
-    a.add_argument("model")
+    _add_model_args(a, engine=True)
     a.add_argument("--pressure", default="8,10,12,14psi", help="pressures, e.g. 8,10,12,14psi")
     a.add_argument("--load", default="250lbf", help="maximum wheel load with unit")
     a.add_argument("--mode", choices=("load", "displacement"), default="load", help="load or displacement control")
@@ -39,21 +39,60 @@ def register(sub) -> None:
     a.set_defaults(func=_deflect)
 
 
-def _build(model: str):
-    from ..tire.mesh import read_mesh_spec, section_mesh
-    from ..tire.section import load_section
+def _add_model_args(a, engine: bool = False) -> None:
+    """The model folder, the card overrides (issue 11) and, for the solves, the FE engine."""
+    a.add_argument("model", help="model folder with tire.toml (e.g. fe_models/hoosier_lc0)")
+    a.add_argument("--rubber-card", metavar="CARD",
+                   help="hyperelastic card TOML (e.g. from `materials fit --out`) for every region "
+                        "whose model-file card is hyperelastic, unless pinned in tire.toml")
+    a.add_argument("--cord-card", metavar="CARD",
+                   help="rebar card TOML whose cord modulus E replaces the carcass cord card's "
+                        "(cord area and spacing stay the model's), unless pinned")
+    if engine:
+        a.add_argument("--engine", choices=("kernel", "sfepy"), default="kernel",
+                       help="FE engine: the compiled kernel (default: 0.05 s per Newton iteration on a 20 k-DOF "
+                            "coupon against SfePy's 0.59 s) or SfePy's own terms (the reference, the same "
+                            "model: to cross-check a static result)")
 
-    section = load_section(model)
-    spec = read_mesh_spec(model)
-    return section, spec, section_mesh(section, spec)
+
+def _model(args):
+    """The TireModel record of ``args.model`` with the cards of --rubber-card / --cord-card."""
+    from ..materials.card import read_card
+    from ..tire.model import card_origin, read_tire_model
+
+    tire = read_tire_model(args.model)
+    given = {}
+    for key in ("rubber", "cord"):
+        path = getattr(args, f"{key}_card", None)
+        if path:
+            card = read_card(path)
+            given[key], given[f"{key}_origin"] = card, card_origin(path, card)
+    return tire.with_cards(**given) if given else tire
+
+
+def _cards_text(cards: dict) -> str:
+    from ..tire.model import CardOrigin
+
+    return "\n".join(f"  {k}: {CardOrigin.from_dict(c['origin']).describe()}" for k, c in cards.items())
+
+
+def _build(args):
+    from ..tire.mesh import section_mesh
+
+    tire = _model(args)
+    return tire, section_mesh(tire.section, tire.mesh_spec)
 
 
 def _mesh(args) -> int:
     from pathlib import Path
 
-    from ..tire.mesh import quality, tire_mesh_3d, wedge_mesh
+    from ..tire.mesh import quality, section_mesh, tire_mesh_3d, wedge_mesh
 
-    section, spec, smesh = _build(args.model)
+    from ..tire.model import read_tire_model
+
+    tire = read_tire_model(args.model)
+    section, spec = tire.section, tire.mesh_spec
+    smesh = section_mesh(section, spec)
     wedge = wedge_mesh(smesh, spec)
     mesh3d = tire_mesh_3d(smesh, spec)
     result = {"model": section.name, "section": quality(smesh), "wedge": quality(wedge),
@@ -86,46 +125,53 @@ def _mesh(args) -> int:
 def _mass(args) -> int:
     from ..tire.mass import tire_mass
 
-    section, _spec, smesh = _build(args.model)
-    m = tire_mass(section, smesh)
+    tire, smesh = _build(args)
+    m = tire_mass(tire, smesh)
     result = {"mass_kg": m.mass_kg, "parts": m.parts, "rubber_kg": m.rubber_kg,
               "bead_steel_kg": m.bead_steel_kg, "weighed_kg": m.weighed_kg,
-              "relative_difference": m.relative_difference, "volumes_m3": m.volumes_m3}
+              "relative_difference": m.relative_difference, "volumes_m3": m.volumes_m3,
+              "densities_kg_per_m3": m.densities_kg_per_m3, "cards": tire.card_summary()}
 
     def text(r):
         rows = [[k, f"{v:.4f}", f"{m.volumes_m3[k] * 1e6:.1f}"] for k, v in r["parts"].items()]
         return "\n".join([table(rows, ["region", "kg", "cm^3"]),
                           f"total {r['mass_kg']:.3f} kg (rubber {r['rubber_kg']:.3f}, bead steel "
                           f"{r['bead_steel_kg']:.3f}); weighed {r['weighed_kg']:.3f} kg: "
-                          f"{r['relative_difference']:+.1%}"])
+                          f"{r['relative_difference']:+.1%}", "cards:", _cards_text(r["cards"])])
 
     return emit(args, result, text)
 
 
 def _inflate(args) -> int:
-    from ..tire.virtual import inflate
+    from ..report.tire import inflation_figure
+    from ..tire.inflate import inflate
 
-    r = inflate(args.model, parse_quantity(args.pressure, "pressure"), kind=args.kind, out_dir=args.out)
-    summary = dict(r.summary(), files=list(r.files))
+    r = inflate(_model(args), parse_quantity(args.pressure, "pressure"), kind=args.kind, out_dir=args.out,
+                engine=args.engine)
+    files = [*r.files, str(inflation_figure(r, args.out))] if args.out else []
+    summary = dict(r.summary(), files=files)
     return emit(args, summary, lambda s: (
         f"inflated {r.mesh_kind} at {s['pressure_Pa'] / 1e3:.2f} kPa: carcass mid-surface vs PHB "
         f"max relative difference {s['phb_max_rel_diff']:.2%} ({r.n_dofs} DOFs, "
-        f"{r.newton_iterations} Newton iterations, {r.time_s:.1f} s)"
-        + "".join(f"\nwrote {f}" for f in s["files"])))
+        f"{r.newton_iterations} Newton iterations, {r.time_s:.1f} s, engine {s['engine']})\ncards:\n"
+        + _cards_text(s["cards"]) + "".join(f"\nwrote {f}" for f in s["files"])))
 
 
 def _deflect(args) -> int:
-    from ..tire.virtual import SWEEP_MESH, deflect
+    from ..report.tire import deflection_figures
+    from ..tire.deflect import SWEEP_MESH, deflect
 
-    r = deflect(args.model, parse_quantity_list(args.pressure, "pressure"), parse_quantity(args.load, "force"),
+    r = deflect(_model(args), parse_quantity_list(args.pressure, "pressure"), parse_quantity(args.load, "force"),
                 mode=args.mode, workers=args.workers, out_dir=args.out,
-                mesh_overrides=SWEEP_MESH if args.mesh == "sweep" else None)
-    summary = dict(r.summary(), files=list(r.files))
+                mesh_overrides=SWEEP_MESH if args.mesh == "sweep" else None, engine=args.engine)
+    files = [*r.files, *map(str, deflection_figures(r, args.out))] if args.out else []
+    summary = dict(r.summary(), files=files)
 
     def text(s):
         rows = [[f"{c['pressure_Pa'] / 6894.757:.3g} psi", c["spring_rate_N_per_m"] / 1e3,
                  c["spring_rate_N_per_m"] / 175.1268, c["r2"], max(c["deflection_m"]) * 1e3] for c in s["cases"]]
         return (table(rows, ["pressure", "rate (N/mm)", "rate (lbf/in)", "R^2", "max deflection (mm)"])
-                + f"\nmodel mass {s['mass_kg']:.3f} kg" + "".join(f"\nwrote {f}" for f in s["files"]))
+                + f"\nmodel mass {s['mass_kg']:.3f} kg; engine {s['engine']}\ncards:\n" + _cards_text(s["cards"])
+                + "".join(f"\nwrote {f}" for f in s["files"]))
 
     return emit(args, summary, text)

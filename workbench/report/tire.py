@@ -1,6 +1,8 @@
-"""Static tire section of the report: spring rates (table 5.3 layout) and load-deflection curves
-(figs. 5.4, 5.5, 5.7 style) from LoadDeflectionTest / SpringRate records, with the FE model's
-predictions beside them when the model was run."""
+"""The tire in the report: the static section (spring rates in the table 5.3 layout,
+load-deflection curves, figs. 5.4, 5.5, 5.7 style) from LoadDeflectionTest / SpringRate records
+with the FE model's predictions beside them when the model was run, and the figures of the FE
+tire's virtual tests (fig. 5.2(b) inflation, fig. 5.7 model side, fig. 5.10(a) contact pressure)
+from InflationResult / LoadDeflectionResult records."""
 
 from __future__ import annotations
 
@@ -9,6 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..tire.model import LBF_N, PSI_PA
 from ..units import from_si
 from . import Figure, Section, escape, html_table
 
@@ -104,3 +107,85 @@ def static_section(tests: Sequence, rates: Sequence, figdir: Path, relative_to: 
                            "Load-deflection: loading (filled) and unloading (open) paths, regression over "
                            "the linear region (black), FE model (blue) where run (fig. 5.7 style)"),),
                    synthetic=synthetic)
+
+
+def plot_inflation(result, path: str | Path) -> Path:
+    """Figure 5.2(b): the inflated mid-surface against the PHB contour."""
+    fig, plt = _figure()
+    ax = fig.add_subplot(111)
+    ax.plot(result.z0_m * 1e3, result.r0_m * 1e3, ":", color="grey", label="mid-surface, uninflated")
+    ax.plot(result.z_m * 1e3, result.r_m * 1e3, "o-", ms=3, label=f"FE {result.mesh_kind}, inflated")
+    ax.plot(result.phb_z_m * 1e3, result.phb_r_m * 1e3, "--", label="PHB (eq. 5.2)")
+    ax.set_xlabel("z from the centre plane (mm)")
+    ax.set_ylabel("r from the axle (mm)")
+    ax.set_aspect("equal")
+    ax.set_title(f"{result.pressure_Pa / PSI_PA:.3g} psi: max difference on tread and sidewall "
+                 f"{result.phb_max_rel_diff:.2%}")
+    ax.legend(fontsize=8)
+    return _save(fig, plt, path)
+
+
+def _figure():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.figure(figsize=(6, 5)), plt
+
+
+def _save(fig, plt, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+
+
+def plot_model_load_deflection(result, path: str | Path) -> Path:
+    """Figure 5.7 (model side): load against deflection per pressure, with the spring rate."""
+    fig, plt = _figure()
+    ax = fig.add_subplot(111)
+    for c in result.cases:
+        ax.plot(c.deflection_m * 1e3, c.load_N, "o-", ms=3,
+                label=f"{c.pressure_Pa / PSI_PA:.3g} psi: {c.spring_rate_N_per_m / 1e3:.1f} N/mm "
+                      f"({c.spring_rate_N_per_m * 0.0254 / LBF_N:.0f} lbf/in), R^2 {c.r2:.4f}")
+    ax.set_xlabel("deflection (mm)")
+    ax.set_ylabel("load (N)")
+    ax.legend(fontsize=7)
+    return _save(fig, plt, path)
+
+
+def plot_contact(case, path: str | Path) -> Path:
+    """Figure 5.10(a): contact pressure at the tread nodes at the maximum load."""
+    fig, plt = _figure()
+    ax = fig.add_subplot(111)
+    on = case.contact_pressure_Pa > 0
+    sc = ax.scatter(case.contact_x_m[on] * 1e3, case.contact_y_m[on] * 1e3,
+                    c=case.contact_pressure_Pa[on] / PSI_PA, s=12, cmap="viridis")
+    fig.colorbar(sc, ax=ax, label="contact pressure (psi)")
+    ax.set_xlabel("X forward (mm)")
+    ax.set_ylabel("Y along the axle (mm)")
+    ax.set_aspect("equal")
+    ax.set_title(f"{case.pressure_Pa / PSI_PA:.3g} psi, {case.load_N[-1] / LBF_N:.0f} lbf: centre "
+                 f"{case.centre_pressure_Pa[-1] / PSI_PA:.2f} psi")
+    return _save(fig, plt, path)
+
+
+def inflation_figure(result, out_dir: str | Path) -> Path:
+    """:func:`plot_inflation` of an InflationResult, beside its VTU in ``out_dir``."""
+    from ..tire.inflate import inflation_stem
+
+    return plot_inflation(result, Path(out_dir) / f"{inflation_stem(result)}.png")
+
+
+def deflection_figures(result, out_dir: str | Path) -> list[Path]:
+    """The contact pressure map of each pressure and the load-deflection curves of a
+    LoadDeflectionResult, beside its VTU files in ``out_dir``."""
+    from ..tire.deflect import deflect_stem
+
+    out = Path(out_dir)
+    files = [plot_contact(c, out / f"{deflect_stem(c)}_contact.png") for c in result.cases]
+    return files + [plot_model_load_deflection(result, out / "load_deflection.png")]

@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 
-
 from ..records import Provenance, Record
-from .mesh import SectionMesh
-from .section import TireSection
+from .mesh import SectionMesh, section_mesh
+from .model import TireModel
 
 WEIGHED_MASS_KG = 7.03 * 4.4482216152605 / 9.80665    # 7.03 lbf on a scale
 
@@ -37,16 +36,19 @@ class TireMass(Record):
         return (self.mass_kg - self.weighed_kg) / self.weighed_kg
 
 
-def tire_mass(section: TireSection, mesh: SectionMesh) -> TireMass:
-    """Sum of density x revolved volume over the regions of the full section mesh."""
+def tire_mass(tire: TireModel, mesh: SectionMesh | None = None) -> TireMass:
+    """Sum of density (the record's cards) x revolved volume over the regions of the full
+    section ``mesh`` (default: the section mesh of the record's [mesh] spec)."""
+    if mesh is None:
+        mesh = section_mesh(tire.section, tire.mesh_spec)
     vol = mesh.revolved_volumes_m3()
     volumes, parts, dens = {}, {}, {}
     for i, name in enumerate(mesh.region_names):
         volumes[name] = float(vol[mesh.cell_region == i].sum())
-        dens[name] = section.card(name).density_kg_per_m3
+        dens[name] = tire.cards[name].density_kg_per_m3
         parts[name] = volumes[name] * dens[name]
     steel = parts.get("bead_coil", 0.0)
     total = float(sum(parts.values()))
     return TireMass(mass_kg=total, parts=parts, volumes_m3=volumes, densities_kg_per_m3=dens,
                     rubber_kg=total - steel, bead_steel_kg=steel,
-                    provenance=section.provenance.merged(Provenance(parameters={"cells": mesh.n_cells})))
+                    provenance=tire.provenance.merged(Provenance(parameters={"cells": mesh.n_cells})))

@@ -27,9 +27,9 @@ each belongs to.
 
 Rebar (:class:`RebarHosts`): per layer the host cells, the cord direction per cell (2D:
 (d_r, d_z, d_theta); 3D: Cartesian at the cell's mid angle), the layer thickness and its card.
-The FE layer's ``RebarPly`` takes a region and per-cell directions: :meth:`RevolvedMesh.to_fe`
-splits each region's host cells into regions ``<region>/<band>`` and returns the plies' data;
-:meth:`RevolvedMesh.to_fe_body` builds the ``workbench.fe.model.Body`` (cards per region, plies).
+The FE layer's ``RebarPly`` takes a region and per-cell directions: the tire model's builder
+(``workbench.tire.model.build_tire``) splits each ply's host row into regions
+``<region>/<ply>`` and builds the ``workbench.fe.model.Body`` from the model record's cards.
 """
 
 from __future__ import annotations
@@ -59,8 +59,12 @@ class MeshSpec:
 
 
 def read_mesh_spec(model_dir: str | Path) -> MeshSpec:
-    data = read_tire_toml(model_dir)
-    where = Path(model_dir) / "tire.toml"
+    """The [mesh] table of a model folder's ``tire.toml``."""
+    return mesh_spec_from_toml(read_tire_toml(model_dir), Path(model_dir) / "tire.toml")
+
+
+def mesh_spec_from_toml(data: dict, where: Path) -> MeshSpec:
+    """The :class:`MeshSpec` of ``data``, the parsed ``tire.toml`` at ``where``."""
     m = data.get("mesh")
     if m is None:
         raise InputError("missing table [mesh]", path=where)
@@ -361,43 +365,6 @@ class RevolvedMesh(_Cells):
                         dn[:, k] = sgn[:, k] * (1 + sgn[:, o[0]] * p[o[0]]) * (1 + sgn[:, o[1]] * p[o[1]]) / 8
                     vol += np.linalg.det(np.einsum("mni,nk->mik", x, dn))
         return vol
-
-    def to_fe(self):
-        """A ``workbench.fe.mesh.HexMesh`` whose rebar host cells form regions ``<region>/<band>``,
-        the matrix material region of each mesh region, and per ply (name, host region, card path,
-        thickness, directions in ``region_cells`` order) for ``workbench.fe.model.RebarPly``."""
-        from ..fe.mesh import HexMesh
-
-        band = self.section.cell_band[self.cell_section]
-        host = np.zeros(self.n_cells, dtype=bool)
-        for h in self.rebar:
-            host[h.cells] = True
-        labels = np.array([f"{REGIONS[r]}/{BANDS[b]}" if hs else REGIONS[r]
-                           for r, b, hs in zip(self.cell_region, band, host)])
-        names, region = np.unique(labels, return_inverse=True)
-        names = tuple(str(n) for n in names)
-        mesh = HexMesh(self.nodes_m, self.cells, region, names, dict(self.node_sets))
-        plies = []
-        for h in self.rebar:
-            for name in names:
-                cells = np.flatnonzero(region == names.index(name))
-                sel = np.isin(cells, h.cells)
-                if sel.any() and sel.all():          # host cells are sorted (see revolve)
-                    dirs = h.directions[np.searchsorted(h.cells, cells)]
-                    plies.append((h.name, name, h.card_path, h.thickness_m, dirs))
-        return mesh, {n: n.split("/")[0] for n in names}, plies
-
-    def to_fe_body(self, section: TireSection):
-        """A ``workbench.fe.model.Body``: the split mesh of :meth:`to_fe`, each region's card
-        from ``tire.toml`` and one ``RebarPly`` per (layer, host region) with the cord card."""
-        from ..fe.model import Body, RebarPly
-        from ..materials.card import read_card
-
-        mesh, base, plies = self.to_fe()
-        cards = {r: section.card(r) for r in set(base.values())}
-        rebar = tuple(RebarPly(region=region, card=read_card(card), thickness_m=t, directions=d)
-                      for _name, region, card, t, d in plies)
-        return Body(mesh=mesh, materials={n: cards[b] for n, b in base.items()}, plies=rebar)
 
     def write_vtu(self, path: str | Path) -> Path:
         import meshio

@@ -37,7 +37,6 @@ import numpy as np
 
 from ..errors import InputError
 from ..tomlfile import read_toml
-from ..materials.card import MaterialCard, read_card
 from ..records import Provenance, Record, sha256_file
 from ..units import parse_quantity
 from .profile import (Profile, SectionEstimates, fit_profile, generate_profile_samples,
@@ -160,11 +159,6 @@ class TireSection(Record):
         k = BANDS.index(layer.band)
         return self.point(t, d[:, k] + layer.offset * (d[:, k + 1] - d[:, k]))
 
-    def card(self, region: str) -> MaterialCard:
-        if region not in self.region_cards:
-            raise InputError(f"no material card for region '{region}'", path=Path(self.model_dir) / "tire.toml")
-        return read_card(self.region_cards[region])
-
     @property
     def section_height_m(self) -> float:
         return float(self.profile.outer.control_points_m[0, 0] - self.profile.inner.control_points_m[-1, 0])
@@ -250,9 +244,14 @@ def read_tire_toml(model_dir: str | Path) -> dict:
 
 def load_section(model_dir: str | Path) -> TireSection:
     """Read ``tire.toml`` of a model folder into a :class:`TireSection`."""
+    return section_from_toml(read_tire_toml(model_dir), model_dir)
+
+
+def section_from_toml(data: dict, model_dir: str | Path) -> TireSection:
+    """The :class:`TireSection` of ``data``, the parsed ``tire.toml`` of ``model_dir`` (the
+    model record reads the file once: ``workbench.tire.model.read_tire_model``)."""
     model_dir = Path(model_dir).resolve()
     where = model_dir / "tire.toml"
-    data = read_tire_toml(model_dir)
     est = read_estimates(data, where)
     prof = data.get("profile", {})
     inputs = {str(where): sha256_file(where)}
