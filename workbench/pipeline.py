@@ -151,16 +151,22 @@ def tire_model_stage(ctx: Context, done: dict) -> StageResult | None:
     """The FE tire (sections 5.1-5.2): wedge inflation against the PHB contour, and the virtual
     load-deflection test at 8, 10, 12, 14 psi to 250 lbf (pressures in parallel)."""
     from .report import Figure, Section, escape, html_table
-    from .tire.virtual import SWEEP_MESH, deflect, inflate
+    from .report.tire import deflection_figures, inflation_figure
+    from .tire.deflect import SWEEP_MESH, deflect
+    from .tire.inflate import inflate
+    from .tire.model import read_tire_model
     from .units import parse_quantity
 
     model_dir = ctx.fe_models / ctx.study
     if not (model_dir / "tire.toml").is_file():
         return None
+    tire = read_tire_model(model_dir)
     figdir = ctx.outdir / "figures"
-    inflation = inflate(model_dir, parse_quantity("10 psi", "pressure"), kind="wedge", out_dir=figdir)
-    result = deflect(model_dir, [parse_quantity(f"{p} psi", "pressure") for p in (8, 10, 12, 14)],
+    inflation = inflate(tire, parse_quantity("10 psi", "pressure"), kind="wedge", out_dir=figdir)
+    inflation_png = inflation_figure(inflation, figdir)
+    result = deflect(tire, [parse_quantity(f"{p} psi", "pressure") for p in (8, 10, 12, 14)],
                      parse_quantity("250 lbf", "force"), out_dir=figdir, mesh_overrides=SWEEP_MESH)
+    figures_png = deflection_figures(result, figdir)
     rows = [[f"{c.pressure_Pa / 6894.757:.3g}", c.spring_rate_N_per_m / 1e3, c.spring_rate_N_per_m / 175.1268,
              c.r2, float(c.centre_pressure_Pa[-1]) / 6894.757, float(c.footprint_area_m2[-1]) * 1e4,
              c.sidewall_max_principal_strain, c.n_dofs, sum(c.iterations_per_step), c.time_s]
@@ -174,8 +180,8 @@ def tire_model_stage(ctx: Context, done: dict) -> StageResult | None:
                          caption="Virtual load-deflection test (table 5.2 steps)")
             + f"<p>{escape('Predicted blind from specimen-level parameters; not calibrated to any tire test.')}</p>")
     figures = [Figure(str(Path(f).relative_to(ctx.outdir)), cap) for f, cap in (
-        (inflation.files[-1], "Inflated carcass mid-surface at 10 psi against the PHB contour (fig. 5.2)"),
-        *[(f, "Contact pressure at 250 lbf (fig. 5.10)") for f in result.files if f.endswith("_contact.png")])]
+        (inflation_png, "Inflated carcass mid-surface at 10 psi against the PHB contour (fig. 5.2)"),
+        *[(f, "Contact pressure at 250 lbf (fig. 5.10)") for f in figures_png if f.name.endswith("_contact.png")])]
     section = Section("FE tire: inflation and virtual load-deflection (sections 5.1-5.2)", body, tuple(figures),
                       synthetic=inflation.provenance.synthetic, provenance=result.provenance.to_dict())
     summary = {"inflation": inflation.summary(), "deflect": result.summary(),
