@@ -137,9 +137,7 @@ def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
         dataclasses.replace(f, path=f"figures/{Path(f.path).name}") for f in section.figures), synthetic=section.synthetic or ds.synthetic)
     summary = {"dataset": ds.id, "synthetic": ds.synthetic,
                "rubber_card": "rubber stage fit" if rubber is not None else "coupon models' own card",
-               "cord_modulus_Pa": {"value": fit.cord_modulus_Pa, "stderr": fit.cord_modulus_stderr_Pa,
-                                   "interval95": list(fit.interval95_Pa()),
-                                   "between_curve_stderr": fit.between_curve_stderr_Pa},
+               "cord_modulus_Pa": fit.modulus_summary(),
                "objective": fit.objective_N2, "curve_fits": to_plain(fit.curve_fits),
                "predictions": {k: {"displacement_m": r.displacement_m, "force_N": r.force_N,
                                    "sensor_strain": r.sensor_strain} for k, r in preds.items()},

@@ -22,6 +22,9 @@ def register(sub) -> None:
     a.add_argument("--cord-modulus", help="cord modulus with unit (default: the cord card's)")
     a.add_argument("--refine", type=float, default=1.0, help="mesh refinement factor")
     a.add_argument("--vtu", help="write the final deformed state here (ParaView)")
+    a.add_argument("--surface-field", metavar="FILE.json",
+                   help="write the top-surface field at the last step (E_xx, E_yy, E_xy, u, v at "
+                        "the top cells) as JSON for `workbench dic compare`")
     a.add_argument("--engine", choices=ENGINES, default="kernel",
                    help="FE engine: kernel (compiled, default) or sfepy (SfePy's own terms, the "
                         "reference: same forces to round-off, slower)")
@@ -52,6 +55,10 @@ def _simulate(args) -> int:
     model = read_coupon(args.model).refined(args.refine)
     E = parse_quantity(args.cord_modulus, "pressure") if args.cord_modulus else None
     result = simulate(model, E, progress=True, vtu_path=args.vtu, engine=args.engine)
+    if args.surface_field:
+        from ..records import write_atomic
+
+        write_atomic(args.surface_field, result.surface_field().to_json())
     out = {"coupon": result.coupon, "test": result.test, "engine": result.engine,
            "cord_modulus_Pa": result.cord_modulus_Pa,
            "displacement_m": result.displacement_m, "force_N": result.force_N,
@@ -74,9 +81,7 @@ def _invert(args) -> int:
     fit = fit_cord_modulus(models, curves, parse_quantity(args.initial_modulus, "pressure"),
                            fit_ply_thickness=args.fit_ply_thickness, progress=True)
     preds = predict(models, fit, curves, progress=True)
-    out = {"cord_modulus_Pa": {"value": fit.cord_modulus_Pa, "stderr": fit.cord_modulus_stderr_Pa,
-                               "interval95": list(fit.interval95_Pa()),
-                               "between_curve_stderr": fit.between_curve_stderr_Pa},
+    out = {"cord_modulus_Pa": fit.modulus_summary(),
            "ply_thickness_m": {"value": fit.ply_thickness_m, "stderr": fit.ply_thickness_stderr_m},
            "correlation": fit.correlation, "objective": fit.objective_N2,
            "curve_fits": fit.curve_fits, "synthetic": fit.synthetic,
@@ -89,10 +94,12 @@ def _invert(args) -> int:
                                     "curve_fits": [f for f in stats if f.coupon == name]}
 
     def text(r):
-        lines = [f"cord modulus {r['cord_modulus_Pa']['value'] / 1e6:.1f} +/- "
-                 f"{r['cord_modulus_Pa']['stderr'] / 1e6:.1f} MPa (1 SE from the residuals; "
-                 f"{r['cord_modulus_Pa']['between_curve_stderr'] / 1e6:.1f} MPa from the "
-                 f"spread between curves)"
+        E = r["cord_modulus_Pa"]
+        lines = [f"cord modulus {E['value'] / 1e6:.1f} MPa (joint fit); 95 % with specimen "
+                 f"scatter {E['interval95'][0] / 1e6:.1f} - {E['interval95'][1] / 1e6:.1f} MPa "
+                 f"(specimens {E['specimens_combined'] / 1e6:.1f} +/- {E['stderr'] / 1e6:.1f}, "
+                 f"{E['dof']:.1f} dof, angle bias removed); residual SE "
+                 f"{E['stderr_residual'] / 1e6:.1f} MPa (noise only)"
                  + ("   [synthetic data]" if r["synthetic"] else ""),
                  f"objective (eq. 4.30) {r['objective']:.4g} N^2, {r['n_simulations']} virtual "
                  f"tests, {r['wall_s']:.0f} s"]

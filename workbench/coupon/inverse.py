@@ -10,6 +10,40 @@ cubic spline (linear in the nodal values, so the Jacobian interpolates the same 
 points beyond the model's maximum displacement are not used. For E alone the Jacobian is
 analytic (the virtual test's dL/dE); with the ply thickness lmfit differences it. lmfit
 reports the standard errors (from the Jacobian and the residual variance) and correlations.
+
+That residual standard error treats the specimens as repeated measurements of one coupon: it
+ignores specimen-to-specimen scatter (thickness, cord angle), the larger error. The reported
+95 % interval (:meth:`InverseResult.interval95_Pa`) is built from each specimen's own fit instead:
+
+    E_i = E - sum(J_i r_i) / sum(J_i^2)      one Gauss-Newton step of specimen i alone, with
+                                             its own measured thickness, J = dL/dE, r = L^model - L^test
+    E~_i = E_i - b_c,   b_c = mean over d ~ U(-a, a) of dE(d) = dE(a) / 3,
+                        SD over specimens sigma_c = dE(a) sqrt(1/5 - 1/9) = dE(a) sqrt(4/45)
+
+b_c is the bias of coupon type c from cord angles cut within +/- a (the dataset's declared
+tolerance): rotating both plies of the +/-theta laminate by d changes its stiffness evenly in d
+(the laminate rotated by -d is its mirror image), so to second order dE(d) = dE(a) (d/a)^2,
+one-signed. Measured on TC0D (default mesh, 4.7 mm, last step): d = 1 / 2 deg stiffen it like +19 / +74 MPa
+of cord modulus, TC90D like +64 / +237 MPa, so a fit with nominal angles is biased up by about
++25 MPa on TC0D for a = 2 deg. The specimens are combined with the information weights of the
+joint fit, w_i = sum J_i^2, and the variance of the weighted mean comes from the scatter within
+each coupon type (types differ in how specimen scatter maps to E):
+
+    E_w = sum w_i E~_i / W,   var(E_w) = sum_c A_c v_c / W^2,   A_c = sum_{i in c} w_i^2,
+    v_c = max(s_c^2, sigma_c^2)
+
+with s_c^2 the sample variance of E~_i in type c (never below what the declared angle tolerance
+alone gives: three specimens can agree by chance), and the interval E_w +/- t_{0.975, nu} se with
+the Welch-Satterthwaite degrees of freedom nu = (sum_c A_c v_c)^2 / sum_c (A_c v_c)^2 / (n_c - 1):
+with three specimens per type nu is about 2 and t about 4.3, as it must be for an interval from
+three specimens. Chosen over a parametric bootstrap because it needs only the data (plus the
+declared angle tolerance for b_c and sigma_c), costs one virtual test per specimen and one per
+coupon type, and applies unchanged to measured coupons. It errs wide: in a Monte Carlo of three
+TC0D specimens with the synthetic data's scatter (tests/test_coupon_interval.py) the plain t
+interval (no floor) covers 89 % (the skewed d^2 scatter of three specimens), this one >= 99 %.
+On the bundled synthetic coupons the joint fit's 3476 MPa against the truth 3415 is this angle
+bias: their three TC0D specimens were cut 1.97, 1.42 and 1.79 deg off (mean d^2 = 3.0 deg^2
+against 4/3 expected), about +30 MPa beyond the expected +31 MPa the correction removes.
 """
 
 from __future__ import annotations
@@ -38,6 +72,7 @@ class CouponCurve(Record):
     force_N: np.ndarray
     synthetic: bool = False
     thickness_m: float = float("nan")
+    angle_tolerance_deg: float = 0.0          # cord angles cut within +/- this (dataset.toml)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,6 +85,7 @@ class CurveFit(Record):
     residual_sd_N: float
     n_points: int
     modulus_estimate_Pa: float = float("nan")   # this curve alone (one Gauss-Newton step)
+    specimen_modulus_Pa: float = float("nan")   # the same with its own measured thickness
 
 
 @dataclasses.dataclass(frozen=True)
@@ -68,10 +104,36 @@ class InverseResult(Record):
     cord_area_m2: float = float("nan")
     cord_spacing_m: float = float("nan")
     between_curve_stderr_Pa: float = float("nan")
+    specimen_modulus_Pa: float = float("nan")   # E_w: specimens combined, angle bias removed
+    specimen_stderr_Pa: float = float("nan")    # se of E_w from the scatter between specimens
+    specimen_dof: float = float("nan")          # its Welch-Satterthwaite degrees of freedom
+    angle_bias_Pa: dict[str, float] = dataclasses.field(default_factory=dict)   # b_c per type
+    angle_tolerance_deg: float = 0.0
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def interval95_Pa(self) -> tuple[float, float]:
-        """E +/- 1.96 standard errors."""
+        """The 95 % interval of the cord modulus with specimen scatter (module docstring):
+        E_w +/- t_{0.975, nu} se; NaN when a coupon type has fewer than two specimens."""
+        from scipy.stats import t
+
+        half = t.ppf(0.975, self.specimen_dof) * self.specimen_stderr_Pa
+        return (self.specimen_modulus_Pa - half, self.specimen_modulus_Pa + half)
+
+    def modulus_summary(self) -> dict:
+        """Plain values of the cord modulus for JSON: the joint fit's value, the honest
+        ``stderr`` / ``interval95`` (specimen scatter) and the residual-based ones, named."""
+        return {"value": self.cord_modulus_Pa, "specimens_combined": self.specimen_modulus_Pa,
+                "stderr": self.specimen_stderr_Pa, "dof": self.specimen_dof,
+                "interval95": list(self.interval95_Pa()),
+                "angle_bias": dict(self.angle_bias_Pa),
+                "angle_tolerance_deg": self.angle_tolerance_deg,
+                "stderr_residual": self.cord_modulus_stderr_Pa,
+                "interval95_residual": list(self.interval95_residual_Pa()),
+                "between_curve_stderr": self.between_curve_stderr_Pa}
+
+    def interval95_residual_Pa(self) -> tuple[float, float]:
+        """E +/- 1.96 residual standard errors: measurement noise only, far too narrow for
+        specimens that scatter (kept to show the difference)."""
         return (self.cord_modulus_Pa - 1.96 * self.cord_modulus_stderr_Pa,
                 self.cord_modulus_Pa + 1.96 * self.cord_modulus_stderr_Pa)
 
@@ -120,6 +182,60 @@ def between_curve_stderr(fits, results: dict[str, CouponResult], curves, models)
     return float(np.sqrt(np.sum(w * (E - mean) ** 2) / ((len(E) - 1) * np.sum(w))))
 
 
+def specimen_modulus(model: CouponModel, nominal: CouponResult, curve: CouponCurve,
+                     progress: bool = False) -> tuple[float, float]:
+    """(E_i, w_i) of one specimen: one Gauss-Newton step from the joint optimum
+    ``nominal.cord_modulus_Pa`` on a model with the specimen's own measured thickness (the
+    type's ``model``, whose virtual test is ``nominal``, when its file reports none)."""
+    E = nominal.cord_modulus_Pa
+    own = np.isfinite(curve.thickness_m) and curve.thickness_m != model.thickness_m
+    res = simulate(model.with_changes(thickness_m=curve.thickness_m), E, progress=progress,
+                   sensitivity=True) if own else nominal
+    keep = _usable(curve, model)
+    d = curve.displacement_m[keep]
+    r = model_force(res, d) - curve.force_N[keep]
+    J = model_force(res, d, sensitivity=True)
+    return float(E - J @ r / (J @ J)), float(J @ J)
+
+
+def angle_shift(model: CouponModel, nominal: CouponResult, tolerance_deg: float,
+                progress: bool = False) -> float:
+    """dE(a): the cord-modulus change that matches both ply angles turned by the tolerance a,
+    sum J (L_a - L_0) / sum J^2 over the virtual test's steps (the angle bias b_c = dE(a) / 3
+    and its specimen-to-specimen SD dE(a) sqrt(4 / 45): module docstring)."""
+    if tolerance_deg <= 0:
+        return 0.0
+    a, b = model.ply_angles_deg
+    turned = simulate(model.with_changes(ply_angles_deg=(a + tolerance_deg, b + tolerance_deg)),
+                      nominal.cord_modulus_Pa, progress=progress)
+    J = nominal.dforce_dmodulus_N_per_Pa
+    dL = model_force(turned, nominal.displacement_m) - nominal.force_N
+    return float(J @ dL / (J @ J))
+
+
+def combine_specimens(moduli_Pa, weights, groups,
+                      floor_sd_Pa: dict | None = None) -> tuple[float, float, float]:
+    """(E_w, se, nu) of the information-weighted mean of per-specimen moduli, the variance
+    from the scatter within each group (coupon type), at least ``floor_sd_Pa[group]`` squared,
+    and the Welch-Satterthwaite degrees of freedom (module docstring). se and nu are NaN when
+    a group has fewer than two members."""
+    E, w, g = np.asarray(moduli_Pa, float), np.asarray(weights, float), np.asarray(groups)
+    W = w.sum()
+    mean = float(w @ E / W)
+    terms, dofs = [], []
+    for c in dict.fromkeys(g):
+        sel = g == c
+        if sel.sum() < 2:
+            return mean, float("nan"), float("nan")
+        var = max(np.var(E[sel], ddof=1), (floor_sd_Pa or {}).get(c, 0.0) ** 2)
+        terms.append(np.sum(w[sel] ** 2) * var / W**2)
+        dofs.append(sel.sum() - 1)
+    terms = np.asarray(terms)
+    var = terms.sum()
+    nu = var**2 / np.sum(terms**2 / np.asarray(dofs)) if var > 0 else float("inf")
+    return mean, float(np.sqrt(var)), float(nu)
+
+
 def measured_thickness(model: CouponModel, curves: list[CouponCurve]) -> CouponModel:
     """The model with the mean thickness its specimens' files report (the tread takes the
     difference; plies as modelled); unchanged when no file gives one."""
@@ -129,8 +245,13 @@ def measured_thickness(model: CouponModel, curves: list[CouponCurve]) -> CouponM
 
 def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
                      initial_modulus_Pa: float = 2.0e9, fit_ply_thickness: bool = False,
-                     progress: bool = False) -> InverseResult:
-    """Minimise eq. 4.30 over the calibration coupons (``models`` keyed TC0D, TC90D)."""
+                     progress: bool = False,
+                     angle_tolerance_deg: float | None = None) -> InverseResult:
+    """Minimise eq. 4.30 over the calibration coupons (``models`` keyed TC0D, TC90D), then
+    the specimens' own fits and their interval (:func:`specimen_modulus`,
+    :func:`angle_bias`, :func:`combine_specimens`; one more virtual test per specimen with a
+    measured thickness and per coupon type with an angle tolerance). The tolerance defaults
+    to the largest the curves declare."""
     import lmfit
 
     t0 = time.perf_counter()
@@ -176,7 +297,20 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
         raise InputError(f"inverse fit did not converge ({out.message})")
     best = run(out.params)
     used = [cv for c in CALIBRATION for cv, _ in data[c]]
-    fits = tuple(curve_fit_stats(best[cv.coupon], cv, models[cv.coupon]) for cv in used)
+    t_best = out.params["t_ply_mm"].value * 1e-3 if fit_ply_thickness else t_ply0
+    fitted_models = {c: models[c].with_changes(ply_thickness_m=t_best) for c in CALIBRATION}
+    own = [specimen_modulus(fitted_models[cv.coupon], best[cv.coupon], cv, progress)
+           for cv in used]
+    tol = max(cv.angle_tolerance_deg for cv in used) if angle_tolerance_deg is None \
+        else angle_tolerance_deg
+    shift = {c: angle_shift(fitted_models[c], best[c], tol, progress) for c in CALIBRATION}
+    bias = {c: dE / 3.0 for c, dE in shift.items()}
+    E_w, se_w, nu = combine_specimens([E_i - bias[cv.coupon] for (E_i, _), cv in zip(own, used)],
+                                      [w for _, w in own], [cv.coupon for cv in used],
+                                      {c: abs(dE) * np.sqrt(4.0 / 45.0) for c, dE in shift.items()})
+    fits = tuple(dataclasses.replace(curve_fit_stats(best[cv.coupon], cv, models[cv.coupon]),
+                                     specimen_modulus_Pa=E_i)
+                 for (E_i, _), cv in zip(own, used))
     corr = {}
     if fit_ply_thickness and out.params["E_GPa"].correl:
         corr = {"E_cord/t_ply": float(out.params["E_GPa"].correl.get("t_ply_mm", np.nan))}
@@ -188,11 +322,16 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
         ply_thickness_stderr_m=float(t_fit.stderr * 1e-3) if t_fit is not None and t_fit.stderr
         else float("nan"),
         correlation=corr, objective_N2=float(np.sum(out.residual**2)), curve_fits=fits,
-        fitted=best, n_simulations=2 * len(cache), wall_s=time.perf_counter() - t0,
+        fitted=best, n_simulations=2 * len(cache) + sum(
+            np.isfinite(cv.thickness_m) and cv.thickness_m != models[cv.coupon].thickness_m
+            for cv in used) + (len(CALIBRATION) if tol > 0 else 0),
+        wall_s=time.perf_counter() - t0,
         synthetic=any(cv.synthetic for cv in curves),
         cord_area_m2=models[CALIBRATION[0]].cord.parameters["area_m2"],
         cord_spacing_m=models[CALIBRATION[0]].cord.parameters["spacing_m"],
         between_curve_stderr_Pa=between_curve_stderr(fits, best, used, models),
+        specimen_modulus_Pa=E_w, specimen_stderr_Pa=se_w, specimen_dof=nu, angle_bias_Pa=bias,
+        angle_tolerance_deg=float(tol),
         provenance=Provenance(parameters={"fit_ply_thickness": fit_ply_thickness,
                                           "initial_modulus_Pa": initial_modulus_Pa},
                               synthetic=any(cv.synthetic for cv in curves)).merged(
@@ -209,6 +348,14 @@ def read_curves(folder: str | Path) -> list[CouponCurve]:
     if not toml_path.is_file():
         raise InputError("no dataset.toml in the coupon data folder", path=folder)
     ds = load_dataset(toml_path)
+    # the cutting tolerance of the cord angles: [specimen] angle_tolerance_deg of a lab's
+    # dataset, else the angle spread a synthetic dataset declares it drew from
+    tolerance = ds.specimen.get("angle_tolerance_deg",
+                                ds.extra.get("truth", {}).get("angle_spread_deg", 0.0)
+                                if ds.synthetic else 0.0)
+    if not isinstance(tolerance, (int, float)) or tolerance < 0:
+        raise InputError(f"[specimen] angle_tolerance_deg must be a number >= 0, found "
+                         f"{tolerance!r}", path=toml_path)
     curves = []
     for f in ds.files:
         coupon = f.attributes.get("coupon")
@@ -221,7 +368,8 @@ def read_curves(folder: str | Path) -> list[CouponCurve]:
         curves.append(CouponCurve(coupon=coupon, specimen=test.specimen,
                                   displacement_m=np.asarray(test.extension_m),
                                   force_N=np.asarray(test.force_N), synthetic=test.synthetic,
-                                  thickness_m=float(test.thickness_m)))
+                                  thickness_m=float(test.thickness_m),
+                                  angle_tolerance_deg=float(tolerance)))
     return curves
 
 
