@@ -1,4 +1,8 @@
-"""Report section for flat-track validation: table 6.4, figures in the style of figs. 6.8-6.11.
+"""Report section for flat-track data: table 6.4, figures in the style of figs. 6.8-6.11.
+
+A Magic Formula compared with the very curves it was fitted to is a goodness of fit, not a
+validation: the section and the table say "fit" then (:func:`is_goodness_of_fit`). Validation
+is a model that was not fitted to the data (the FE tire) against the tests.
 
 Renders records only (runs, segmentations, curves, comparisons, MF fits); computes nothing the
 records do not hold. Synthetic inputs are labelled in the section heading and in every figure title.
@@ -91,6 +95,7 @@ def comparison_figures(comparisons: Sequence, out_dir: str | Path, stem: str,
     residuals (figs. 6.9 / 6.11 style)."""
     plt = _plt()
     out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
     figures = []
     for i, c in enumerate(comparisons):
         ref, other = c.reference, c.other
@@ -129,8 +134,18 @@ def _save(fig, out: Path, name: str, caption: str) -> Figure:
     return Figure(path=name, caption=caption)
 
 
-def table_6_4(comparisons: Sequence) -> str:
-    """Table 6.4 layout: one column per comparison (test, load), rows error %, residual mean, SD."""
+def is_goodness_of_fit(comparison, fit) -> bool:
+    """Whether ``comparison`` is a Magic Formula curve against data the MF ``fit`` was fitted to
+    (every input file of its reference curve is an input of the fit)."""
+    if fit is None or comparison.other.source != "magic-formula":
+        return False
+    used = set(fit.parameters.provenance.inputs)
+    return bool(used) and set(comparison.reference.provenance.inputs) <= used
+
+
+def table_6_4(comparisons: Sequence, goodness_of_fit: bool = False) -> str:
+    """Table 6.4 layout: one column per comparison (test, load), rows error %, residual mean, SD.
+    ``goodness_of_fit``: the comparisons are a fit against its own data, and the caption says so."""
     header = ["statistic"] + [f"{c.reference.test} L = {from_si(c.reference.load_N, 'lbf'):.0f} lbf" for c in comparisons]
     rows = [["error % (eq. 6.1)"] + [c.area_error_percent for c in comparisons],
             ["mean of residual [N]"] + [c.residual_mean_N for c in comparisons],
@@ -139,7 +154,10 @@ def table_6_4(comparisons: Sequence) -> str:
             ["stiffness at zero slip, reference"] + [f"{c.stiffness_reference:.4g} {c.stiffness_unit}" for c in comparisons],
             ["peak mu, other / reference"] + [f"{c.peak_mu_other:.3f} / {c.peak_mu_reference:.3f}" for c in comparisons],
             ["pull force at zero slip, reference [N]"] + [c.pull_reference["force_at_zero_slip_N"] for c in comparisons]]
-    return html_table(rows, header, caption="Statistics of the steady-state response (table 6.4 layout)")
+    caption = ("Goodness of fit: the Magic Formula against the curves it was fitted to (table 6.4 "
+               "layout; not a validation)" if goodness_of_fit else
+               "Statistics of the steady-state response (table 6.4 layout)")
+    return html_table(rows, header, caption=caption)
 
 
 def fit_table(fit) -> str:
@@ -154,12 +172,13 @@ def fit_table(fit) -> str:
 
 
 def ttc_section(out_dir: str | Path, runs: Sequence = (), comparisons: Sequence = (), fit=None,
-                title: str = "Flat-track validation (TTC / Calspan)", flat_track=None) -> Section:
+                title: str | None = None, flat_track=None) -> Section:
     """A :class:`Section`: per run (``runs``: (TTCRun, Segmentation, all_curves output[,
     comparisons on its curves])) its conditions and figures; table 6.4 of all comparisons (the
     run's and ``comparisons``); the MF fit's table. ``flat_track``
     (:class:`workbench.validation.flat_track.FlatTrack`) supplies runs, their MF comparisons
-    and the fit."""
+    and the fit. The default title says "goodness of fit" when every comparison is the MF
+    against its own data (:func:`is_goodness_of_fit`), "comparison" otherwise."""
     runs = [tuple(r) if len(r) == 4 else (*r, ()) for r in runs]
     if flat_track is not None:
         runs += [(*r.as_tuple(), comps) for r, comps in zip(flat_track.runs, flat_track.comparisons)]
@@ -177,8 +196,17 @@ def ttc_section(out_dir: str | Path, runs: Sequence = (), comparisons: Sequence 
         parts.append(html_table(rows, ["#", "P [kPa]", "Fz [N]", "IA [deg]", "SA [deg]", "up", "down", "held [s]"],
                                 caption="Steady conditions found"))
         figures += run_figures(run, seg, curves, out_dir, comparisons=comps)
+    self_fit = bool(every) and all(is_goodness_of_fit(c, fit) for c in every)
+    if title is None:
+        title = ("Flat-track data and Magic Formula fit: goodness of fit (TTC / Calspan)"
+                 if self_fit or (fit is not None and not every) else
+                 "Flat-track comparison (TTC / Calspan)")
+    if self_fit:
+        parts.insert(0, "<p>The Magic Formula is compared with the curves it was fitted to: the "
+                        "statistics measure how well the fit reproduces its own data (goodness of "
+                        "fit), not whether a model predicts the tire.</p>")
     if every:
-        parts.append(table_6_4(every))
+        parts.append(table_6_4(every, goodness_of_fit=self_fit))
     if comparisons:
         figures += comparison_figures(comparisons, out_dir, "comparison", synthetic)
     if fit is not None:
