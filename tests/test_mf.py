@@ -134,6 +134,6 @@ def test_admissibility_written_once():
     bad = PUBLISHED.with_coefficients(PCY1=2.3, PDX1=-0.5, PEY1=1.2, PEY3=0.0).values()
     v = violations(admissibility(bad, 61, rng))
     assert v["fy: Cy - 2"] == pytest.approx(0.3) and "fx: -mu_x" in v and "fy: Ey - 1" in v
-    with pytest.raises(InputError, match="FITTYP 21"):
-        MFParameters(fittyp=21, fnomin_N=1.0, unloaded_radius_m=1.0, nompres_Pa=0.0,
+    with pytest.raises(InputError, match="FITTYP 7 "):
+        MFParameters(fittyp=7, fnomin_N=1.0, unloaded_radius_m=1.0, nompres_Pa=0.0,
                      longvl_m_per_s=1.0, coefficients={})

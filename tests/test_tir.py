@@ -100,19 +100,32 @@ def test_reads_tno_files_with_tables_and_comments(tmp_path):
 
 
 @pytest.mark.parametrize("change, fragment", [
-    (("FORCE = 'newton'", "FORCE = 'pound_force'"), "only SI"),
-    (("FITTYP = 61", "FITTYP = 21"), "FITTYP = 21"),
-    (("FNOMIN = 4000", ""), "FNOMIN missing"),
-    (("PDY1 = 1.1", "PDY1 = one"), ":26"),
-    (("[VERTICAL]", "[VERTICAL"), "bad section header"),
+    (("FORCE = 'newton'", "FORCE = 'furlong_force'"), ":6: [UNITS] FORCE = 'furlong_force' is not supported"),
+    (("LENGTH = 'meter'", "LENGTH = meter"), ":5: LENGTH: expected a number or a quoted string"),
+    (("FITTYP = 61", "FITTYP = 7"), ":11: [MODEL] FITTYP 7 is not supported"),
+    (("FNOMIN = 4000", ""), ":18: [VERTICAL] FNOMIN missing"),
+    (("PDY1 = 1.1", "PDY1 = one"), ":26: PDY1: expected a number"),
+    (("PDY1 = 1.1", "PDY1 = 1.1.2"), ":26: PDY1: expected a number"),
+    (("[VERTICAL]", "[VERTICAL"), ":18: bad section header"),
+    (("[VERTICAL]\nFNOMIN = 4000\n", ""), ":27: section [VERTICAL] missing"),
+    (("[UNITS]", "[UNIT]"), ":29: [UNITS] missing"),
+    (("PKY1 = -20\nPKY2 = 1.5\nPKY4 = 2\n", "PKY1 ="), ":27: PKY1: expected a number or a quoted string, found ''"),
+    (("PKY1 = -20\nPKY2 = 1.5\nPKY4 = 2\n", "PKY1 = -2"), None),   # truncated at a number: defaults
 ])
 def test_bad_tir_files(tmp_path, change, fragment):
+    """Truncated, wrong units, a coefficient that is not a number, a missing section: one line
+    naming the file and the line (a missing entry: its section header; a missing section: the
+    last line). A file cut after a whole number reads, and says which coefficients it lacks."""
     path = tmp_path / "bad.tir"
     path.write_text(SNIPPET.replace(*change))
+    if fragment is None:
+        p = read_tir(path)
+        assert p.coefficients["PKY1"] == -2.0 and {"PKY2", "PKY4"} <= set(p.defaulted())
+        return
     with pytest.raises(InputError) as exc:
         read_tir(path)
     msg = str(exc.value)
-    assert fragment in msg and str(path) in msg and "\n" not in msg
+    assert msg.startswith(f"{path}:") and fragment in msg and "\n" not in msg
 
 
 def test_units_section_required(tmp_path):

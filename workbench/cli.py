@@ -18,7 +18,7 @@ from . import __version__
 from .errors import WorkbenchError
 
 #: subcommand modules under workbench.commands, in the order of the workflow
-COMMANDS = ("datasets", "materials", "dic", "coupon", "tire", "ttc", "reproduce")
+COMMANDS = ("datasets", "materials", "dic", "coupon", "tire", "ttc", "tir", "reproduce")
 
 
 #: exit codes of every command (also in ``workbench --help`` and the README)

@@ -4,6 +4,7 @@
     workbench ttc curves RUN.dat --pressure 10psi --fz 150lbf --ia "0 deg" --json
     workbench ttc fit RUN1.dat RUN2.mat [--tir OUT.tir] --json
     workbench ttc compare A.dat B.dat --json
+    workbench ttc compare RUN.dat FILE.tir --json
     workbench ttc plot RUN.dat --out DIR [--tir FIT.tir] --json
 """
 
@@ -66,7 +67,8 @@ def register(sub) -> None:
 
     a = s.add_parser("compare", help="table 6.4 metrics of FILE against REFERENCE, per condition")
     a.add_argument("file", metavar="FILE", help="TTC run file compared (.dat or .mat)")
-    a.add_argument("reference", metavar="REFERENCE", help="TTC run file it is compared with")
+    a.add_argument("reference", metavar="REFERENCE", help="TTC run file it is compared with, or "
+                   "a .tir file: its Magic Formula compared with the run FILE (FILE is the reference)")
     _run_options(a)
     a.add_argument("--direction", choices=("up", "down", "mean", "study"), default="study",
                    help="curve compared (default: the study's single curve)")
@@ -270,6 +272,9 @@ def _compare(args) -> int:
     from ..validation.compare import compare, pair_curves, summary_row
     from ..validation.segment import all_curves
 
+    if str(args.reference).lower().endswith(".tir"):
+        return _compare_tir(args)
+
     def curves(path):
         run, seg = _read(path, args)
         return [d[args.direction] for _, d in all_curves(run, seg) if args.direction in d]
@@ -285,6 +290,30 @@ def _compare(args) -> int:
          for x in r["comparisons"]],
         ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", "stiffness",
          "stiffness ref"]))
+
+
+def _compare_tir(args) -> int:
+    """Table 6.4 metrics of a .tir's Magic Formula (any version the reader takes, pure slip, SAE
+    J670) against every condition of the run, the run being the reference ("test")."""
+    from ..validation.compare import compare, summary_row
+    from ..validation.mf_fit import model_curve
+    from ..validation.segment import all_curves
+    from ..validation.tir import read_tir, version_label
+
+    params = read_tir(args.reference)
+    run, seg = _read(args.file, args)
+    rows = [summary_row(compare(model_curve(params, d[args.direction], sx_per_sr=c.sx_per_sr),
+                                d[args.direction]))
+            for c, d in all_curves(run, seg) if args.direction in d]
+    if not rows:
+        raise InputError(f"no {args.direction} curve in the run", path=args.file)
+    result = {"tir": str(args.reference), "version": version_label(params), "comparisons": rows}
+    return emit(args, result, lambda r: f"{r['tir']}: {r['version']} against {args.file}\n" + table(
+        [[x["test"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"], x["area_error_percent"],
+          x["residual_mean_N"], x["residual_sd_N"], x["stiffness_other"], x["stiffness_reference"]]
+         for x in r["comparisons"]],
+        ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", "stiffness MF",
+         "stiffness run"]))
 
 
 def _plot(args) -> int:

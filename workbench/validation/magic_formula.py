@@ -1,22 +1,33 @@
-"""Magic Formula pure-slip tire forces: Fx0, Fy0, Mz0 (MF 6.1 and MF 5.2), in ISO-W axes.
+"""Magic Formula tire forces Fx, Fy, Mz: pure slip (Fx0, Fy0, Mz0) and combined slip, in ISO-W axes.
 
 Equations from Pacejka, *Tire and Vehicle Dynamics*, 3rd ed. (2012), section 4.3.2, numbered
-(4.E1)-(4.E49) there, with the inflation-pressure terms of MF 6.1 (Besselink, Schmeitz and
-Pacejka, "An improved Magic Formula/Swift tyre model that can handle inflation pressure
-changes", Vehicle System Dynamics 48, 2010); MF 5.2 (``FITTYP = 52``) as in the MF-Tyre 5.2
-manual: no pressure terms, camber through ``gamma * LGAY`` etc. Variable names are the ``.tir``
-keys (PCY1, PKY1, ...). Turn slip, speed dependence and combined slip are not modelled here
-(all zeta factors = 1, LMUV = 0, V = LONGVL).
+(4.E1)-(4.E78) there: pure slip (4.E9)-(4.E49), combined slip (4.E50)-(4.E78); with the
+inflation-pressure terms of MF 6.1 (Besselink, Schmeitz and Pacejka, "An improved Magic
+Formula/Swift tyre model that can handle inflation pressure changes", Vehicle System Dynamics 48,
+2010). Variable names are the ``.tir`` keys (PCY1, PKY1, RBX1, ...). Turn slip, speed dependence
+and low-speed damping are not modelled (all zeta factors = 1, LMUV = 0, V = LONGVL).
+
+Two equation families, chosen by FITTYP (:func:`family`):
+- **61**: MF 6.1 and MF 6.2 (FITTYP 61, 62): gamma* = sin(gamma), pressure terms, PKY4..PKY7,
+  camber stiffness Kyg0, RBX3, RBY4, QDZ10, QDZ11, PPZ1, PPZ2.
+- **52**: MF-Tyre 5.x and PAC2002 (FITTYP 5, 6, 21, 52; PAC2002 files without FITTYP): camber
+  through gamma_x = gamma LGAX, gamma_y = gamma LGAY, gamma_z = gamma LGAZ, Kya with
+  sin(2 atan(...)), SHy with PHY3; no pressure terms (a file of this family carrying non-zero
+  PPX*/PPY*/QPZ* is evaluated at its nominal pressure only, see :func:`check_pressure`).
 
 Inputs, once, with units and axes (ISO-W, as every TNO ``.tir`` file):
 ``fz_N`` normal load, positive in compression [N]; ``slip_angle_rad`` alpha [rad], positive when
-the ISO-W lateral velocity of the contact is negative, so Fy < 0 for alpha > 0 (PKY1 < 0);
-``kappa`` longitudinal slip (SAE definition, omega R_e / v - 1) [-]; ``gamma_rad`` inclination [rad];
-``pressure_Pa`` inflation [Pa]. Outputs in N and N m, ISO-W.
+the ISO-W lateral velocity of the contact is positive (to the left), so Fy < 0 for alpha > 0
+(PKY1 < 0); ``kappa`` longitudinal slip (SAE definition, -V_sx / V_x, = omega R_e / V - 1) [-],
+Fx > 0 when driving; ``gamma_rad`` inclination [rad], rotation about the x axis (top of the wheel
+to the right looking forward is positive: the same rotation in ISO-W and SAE, whose x axes
+coincide); ``pressure_Pa`` inflation [Pa]. Outputs in N and N m, ISO-W (y left, z up).
 
-SAE J670 curve records (y right, z down) relate by Fy_sae(alpha_sae) = -Fy_iso(-alpha_sae),
-Mz_sae(alpha_sae) = -Mz_iso(-alpha_sae); Fx and kappa and gamma are the same in both
-(:func:`sae_fy`, :func:`sae_mz`).
+SAE J670 (y right, z down) relates by alpha_sae = -alpha_iso, Fy_sae = -Fy_iso, Mz_sae = -Mz_iso;
+Fx, kappa, gamma and the load are the same in both. So Fy_sae(alpha_sae) = -Fy_iso(-alpha_sae)
+and Mz_sae(alpha_sae) = -Mz_iso(-alpha_sae) (:func:`sae_fy`, :func:`sae_mz`, :func:`to_axes`);
+in both axes Fy has the sign opposite to the slip angle and the cornering stiffness -dFy/dalpha
+is positive.
 
 Physical admissibility is written once, :func:`admissibility`, as values c that must be <= 0;
 the fit adds them as penalties and the report shows them.
@@ -30,13 +41,16 @@ from typing import Mapping
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, NotBuiltError
 from ..records import Provenance, Record
 
-VERSIONS = {61: "6.1", 52: "5.2"}
+#: FITTYP -> equation family (61: MF 6.1/6.2 equations, 52: MF-Tyre 5.x / PAC2002 equations)
+FAMILIES = {61: 61, 62: 61, 5: 52, 6: 52, 21: 52, 52: 52}
+#: FITTYP -> the Magic Formula version it names
+VERSIONS = {61: "6.1", 62: "6.2", 52: "5.2", 21: "5.2", 6: "5.1", 5: "5.0"}
 _EPS = 1e-9  # epsilon_x, epsilon_y, epsilon_K of (4.E13), (4.E26), (4.E39)
 
-#: coefficients each pure-slip function uses, per version (defaults: 0, scaling factors 1)
+#: coefficients each pure-slip function uses, per family (defaults: 0, scaling factors 1)
 FX_KEYS = ("PCX1", "PDX1", "PDX2", "PDX3", "PEX1", "PEX2", "PEX3", "PEX4", "PKX1", "PKX2", "PKX3",
            "PHX1", "PHX2", "PVX1", "PVX2")
 FX_KEYS_61 = ("PPX1", "PPX2", "PPX3", "PPX4")
@@ -48,24 +62,46 @@ MZ_KEYS = ("QBZ1", "QBZ2", "QBZ3", "QBZ4", "QBZ5", "QBZ9", "QBZ10", "QCZ1", "QDZ
            "QDZ4", "QDZ6", "QDZ7", "QDZ8", "QDZ9", "QEZ1", "QEZ2", "QEZ3", "QEZ4", "QEZ5", "QHZ1",
            "QHZ2", "QHZ3", "QHZ4")
 MZ_KEYS_61 = ("QDZ10", "QDZ11", "PPZ1", "PPZ2")
+#: combined-slip coefficients (4.E50)-(4.E78); RBX3 and RBY4 are MF 6.1 only
+FX_COMBINED_KEYS = ("RBX1", "RBX2", "RCX1", "REX1", "REX2", "RHX1")
+FY_COMBINED_KEYS = ("RBY1", "RBY2", "RBY3", "RCY1", "REY1", "REY2", "RHY1", "RHY2", "RVY1", "RVY2",
+                    "RVY3", "RVY4", "RVY5", "RVY6")
+MZ_COMBINED_KEYS = ("SSZ1", "SSZ2", "SSZ3", "SSZ4")
+COMBINED_KEYS_61 = ("RBX3", "RBY4")
 SCALING_KEYS = ("LFZO", "LCX", "LMUX", "LEX", "LKX", "LHX", "LVX", "LGAX", "LCY", "LMUY", "LEY",
-                "LKY", "LHY", "LVY", "LGAY", "LTR", "LRES", "LGAZ", "LKYC", "LKZC")
+                "LKY", "LHY", "LVY", "LGAY", "LTR", "LRES", "LGAZ", "LKYC", "LKZC", "LXAL", "LYKA",
+                "LVYKA", "LS")
+#: pressure coefficients a family-52 (PAC2002) file may carry; not modelled for that family
+PRESSURE_KEYS_52 = ("PPX1", "PPX2", "PPX3", "PPX4", "PPY1", "PPY2", "PPY3", "PPY4", "QPZ1", "QPZ2")
+
+
+def family(fittyp: int) -> int:
+    """The equation family of ``fittyp``: 61 (MF 6.1/6.2) or 52 (MF-Tyre 5.x, PAC2002)."""
+    if fittyp not in FAMILIES:
+        raise InputError(f"FITTYP {fittyp} is not supported (supported: 61, 62 = MF 6.1/6.2; "
+                         "5, 6, 21, 52 = MF-Tyre 5.x / PAC2002)")
+    return FAMILIES[fittyp]
 
 
 def coefficient_keys(fittyp: int) -> tuple[str, ...]:
     """Every coefficient key the pure-slip functions of ``fittyp`` read."""
-    _version(fittyp)
-    extra = FX_KEYS_61 + FY_KEYS_61 + MZ_KEYS_61 if fittyp == 61 else FY_KEYS_52
+    extra = FX_KEYS_61 + FY_KEYS_61 + MZ_KEYS_61 if family(fittyp) == 61 else FY_KEYS_52
     return FX_KEYS + FY_KEYS + MZ_KEYS + extra
+
+
+def combined_keys(fittyp: int) -> tuple[str, ...]:
+    """Every coefficient key the combined-slip functions read beyond :func:`coefficient_keys`."""
+    extra = COMBINED_KEYS_61 if family(fittyp) == 61 else ()
+    return FX_COMBINED_KEYS + FY_COMBINED_KEYS + MZ_COMBINED_KEYS + extra
 
 
 @dataclasses.dataclass(frozen=True)
 class MFParameters(Record):
     """A Magic Formula parameter set: reference values and coefficients by their ``.tir`` keys.
 
-    ``coefficients`` holds the P*/Q*/R* coefficients and L* scaling factors (a key absent is 0 for
-    a coefficient and 1 for a scaling factor); ``sections`` any other ``.tir`` content kept for a
-    faithful round trip ({section: {key: value}}).
+    ``coefficients`` holds the P*/Q*/R*/S* coefficients and L* scaling factors (a key absent is 0
+    for a coefficient and 1 for a scaling factor); ``sections`` any other ``.tir`` content kept for
+    a faithful round trip ({section: {key: value}}), SI.
     """
 
     fittyp: int
@@ -78,11 +114,37 @@ class MFParameters(Record):
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def __post_init__(self):
-        _version(self.fittyp)
+        family(self.fittyp)
+
+    @property
+    def model(self) -> dict:
+        return self.sections.get("MODEL", {})
+
+    @property
+    def combined(self) -> bool:
+        """True when the set describes combined slip: USE_MODE ending in 4 (Fx, Fy, Mz combined),
+        or, without USE_MODE, a combined-slip coefficient present."""
+        use_mode = self.model.get("USE_MODE")
+        if isinstance(use_mode, (int, float)):
+            return int(use_mode) % 10 == 4
+        return any(k in self.coefficients for k in combined_keys(self.fittyp))
+
+    @property
+    def friction_ellipse(self) -> bool:
+        """MF-Tyre 5 files may combine slip by the friction ellipse (FE_METHOD = 'YES')."""
+        return str(self.model.get("FE_METHOD", "NO")).upper() == "YES"
+
+    def defaulted(self) -> tuple[str, ...]:
+        """Coefficients the evaluation reads that the set does not carry (0, scaling factors 1)."""
+        unused = ("LGAX", "LGAY", "LGAZ") if family(self.fittyp) == 61 else ("LKYC", "LKZC")
+        keys = coefficient_keys(self.fittyp) + tuple(k for k in SCALING_KEYS if k not in unused)
+        if self.combined:
+            keys += combined_keys(self.fittyp)
+        return tuple(k for k in keys if k not in self.coefficients)
 
     def values(self) -> dict[str, float]:
         """Flat mapping the MF functions read: references + every coefficient with defaults."""
-        out = {k: 0.0 for k in coefficient_keys(self.fittyp)}
+        out = {k: 0.0 for k in coefficient_keys(self.fittyp) + combined_keys(self.fittyp)}
         out.update({k: 1.0 for k in SCALING_KEYS})
         out.update(self.coefficients)
         out.update(FNOMIN=self.fnomin_N, UNLOADED_RADIUS=self.unloaded_radius_m,
@@ -91,12 +153,6 @@ class MFParameters(Record):
 
     def with_coefficients(self, **values: float) -> "MFParameters":
         return dataclasses.replace(self, coefficients={**self.coefficients, **values})
-
-
-def _version(fittyp: int) -> str:
-    if fittyp not in VERSIONS:
-        raise InputError(f"FITTYP {fittyp} is not supported (supported: 61 = MF 6.1, 52 = MF 5.2)")
-    return VERSIONS[fittyp]
 
 
 def _common(p: Mapping[str, float], fz_N, pressure_Pa):
@@ -108,19 +164,36 @@ def _common(p: Mapping[str, float], fz_N, pressure_Pa):
     return fz0, dfz, dpi
 
 
-def fx0(p: Mapping[str, float], fittyp: int, fz_N, kappa, gamma_rad=0.0, pressure_Pa=None):
-    """Pure longitudinal force Fx0 [N], (4.E9)-(4.E18).
+def check_pressure(p: Mapping[str, float], fittyp: int, pressure_Pa) -> None:
+    """Family 52 has no pressure model here: refuse a pressure other than the nominal one when
+    the set carries a non-zero pressure coefficient (at the nominal pressure every such term,
+    a polynomial in dpi, vanishes). Without a nominal pressure (NOMPRES = 0) dpi is 0 and the
+    pressure plays no part."""
+    if family(fittyp) != 52 or pressure_Pa is None or not p["NOMPRES"] > 0:
+        return
+    carried = [k for k in PRESSURE_KEYS_52 if p.get(k, 0.0) != 0.0]
+    if carried and np.any(np.asarray(pressure_Pa, float) != p["NOMPRES"]):
+        raise NotBuiltError(f"pressure dependence of FITTYP {fittyp} (PAC2002) files is not built "
+                            f"({', '.join(carried)} non-zero): evaluate at the nominal pressure "
+                            f"{p['NOMPRES']:.6g} Pa")
+
+
+def fx0_terms(p: Mapping[str, float], fittyp: int, fz_N, kappa, gamma_rad=0.0,
+              pressure_Pa=None) -> dict[str, np.ndarray]:
+    """Pure longitudinal force Fx0 [N] and its factors, (4.E9)-(4.E18).
 
     Fx0 = Dx sin[Cx atan{Bx kx - Ex (Bx kx - atan(Bx kx))}] + SVx, kx = kappa + SHx;
     MF 6.1 adds (1 + PPX3 dpi + PPX4 dpi^2) to mu_x and (1 + PPX1 dpi + PPX2 dpi^2) to Kxk.
     """
-    _version(fittyp)
+    fam = family(fittyp)
     fz = np.asarray(fz_N, float)
     kappa = np.asarray(kappa, float)
-    fz0, dfz, dpi = _common(p, fz, p["NOMPRES"] if pressure_Pa is None else pressure_Pa)
-    gx = np.asarray(gamma_rad, float) * (p["LGAX"] if fittyp == 52 else 1.0)
-    pres_mu = 1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2 if fittyp == 61 else 1.0
-    pres_k = 1 + p["PPX1"] * dpi + p["PPX2"] * dpi**2 if fittyp == 61 else 1.0
+    pressure = p["NOMPRES"] if pressure_Pa is None else pressure_Pa
+    check_pressure(p, fittyp, pressure)
+    fz0, dfz, dpi = _common(p, fz, pressure)
+    gx = np.asarray(gamma_rad, float) * (p["LGAX"] if fam == 52 else 1.0)
+    pres_mu = 1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2 if fam == 61 else 1.0
+    pres_k = 1 + p["PPX1"] * dpi + p["PPX2"] * dpi**2 if fam == 61 else 1.0
     shx = (p["PHX1"] + p["PHX2"] * dfz) * p["LHX"]                                   # (4.E17)
     svx = fz * (p["PVX1"] + p["PVX2"] * dfz) * p["LVX"] * p["LMUX"]                  # (4.E18)
     kx = kappa + shx                                                                 # (4.E10)
@@ -131,7 +204,13 @@ def fx0(p: Mapping[str, float], fittyp: int, fz_N, kappa, gamma_rad=0.0, pressur
                     * (1 - p["PEX4"] * np.sign(kx)) * p["LEX"], 1.0)                 # (4.E14)
     kxk = fz * (p["PKX1"] + p["PKX2"] * dfz) * np.exp(p["PKX3"] * dfz) * pres_k * p["LKX"]  # (4.E15)
     bx = kxk / (cx * dx + _EPS)                                                      # (4.E16)
-    return dx * np.sin(cx * np.arctan(bx * kx - ex * (bx * kx - np.arctan(bx * kx)))) + svx
+    fx = dx * np.sin(cx * np.arctan(bx * kx - ex * (bx * kx - np.arctan(bx * kx)))) + svx  # (4.E9)
+    return {"Bx": bx, "Cx": cx, "Dx": dx, "Ex": ex, "Kxk": kxk, "SHx": shx, "SVx": svx, "Fx0": fx}
+
+
+def fx0(p: Mapping[str, float], fittyp: int, fz_N, kappa, gamma_rad=0.0, pressure_Pa=None):
+    """Pure longitudinal force Fx0 [N] (4.E9), ISO-W: the ``Fx0`` of :func:`fx0_terms`."""
+    return fx0_terms(p, fittyp, fz_N, kappa, gamma_rad, pressure_Pa)["Fx0"]
 
 
 def fy0_terms(p: Mapping[str, float], fittyp: int, fz_N, slip_angle_rad, gamma_rad=0.0,
@@ -144,13 +223,15 @@ def fy0_terms(p: Mapping[str, float], fittyp: int, fz_N, slip_angle_rad, gamma_r
     MF 5.2: gamma_y = gamma LGAY; Kya = PKY1 Fz0 sin(2 atan(Fz / (PKY2 Fz0'))) (1 - PKY3 |gamma_y|)
     LFZO LKY; SHy = (PHY1 + PHY2 dfz) LHY + PHY3 gamma_y.
     """
-    _version(fittyp)
+    fam = family(fittyp)
     fz = np.asarray(fz_N, float)
     a = np.tan(np.asarray(slip_angle_rad, float))                                    # (4.E3)
-    fz0, dfz, dpi = _common(p, fz, p["NOMPRES"] if pressure_Pa is None else pressure_Pa)
+    pressure = p["NOMPRES"] if pressure_Pa is None else pressure_Pa
+    check_pressure(p, fittyp, pressure)
+    fz0, dfz, dpi = _common(p, fz, pressure)
     g = np.asarray(gamma_rad, float)
     cy = p["PCY1"] * p["LCY"]                                                        # (4.E21)
-    if fittyp == 61:
+    if fam == 61:
         gs = np.sin(g)
         muy = ((p["PDY1"] + p["PDY2"] * dfz) * (1 + p["PPY3"] * dpi + p["PPY4"] * dpi**2)
                * (1 - p["PDY3"] * gs**2) * p["LMUY"])                                 # (4.E23)
@@ -186,6 +267,45 @@ def fy0(p, fittyp, fz_N, slip_angle_rad, gamma_rad=0.0, pressure_Pa=None):
     return fy0_terms(p, fittyp, fz_N, slip_angle_rad, gamma_rad, pressure_Pa)["Fy0"]
 
 
+def _mz_terms(p: Mapping[str, float], fittyp: int, fz, alpha, g, pressure) -> dict:
+    """Trail and residual-torque factors of (4.E32)-(4.E48), shared by pure and combined Mz:
+    Bt, Ct, Dt, Et (with at = alpha* + SHt), Br, Dr, ar = alpha* + SHy + SVy / Kya', and the
+    Fy0 factors at the actual inclination."""
+    fam = family(fittyp)
+    a = np.tan(alpha)
+    fz0, dfz, dpi = _common(p, fz, pressure)
+    r0 = p["UNLOADED_RADIUS"]
+    gz = np.sin(g) if fam == 61 else g * p["LGAZ"]
+    fy = fy0_terms(p, fittyp, fz, alpha, g, pressure)
+    sht = p["QHZ1"] + p["QHZ2"] * dfz + (p["QHZ3"] + p["QHZ4"] * dfz) * gz           # (4.E35)
+    at = a + sht                                                                     # (4.E34)
+    ar = a + fy["SHy"] + fy["SVy"] / (fy["Kya"] + _EPS)                              # (4.E37-38)
+    bt = ((p["QBZ1"] + p["QBZ2"] * dfz + p["QBZ3"] * dfz**2)
+          * (1 + p["QBZ4"] * gz + p["QBZ5"] * np.abs(gz)) * p["LKY"] / p["LMUY"])     # (4.E40)
+    ct = p["QCZ1"]                                                                   # (4.E41)
+    trail_p = 1 - p["PPZ1"] * dpi if fam == 61 else 1.0
+    dt = (fz * (r0 / fz0) * (p["QDZ1"] + p["QDZ2"] * dfz) * trail_p * p["LTR"]
+          * (1 + p["QDZ3"] * (np.abs(gz) if fam == 61 else gz) + p["QDZ4"] * gz**2))  # (4.E42)
+    et = np.minimum((p["QEZ1"] + p["QEZ2"] * dfz + p["QEZ3"] * dfz**2)
+                    * (1 + (p["QEZ4"] + p["QEZ5"] * gz) * (2 / math.pi) * np.arctan(bt * ct * at)),
+                    1.0)                                                             # (4.E44)
+    br = p["QBZ9"] * p["LKY"] / p["LMUY"] + p["QBZ10"] * fy["By"] * fy["Cy"]          # (4.E45)
+    if fam == 61:
+        dr = fz * r0 * ((p["QDZ6"] + p["QDZ7"] * dfz) * p["LRES"]
+                        + ((p["QDZ8"] + p["QDZ9"] * dfz) * (1 + p["PPZ2"] * dpi)
+                           + (p["QDZ10"] + p["QDZ11"] * dfz) * np.abs(gz)) * gz * p["LKZC"]) * p["LMUY"]
+    else:
+        dr = fz * r0 * ((p["QDZ6"] + p["QDZ7"] * dfz) * p["LRES"] + (p["QDZ8"] + p["QDZ9"] * dfz) * gz) * p["LMUY"]
+    return {"at": at, "ar": ar, "Bt": bt, "Ct": ct, "Dt": dt, "Et": et, "Br": br, "Dr": dr,
+            "gz": gz, "dfz": dfz, "fz0": fz0, "fy": fy}
+
+
+def _trail(m: dict, at, alpha):
+    """t = Dt cos[Ct atan{Bt at - Et (Bt at - atan(Bt at))}] cos(alpha) (4.E33), (4.E73)."""
+    bt, ct, et = m["Bt"], m["Ct"], m["Et"]
+    return m["Dt"] * np.cos(ct * np.arctan(bt * at - et * (bt * at - np.arctan(bt * at)))) * np.cos(alpha)
+
+
 def mz0(p: Mapping[str, float], fittyp: int, fz_N, slip_angle_rad, gamma_rad=0.0, pressure_Pa=None):
     """Pure aligning moment Mz0 = -t0 Fy0' + Mzr0 [N m], (4.E31)-(4.E49).
 
@@ -194,39 +314,105 @@ def mz0(p: Mapping[str, float], fittyp: int, fz_N, slip_angle_rad, gamma_rad=0.0
     gamma = 0 and adds PPZ1 (trail) and PPZ2 (residual torque) pressure terms; MF 5.2 takes Fy0 at
     the actual gamma (gamma_z = gamma LGAZ).
     """
-    _version(fittyp)
     fz = np.asarray(fz_N, float)
     alpha = np.asarray(slip_angle_rad, float)
-    a = np.tan(alpha)
     pressure = p["NOMPRES"] if pressure_Pa is None else pressure_Pa
-    fz0, dfz, dpi = _common(p, fz, pressure)
-    r0 = p["UNLOADED_RADIUS"]
-    g = np.asarray(gamma_rad, float)
-    gz = np.sin(g) if fittyp == 61 else g * p["LGAZ"]
-    fy = fy0_terms(p, fittyp, fz, alpha, g, pressure)
-    fy_prime = fy0(p, fittyp, fz, alpha, 0.0, pressure) if fittyp == 61 else fy["Fy0"]
-    sht = p["QHZ1"] + p["QHZ2"] * dfz + (p["QHZ3"] + p["QHZ4"] * dfz) * gz           # (4.E35)
-    at = a + sht                                                                     # (4.E34)
-    ar = a + fy["SHy"] + fy["SVy"] / (fy["Kya"] + _EPS)                              # (4.E37-38)
-    bt = ((p["QBZ1"] + p["QBZ2"] * dfz + p["QBZ3"] * dfz**2)
-          * (1 + p["QBZ4"] * gz + p["QBZ5"] * np.abs(gz)) * p["LKY"] / p["LMUY"])     # (4.E40)
-    ct = p["QCZ1"]                                                                   # (4.E41)
-    trail_p = 1 - p["PPZ1"] * dpi if fittyp == 61 else 1.0
-    dt = (fz * (r0 / fz0) * (p["QDZ1"] + p["QDZ2"] * dfz) * trail_p * p["LTR"]
-          * (1 + p["QDZ3"] * (np.abs(gz) if fittyp == 61 else gz) + p["QDZ4"] * gz**2))  # (4.E42)
-    et = np.minimum((p["QEZ1"] + p["QEZ2"] * dfz + p["QEZ3"] * dfz**2)
-                    * (1 + (p["QEZ4"] + p["QEZ5"] * gz) * (2 / math.pi) * np.arctan(bt * ct * at)),
-                    1.0)                                                             # (4.E44)
-    t0 = dt * np.cos(ct * np.arctan(bt * at - et * (bt * at - np.arctan(bt * at)))) * np.cos(alpha)  # (4.E33)
-    br = p["QBZ9"] * p["LKY"] / p["LMUY"] + p["QBZ10"] * fy["By"] * fy["Cy"]          # (4.E45)
-    if fittyp == 61:
-        dr = fz * r0 * ((p["QDZ6"] + p["QDZ7"] * dfz) * p["LRES"]
-                        + ((p["QDZ8"] + p["QDZ9"] * dfz) * (1 + p["PPZ2"] * dpi)
-                           + (p["QDZ10"] + p["QDZ11"] * dfz) * np.abs(gz)) * gz * p["LKZC"]) * p["LMUY"]
-    else:
-        dr = fz * r0 * ((p["QDZ6"] + p["QDZ7"] * dfz) * p["LRES"] + (p["QDZ8"] + p["QDZ9"] * dfz) * gz) * p["LMUY"]
-    mzr0 = dr * np.cos(np.arctan(br * ar)) * np.cos(alpha)                            # (4.E36)
+    m = _mz_terms(p, fittyp, fz, alpha, np.asarray(gamma_rad, float), pressure)
+    fy_prime = fy0(p, fittyp, fz, alpha, 0.0, pressure) if family(fittyp) == 61 else m["fy"]["Fy0"]
+    t0 = _trail(m, m["at"], alpha)                                                   # (4.E33)
+    mzr0 = m["Dr"] * np.cos(np.arctan(m["Br"] * m["ar"])) * np.cos(alpha)            # (4.E36)
     return -t0 * fy_prime + mzr0                                                     # (4.E31)
+
+
+def _gxa(p, fam, kappa, alpha, g, dfz):
+    """Gxa (4.E51)-(4.E57): Bxa = (RBX1 + RBX3 gamma*^2) cos[atan(RBX2 kappa)] LXAL, Cxa = RCX1,
+    Exa = REX1 + REX2 dfz (<= 1), SHxa = RHX1, alpha_s = alpha* + SHxa."""
+    rbx3 = p["RBX3"] * np.sin(g) ** 2 if fam == 61 else 0.0
+    bxa = (p["RBX1"] + rbx3) * np.cos(np.arctan(p["RBX2"] * kappa)) * p["LXAL"]  # (4.E54)
+    cxa = p["RCX1"]                                                                  # (4.E55)
+    exa = np.minimum(p["REX1"] + p["REX2"] * dfz, 1.0)                              # (4.E56)
+    shxa = p["RHX1"]                                                                 # (4.E57)
+    as_ = np.tan(alpha) + shxa                                                       # (4.E53)
+    g0 = np.cos(cxa * np.arctan(bxa * shxa - exa * (bxa * shxa - np.arctan(bxa * shxa))))  # (4.E52)
+    return np.cos(cxa * np.arctan(bxa * as_ - exa * (bxa * as_ - np.arctan(bxa * as_)))) / g0  # (4.E51)
+
+
+def _gyk_svyk(p, fam, kappa, alpha, g, dfz, fz, muy):
+    """Gyk (4.E59)-(4.E65) and SVyk (4.E66)-(4.E67):
+    Byk = (RBY1 + RBY4 gamma*^2) cos[atan{RBY2 (alpha* - RBY3)}] LYKA, Cyk = RCY1,
+    Eyk = REY1 + REY2 dfz (<= 1), SHyk = RHY1 + RHY2 dfz, kappa_s = kappa + SHyk;
+    DVyk = mu_y Fz (RVY1 + RVY2 dfz + RVY3 gamma*) cos[atan(RVY4 alpha*)],
+    SVyk = DVyk sin[RVY5 atan(RVY6 kappa)] LVYKA (gamma* = sin gamma for MF 6.1, gamma for 5.2)."""
+    a = np.tan(alpha)
+    gs = np.sin(g) if fam == 61 else g
+    rby4 = p["RBY4"] * gs**2 if fam == 61 else 0.0
+    byk = (p["RBY1"] + rby4) * np.cos(np.arctan(p["RBY2"] * (a - p["RBY3"]))) * p["LYKA"]  # (4.E62)
+    cyk = p["RCY1"]                                                                  # (4.E63)
+    eyk = np.minimum(p["REY1"] + p["REY2"] * dfz, 1.0)                              # (4.E64)
+    shyk = p["RHY1"] + p["RHY2"] * dfz                                               # (4.E65)
+    ks = kappa + shyk                                                                # (4.E61)
+    g0 = np.cos(cyk * np.arctan(byk * shyk - eyk * (byk * shyk - np.arctan(byk * shyk))))  # (4.E60)
+    gyk = np.cos(cyk * np.arctan(byk * ks - eyk * (byk * ks - np.arctan(byk * ks)))) / g0  # (4.E59)
+    dvyk = (muy * fz * (p["RVY1"] + p["RVY2"] * dfz + p["RVY3"] * gs)
+            * np.cos(np.arctan(p["RVY4"] * a)))                                      # (4.E67)
+    svyk = dvyk * np.sin(p["RVY5"] * np.arctan(p["RVY6"] * kappa)) * p["LVYKA"]      # (4.E66)
+    return gyk, svyk
+
+
+def combined_forces(p: Mapping[str, float], fittyp: int, fz_N, kappa, slip_angle_rad,
+                    gamma_rad=0.0, pressure_Pa=None) -> dict[str, np.ndarray]:
+    """Combined-slip Fx, Fy [N] and Mz [N m], ISO-W, (4.E50)-(4.E78).
+
+    Fx = Gxa Fx0 (4.E50); Fy = Gyk Fy0 + SVyk (4.E58);
+    Mz = -t Fy' + Mzr + s Fx (4.E71) with t at alpha_t,eq (4.E73), Mzr = Dr cos[atan(Br
+    alpha_r,eq)] cos(alpha) (4.E75), s = R0 (SSZ1 + SSZ2 Fy / Fz0' + (SSZ3 + SSZ4 dfz) gamma*) LS
+    (4.E76), alpha_t,eq = sqrt(at^2 + (Kxk / Kya')^2 kappa^2) sign(at) (4.E77), alpha_r,eq likewise
+    (4.E78). Fy' is Fy at gamma = 0 without SVyk (4.E74) for MF 6.1; for MF 5.2 / PAC2002 it is
+    Fy - SVyk at the actual gamma. At kappa = 0 Fy = Fy0 exactly; at alpha = 0 Fx = Fx0 exactly.
+    """
+    fam = family(fittyp)
+    fz = np.asarray(fz_N, float)
+    kappa = np.asarray(kappa, float)
+    alpha = np.asarray(slip_angle_rad, float)
+    g = np.asarray(gamma_rad, float)
+    pressure = p["NOMPRES"] if pressure_Pa is None else pressure_Pa
+    x = fx0_terms(p, fittyp, fz, kappa, g, pressure)
+    m = _mz_terms(p, fittyp, fz, alpha, g, pressure)
+    fy_t, dfz = m["fy"], m["dfz"]
+    fx = _gxa(p, fam, kappa, alpha, g, dfz) * x["Fx0"]                               # (4.E50)
+    gyk, svyk = _gyk_svyk(p, fam, kappa, alpha, g, dfz, fz, fy_t["muy"])
+    fy = gyk * fy_t["Fy0"] + svyk                                                    # (4.E58)
+    if fam == 61:
+        fy_g0 = fy0_terms(p, fittyp, fz, alpha, 0.0, pressure)
+        gyk_g0, _ = _gyk_svyk(p, fam, kappa, alpha, 0.0, dfz, fz, fy_g0["muy"])
+        fy_prime = gyk_g0 * fy_g0["Fy0"]                                             # (4.E74)
+    else:
+        fy_prime = fy - svyk
+    ratio2 = (x["Kxk"] / (fy_t["Kya"] + _EPS)) ** 2 * kappa**2
+    at_eq = np.sqrt(m["at"] ** 2 + ratio2) * np.sign(m["at"])                        # (4.E77)
+    ar_eq = np.sqrt(m["ar"] ** 2 + ratio2) * np.sign(m["ar"])                        # (4.E78)
+    t = _trail(m, at_eq, alpha)                                                      # (4.E73)
+    mzr = m["Dr"] * np.cos(np.arctan(m["Br"] * ar_eq)) * np.cos(alpha)               # (4.E75)
+    s = p["UNLOADED_RADIUS"] * (p["SSZ1"] + p["SSZ2"] * fy / m["fz0"]
+                                + (p["SSZ3"] + p["SSZ4"] * dfz) * (np.sin(g) if fam == 61 else g)) * p["LS"]  # (4.E76)
+    return {"fx_N": fx, "fy_N": fy, "mz_Nm": -t * fy_prime + mzr + s * fx}           # (4.E71)
+
+
+def pure_forces(p: Mapping[str, float], fittyp: int, fz_N, kappa, slip_angle_rad, gamma_rad=0.0,
+                pressure_Pa=None) -> dict[str, np.ndarray]:
+    """Pure-slip Fx0(kappa), Fy0(alpha), Mz0(alpha), ISO-W, in the shape of :func:`combined_forces`."""
+    return {"fx_N": fx0(p, fittyp, fz_N, kappa, gamma_rad, pressure_Pa),
+            "fy_N": fy0(p, fittyp, fz_N, slip_angle_rad, gamma_rad, pressure_Pa),
+            "mz_Nm": mz0(p, fittyp, fz_N, slip_angle_rad, gamma_rad, pressure_Pa)}
+
+
+def to_axes(forces: Mapping[str, np.ndarray], axes: str) -> dict[str, np.ndarray]:
+    """ISO-W forces in ``axes`` ("iso-w" or "sae"): SAE J670 flips Fy and Mz (y right, z down)."""
+    if axes == "iso-w":
+        return dict(forces)
+    if axes != "sae":
+        raise InputError(f"axes '{axes}': expected 'iso-w' or 'sae'")
+    return {"fx_N": forces["fx_N"], "fy_N": -np.asarray(forces["fy_N"]), "mz_Nm": -np.asarray(forces["mz_Nm"])}
 
 
 def sae_fy(p, fittyp, load_N, slip_angle_deg, ia_deg=0.0, pressure_Pa=None):
@@ -280,8 +466,8 @@ def admissibility(p: Mapping[str, float], fittyp: int, rng: OperatingRange,
         c["fy: Kya"] = float(np.max(t[1.0]["Kya"]))
     if "fx" in which:
         cx = p["PCX1"] * p["LCX"]
-        pres_mu = 1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2 if fittyp == 61 else 1.0
-        pres_k = 1 + p["PPX1"] * dpi + p["PPX2"] * dpi**2 if fittyp == 61 else 1.0
+        pres_mu = 1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2 if family(fittyp) == 61 else 1.0
+        pres_k = 1 + p["PPX1"] * dpi + p["PPX2"] * dpi**2 if family(fittyp) == 61 else 1.0
         mux = (p["PDX1"] + p["PDX2"] * dfz) * pres_mu * (1 - p["PDX3"] * IA**2) * p["LMUX"]
         kxk = FZ * (p["PKX1"] + p["PKX2"] * dfz) * np.exp(p["PKX3"] * dfz) * pres_k * p["LKX"]
         ex = max(np.max((p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz**2) * (1 - p["PEX4"] * s))
@@ -297,7 +483,7 @@ def admissibility(p: Mapping[str, float], fittyp: int, rng: OperatingRange,
 
 def _raw_ey(p, fittyp, dfz, g, sign):
     """Ey before the cap at 1 of (4.E24), for the admissibility check."""
-    if fittyp == 61:
+    if family(fittyp) == 61:
         gs = np.sin(g)
         return (p["PEY1"] + p["PEY2"] * dfz) * (1 + p["PEY5"] * gs**2 - (p["PEY3"] + p["PEY4"] * gs) * sign) * p["LEY"]
     gy = g * p["LGAY"]

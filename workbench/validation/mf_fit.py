@@ -28,8 +28,8 @@ import numpy as np
 from ..errors import InputError
 from ..records import Provenance, Record
 from .curves import SlipSweep
-from .magic_formula import (MFParameters, OperatingRange, admissibility, coefficient_keys, sae_fx,
-                            sae_fy, sae_mz, violations)
+from .magic_formula import (MFParameters, OperatingRange, admissibility, coefficient_keys, family,
+                            sae_fx, sae_fy, sae_mz, violations)
 from .metrics import peak_mu, slope_at_zero
 
 PENALTY_WEIGHT = 100.0
@@ -216,7 +216,7 @@ def _fit(curves, start, fittyp, progress, **start_kw) -> MFFit:
         n_p = _levels([c.pressure_Pa for c in group], 0.03 * params.nompres_Pa)
         levels = {None: 99, "load": n_load, "ia": n_ia, "pressure": n_p, "ia+load": min(n_ia, n_load)}
         free: list[str] = []
-        for name, keys, needs, n_needed in STAGES[force][fittyp]:
+        for name, keys, needs, n_needed in STAGES[force][family(fittyp)]:
             if levels[needs] < n_needed:
                 continue
             free += [k for k in keys if k in allowed]

@@ -1,39 +1,211 @@
-"""TNO ``.tir`` property files (MF-Tyre / MF-Swift layout): writer and reader.
+"""TNO ``.tir`` property files (TeimOrbit layout): reader and writer.
 
-Layout written: [MDI_HEADER], [UNITS] (SI only), [MODEL] (FITTYP, LONGVL, ...), [DIMENSION]
-(UNLOADED_RADIUS, ...), [OPERATING_CONDITIONS] (NOMPRES, for MF 6.1), [VERTICAL] (FNOMIN, ...),
-[SCALING_COEFFICIENTS], [LONGITUDINAL_COEFFICIENTS], [LATERAL_COEFFICIENTS],
-[ALIGNING_COEFFICIENTS], then any other section the parameter set carries. Numbers are written
-with ``repr`` (shortest round-trip form), so a written file read back evaluates to identical
-forces. Axes are ISO-W, as in every TNO file.
+Read: MF 6.1 / 6.2 (``FITTYP`` 61, 62), MF-Tyre 5.x (``FITTYP`` 5, 6, 21, 52) and PAC2002
+(``PROPERTY_FILE_FORMAT = 'PAC2002'``, with or without ``FITTYP``; ``'MF_05'`` without FITTYP is
+read the same way). ``KEY = value`` lines with comments after ``$`` or ``!``, quoted strings,
+comment lines, and tables (``[SHAPE]``, ``[DEFLECTION_LOAD_CURVE]``, ...) with or without a
+``{...}`` header line. The file's ``[UNITS]`` (LENGTH, FORCE, ANGLE, MASS, TIME and, when given,
+PRESSURE; without it pressure is FORCE / LENGTH^2) convert every dimensional quantity to SI:
+the radii and widths, loads, pressures, speeds, stiffnesses, masses, inertias and the validity
+ranges (:data:`KEY_DIMENSIONS`). The Magic Formula coefficients (P*, Q*, R*, S*, L*) are
+dimensionless by the model's construction (loads normalised by Fz0, lengths by R0, angles in
+radians as alpha* = tan(alpha) enters the equations), so no unit applies to them. A number of
+unknown dimension in a non-SI file (or a table other than [SHAPE]) is listed in the record
+(``provenance.parameters["unconverted"]``) and the writer refuses such a set.
 
-The reader takes ``KEY = value $comment`` lines, ``!`` and ``$`` comment lines, quoted strings and
-``{...}`` table blocks; it reads SI files only (an [UNITS] entry other than meter, newton,
-radians, kg, second is an error naming the line) and FITTYP 61 or 52.
+Missing coefficients take the default MF-Tyre and ADAMS PAC2002 readers use, 0 for a coefficient
+and 1 for a scaling factor; :meth:`MFParameters.defaulted` lists those the evaluation reads.
+Every fault is one line naming the file and the line (a missing entry: the line of its section
+header, or the last line when the section is missing).
+
+Written: [MDI_HEADER] (with comment lines naming the data and the workbench version), [UNITS]
+(SI, ANGLE = 'radian'), [MODEL] (FITTYP, PROPERTY_FILE_FORMAT, USE_MODE, TYRESIDE, LONGVL),
+[DIMENSION] (UNLOADED_RADIUS, WIDTH, ASPECT_RATIO, RIM_RADIUS, RIM_WIDTH), [OPERATING_CONDITIONS],
+[VERTICAL], the validity ranges ([LONG_SLIP_RANGE], [SLIP_ANGLE_RANGE],
+[INCLINATION_ANGLE_RANGE], [VERTICAL_FORCE_RANGE], [INFLATION_PRESSURE_RANGE]), the coefficient
+sections with every coefficient the version reads (defaults explicit, so another tool does not
+substitute its own), then any other section the set carries. Numbers are written with ``repr``
+(shortest round-trip form): a written file read back evaluates to identical forces. Axes are
+ISO-W, as in every TNO file.
+
+PROPERTY_FILE_FORMAT written for a set that has none: 'USER' for MF 6.1 / 6.2 (TNO's MF-Tyre 6
+files for ADAMS), 'MF_05' for FITTYP 52. USE_MODE for a set that has none: its last digit is the
+switch of the MF-Tyre 5 / PAC2002 files (3: Fx, Fy, Mz uncombined, 4: combined); 3 or 4 for
+FITTYP 52, 113 or 114 (the three-digit form of MF-Tyre 6 files) for 61 / 62; combined (4) only
+when the set carries combined-slip coefficients, which the workbench's fit does not produce.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import re
 from pathlib import Path
+from typing import Sequence
 
+from .. import __version__
 from ..errors import InputError
-from ..records import Provenance, sha256_file, write_atomic
-from .magic_formula import (FX_KEYS, FX_KEYS_61, FY_KEYS, FY_KEYS_52, FY_KEYS_61, MZ_KEYS, MZ_KEYS_61,
-                            SCALING_KEYS, MFParameters, VERSIONS, coefficient_keys)
+from ..io.text import read_bytes
+from ..records import Provenance, Record, sha256_file, write_atomic
+from ..units import parse_quantity, to_si
+from .magic_formula import (COMBINED_KEYS_61, FX_COMBINED_KEYS, FX_KEYS, FX_KEYS_61, FY_COMBINED_KEYS,
+                            FY_KEYS, FY_KEYS_52, FY_KEYS_61, MZ_COMBINED_KEYS, MZ_KEYS, MZ_KEYS_61,
+                            SCALING_KEYS, VERSIONS, MFParameters, coefficient_keys, family)
 
-SI_UNITS = {"LENGTH": ("meter", "metre", "m"), "FORCE": ("newton", "n"),
-            "ANGLE": ("radians", "radian", "rad"), "MASS": ("kg", "kilogram"),
-            "TIME": ("second", "sec", "s")}
+#: [UNITS] spellings (lower case) -> factor to SI, per base quantity
+FILE_UNITS: dict[str, dict[str, float]] = {
+    "LENGTH": {**dict.fromkeys(("meter", "metre", "meters", "m"), 1.0),
+               **dict.fromkeys(("mm", "millimeter", "millimetre"), 1e-3),
+               **dict.fromkeys(("cm", "centimeter", "centimetre"), 1e-2),
+               **dict.fromkeys(("inch", "in", "inches"), to_si(1.0, "in")),
+               **dict.fromkeys(("foot", "feet", "ft"), to_si(1.0, "ft"))},
+    "FORCE": {**dict.fromkeys(("newton", "n"), 1.0),
+              **dict.fromkeys(("kn", "knewton", "kilonewton"), 1e3),
+              **dict.fromkeys(("lbf", "pound_force"), to_si(1.0, "lbf")),
+              **dict.fromkeys(("kgf", "kg_force"), to_si(1.0, "kgf"))},
+    "ANGLE": {**dict.fromkeys(("radian", "radians", "rad"), 1.0),
+              **dict.fromkeys(("degree", "degrees", "deg"), math.pi / 180)},
+    "MASS": {**dict.fromkeys(("kg", "kilogram"), 1.0), **dict.fromkeys(("gram", "g"), 1e-3),
+             **dict.fromkeys(("lb", "lbm", "pound_mass"), 0.45359237), "slug": 14.593902937206364},
+    "TIME": {**dict.fromkeys(("second", "seconds", "sec", "s"), 1.0),
+             **dict.fromkeys(("millisecond", "milli", "ms"), 1e-3),
+             **dict.fromkeys(("minute", "min"), 60.0), **dict.fromkeys(("hour", "h"), 3600.0)},
+    "PRESSURE": {**dict.fromkeys(("pascal", "pa"), 1.0),
+                 **dict.fromkeys(("kpa", "kpascal", "kilopascal"), 1e3),
+                 **dict.fromkeys(("mpa", "mpascal", "megapascal"), 1e6), "bar": 1e5,
+                 "psi": to_si(1.0, "psi"), "ksi": to_si(1.0, "ksi")},
+}
+_BASE = ("LENGTH", "FORCE", "ANGLE", "MASS", "TIME")
+#: key -> exponents of the base quantities (PRESSURE counts as its own base)
+KEY_DIMENSIONS: dict[str, dict[str, int]] = {
+    **dict.fromkeys(("UNLOADED_RADIUS", "WIDTH", "RIM_RADIUS", "RIM_WIDTH", "BOTTOMING_RADIUS",
+                     "BOTTOM_OFFST", "MC_CONTOUR_A", "MC_CONTOUR_B", "ROAD_INCREMENT"), {"LENGTH": 1}),
+    **dict.fromkeys(("FNOMIN", "FZMIN", "FZMAX"), {"FORCE": 1}),
+    **dict.fromkeys(("ALPMIN", "ALPMAX", "CAMMIN", "CAMMAX"), {"ANGLE": 1}),
+    **dict.fromkeys(("NOMPRES", "INFLPRES", "PRESMIN", "PRESMAX", "IP", "IP_NOM"), {"PRESSURE": 1}),
+    **dict.fromkeys(("LONGVL", "VXLOW"), {"LENGTH": 1, "TIME": -1}),
+    **dict.fromkeys(("VERTICAL_STIFFNESS", "LONGITUDINAL_STIFFNESS", "LATERAL_STIFFNESS",
+                     "BOTTOM_STIFF"), {"FORCE": 1, "LENGTH": -1}),
+    "YAW_STIFFNESS": {"FORCE": 1, "LENGTH": 1, "ANGLE": -1},
+    "VERTICAL_DAMPING": {"FORCE": 1, "TIME": 1, "LENGTH": -1},
+    **dict.fromkeys(("MASS", "BELT_MASS", "MBELT"), {"MASS": 1}),
+    **dict.fromkeys(("IXX", "IYY", "BELT_IXX", "BELT_IYY"), {"MASS": 1, "LENGTH": 2}),
+    "GRAVITY": {"LENGTH": 1, "TIME": -2},
+    **dict.fromkeys(("FREQ_LONG", "FREQ_LAT", "FREQ_YAW", "FREQ_WINDUP"), {"TIME": -1}),
+}
+#: numbers outside the coefficient sections that carry no unit
+DIMENSIONLESS_KEYS = frozenset((
+    "FITTYP", "USE_MODE", "FILE_VERSION", "MFSAFE1", "MFSAFE2", "MFSAFE3", "ASPECT_RATIO",
+    "KPUMIN", "KPUMAX", "DREFF", "BREFF", "FREFF", "ROAD_DIRECTION", "N_TIRE_STATES",
+    "USER_SUB_ID", "DAMP_LAT", "DAMP_LONG", "DAMP_YAW", "DAMP_WINDUP", "DAMP_RESIDUAL",
+    "DAMP_VLOW", "ELLIPS_ORDER", "ELLIPS_NWIDTH", "ELLIPS_NLENGTH"))
 COEFFICIENT_SECTIONS = {
     "SCALING_COEFFICIENTS": SCALING_KEYS,
-    "LONGITUDINAL_COEFFICIENTS": FX_KEYS + FX_KEYS_61,
-    "LATERAL_COEFFICIENTS": FY_KEYS + FY_KEYS_61 + FY_KEYS_52,
-    "ALIGNING_COEFFICIENTS": MZ_KEYS + MZ_KEYS_61,
+    "LONGITUDINAL_COEFFICIENTS": FX_KEYS + FX_KEYS_61 + FX_COMBINED_KEYS + COMBINED_KEYS_61[:1],
+    "LATERAL_COEFFICIENTS": FY_KEYS + FY_KEYS_61 + FY_KEYS_52 + FY_COMBINED_KEYS + COMBINED_KEYS_61[1:],
+    "ALIGNING_COEFFICIENTS": MZ_KEYS + MZ_KEYS_61 + MZ_COMBINED_KEYS,
 }
 """Each coefficient the MF functions read is written, a default (0, or 1 for a scaling factor)
-explicitly, so another tool does not substitute its own default."""
-_LINE = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*=\s*(.*?)\s*$")
+explicitly; combined-slip coefficients only when the set carries them."""
+#: validity-range sections: (section, minimum key, maximum key, ValidityRanges field)
+RANGES = (("LONG_SLIP_RANGE", "KPUMIN", "KPUMAX", "slip_ratio"),
+          ("SLIP_ANGLE_RANGE", "ALPMIN", "ALPMAX", "slip_angle_rad"),
+          ("INCLINATION_ANGLE_RANGE", "CAMMIN", "CAMMAX", "inclination_rad"),
+          ("VERTICAL_FORCE_RANGE", "FZMIN", "FZMAX", "load_N"),
+          ("INFLATION_PRESSURE_RANGE", "PRESMIN", "PRESMAX", "pressure_Pa"))
+DIMENSION_KEYS = (("WIDTH", "width_m"), ("ASPECT_RATIO", "aspect_ratio"),
+                  ("RIM_RADIUS", "rim_radius_m"), ("RIM_WIDTH", "rim_width_m"))
+_REFERENCE_KEYS = {("MODEL", "FITTYP"), ("MODEL", "LONGVL"), ("DIMENSION", "UNLOADED_RADIUS"),
+                   ("VERTICAL", "FNOMIN"), ("OPERATING_CONDITIONS", "NOMPRES")}
+_ENTRY = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\s*=\s*(.*)$")
+_QUOTED = re.compile(r"^'([^']*)'\s*(?:[$!].*)?$")
+
+
+@dataclasses.dataclass(frozen=True)
+class TireDimensions(Record):
+    """[DIMENSION] entries from the tire model: section width, aspect ratio (section height /
+    width), rim radius (half the rim diameter) and rim width."""
+
+    width_m: float
+    aspect_ratio: float
+    rim_radius_m: float
+    rim_width_m: float
+
+
+@dataclasses.dataclass(frozen=True)
+class ValidityRanges(Record):
+    """The ranges a parameter set is valid over (ISO-W; None: not stated)."""
+
+    slip_ratio: tuple[float, float] | None = None
+    slip_angle_rad: tuple[float, float] | None = None
+    inclination_rad: tuple[float, float] | None = None
+    load_N: tuple[float, float] | None = None
+    pressure_Pa: tuple[float, float] | None = None
+
+
+def read_dimensions(model_dir: str | Path) -> TireDimensions:
+    """[DIMENSION] of a tire model folder's ``tire.toml`` ``[dimensions]``: WIDTH =
+    section_width, ASPECT_RATIO = (overall_diameter - rim_diameter) / 2 / section_width,
+    RIM_RADIUS = rim_diameter / 2, RIM_WIDTH = rim_width."""
+    from ..tomlfile import read_toml
+
+    where = Path(model_dir) / "tire.toml"
+    dims = read_toml(where, "no tire.toml in the model folder").get("dimensions")
+    if not isinstance(dims, dict):
+        raise InputError("no [dimensions] table", path=where)
+
+    def length(key):
+        if key not in dims:
+            raise InputError(f"[dimensions] {key} missing", path=where)
+        try:
+            return parse_quantity(dims[key], "length")
+        except InputError as exc:
+            raise InputError(f"[dimensions] {key}: {exc.message}", path=where) from None
+
+    od, sw, rd, rw = (length(k) for k in ("overall_diameter", "section_width", "rim_diameter", "rim_width"))
+    return TireDimensions(width_m=sw, aspect_ratio=(od - rd) / 2 / sw, rim_radius_m=rd / 2, rim_width_m=rw)
+
+
+def validity_ranges(curves: Sequence) -> ValidityRanges:
+    """Ranges of the data a fit used, from its SAE J670 curves
+    (:class:`~workbench.validation.curves.SlipSweep`), in ISO-W: alpha_iso = -alpha_sae; the
+    slip ratio from drive/brake curves (0 when there are none), the slip angle from cornering
+    curves (0 when there are none)."""
+    if not curves:
+        raise InputError("no curves: the validity ranges are unknown")
+    corner = [c for c in curves if c.test == "cornering"]
+    drive = [c for c in curves if c.test == "drive-brake"]
+    sa = [float(x) for c in corner for x in c.slip] or [c.slip_angle_deg for c in drive]
+    kappa = [float(x) for c in drive for x in c.slip] or [0.0]
+
+    def span(xs):
+        return (float(min(xs)), float(max(xs)))
+
+    lo, hi = span(sa)
+    return ValidityRanges(slip_ratio=span(kappa), slip_angle_rad=(math.radians(-hi), math.radians(-lo)),
+                          inclination_rad=tuple(math.radians(x) for x in span([c.ia_deg for c in curves])),
+                          load_N=span([c.load_N for c in curves]),
+                          pressure_Pa=span([c.pressure_Pa for c in curves]))
+
+
+def ranges_of(params: MFParameters) -> ValidityRanges:
+    """The validity ranges a parameter set states in its range sections."""
+    got = {}
+    for section, lo, hi, field in RANGES:
+        s = params.sections.get(section, {})
+        if isinstance(s.get(lo), (int, float)) and isinstance(s.get(hi), (int, float)):
+            got[field] = (float(s[lo]), float(s[hi]))
+    return ValidityRanges(**got)
+
+
+def version_label(params: MFParameters, fmt: str | None = None) -> str:
+    """'MF 6.1 (FITTYP 61)', 'PAC2002 (no FITTYP: MF 5.2 equations)', ... (``fmt``: the
+    PROPERTY_FILE_FORMAT, default the set's)."""
+    fmt = fmt or params.model.get("PROPERTY_FILE_FORMAT")
+    if not params.provenance.parameters.get("fittyp_in_file", True):
+        return f"{fmt} (no FITTYP: MF 5.2 / PAC2002 equations)"
+    label = f"MF {VERSIONS[params.fittyp]} (FITTYP {params.fittyp})"
+    return f"{label}, PROPERTY_FILE_FORMAT '{fmt}'" if fmt else label
 
 
 def _fmt(value) -> str:
@@ -56,29 +228,55 @@ def _section(name: str, entries: dict) -> list[str]:
     return lines
 
 
-def tir_text(params: MFParameters, comments: tuple[str, ...] = ()) -> str:
-    """The ``.tir`` text of ``params``."""
+def _default_model(params: MFParameters) -> dict:
+    combined = params.combined and not params.friction_ellipse
+    fam61 = family(params.fittyp) == 61
+    return {"PROPERTY_FILE_FORMAT": "USER" if fam61 else "MF_05",
+            "USE_MODE": (110 if fam61 else 0) + (4 if combined else 3), "TYRESIDE": "LEFT"}
+
+
+def tir_text(params: MFParameters, comments: tuple[str, ...] = (),
+             dimensions: TireDimensions | None = None, ranges: ValidityRanges | None = None) -> str:
+    """The ``.tir`` text of ``params``; ``dimensions`` and ``ranges`` replace what it carries."""
+    unconverted = params.provenance.parameters.get("unconverted")
+    if unconverted:
+        raise InputError("cannot write as SI: these entries kept the units of the file they were "
+                         f"read from: {', '.join(unconverted)}")
     sec = {k: dict(v) for k, v in params.sections.items()}
+    model = sec.pop("MODEL", {})
+    fittyp = {"FITTYP": params.fittyp} if params.provenance.parameters.get("fittyp_in_file", True) else {}
+    defaults = _default_model(params)
+    model = {**fittyp, **{k: model.get(k, v) for k, v in defaults.items()},
+             "LONGVL": params.longvl_m_per_s,
+             **{k: v for k, v in model.items() if k not in ("FITTYP", "LONGVL", *defaults)}}
     head = ["[MDI_HEADER]", "FILE_TYPE                = 'tir'", "FILE_VERSION             = 3.0",
-            "FILE_FORMAT              = 'ASCII'", f"! : TIRE_VERSION : MF{VERSIONS[params.fittyp].replace('.', '')}"]
+            "FILE_FORMAT              = 'ASCII'",
+            f"! : TIRE_VERSION : {version_label(params, model['PROPERTY_FILE_FORMAT'])}"]
     synthetic = params.provenance.synthetic
     head += [f"! : COMMENT : {c}" for c in comments + (
         ("fitted to SYNTHETIC data: not a real tire",) if synthetic else ())]
-    lines = head + _section("UNITS", {"LENGTH": "meter", "FORCE": "newton", "ANGLE": "radians",
-                                      "MASS": "kg", "TIME": "second"})
-    lines += _section("MODEL", {"FITTYP": params.fittyp, "LONGVL": params.longvl_m_per_s,
-                                **{k: v for k, v in sec.pop("MODEL", {}).items()
-                                   if k not in ("FITTYP", "LONGVL")}})
-    lines += _section("DIMENSION", {"UNLOADED_RADIUS": params.unloaded_radius_m,
-                                    **{k: v for k, v in sec.pop("DIMENSION", {}).items()
-                                       if k != "UNLOADED_RADIUS"}})
+    head.append(f"! : COMMENT : written by workbench {__version__}")
+    lines = head + _section("UNITS", {"LENGTH": "meter", "FORCE": "newton", "ANGLE": "radian",
+                                      "MASS": "kg", "TIME": "second", "PRESSURE": "pascal"})
+    lines += _section("MODEL", model)
+    dim = {k: v for k, v in sec.pop("DIMENSION", {}).items() if k != "UNLOADED_RADIUS"}
+    if dimensions is not None:
+        dim.update({key: getattr(dimensions, field) for key, field in DIMENSION_KEYS})
+    lines += _section("DIMENSION", {"UNLOADED_RADIUS": params.unloaded_radius_m, **dim})
     ops = {k: v for k, v in sec.pop("OPERATING_CONDITIONS", {}).items() if k != "NOMPRES"}
-    if params.nompres_Pa > 0:
+    if params.nompres_Pa > 0 and "IP_NOM" not in sec.get("TIRE_CONDITIONS", {}):
         ops = {"INFLPRES": ops.pop("INFLPRES", params.nompres_Pa), "NOMPRES": params.nompres_Pa, **ops}
     if ops:
         lines += _section("OPERATING_CONDITIONS", ops)
     lines += _section("VERTICAL", {"FNOMIN": params.fnomin_N,
                                    **{k: v for k, v in sec.pop("VERTICAL", {}).items() if k != "FNOMIN"}})
+    for section, lo, hi, field in RANGES:
+        entries = sec.pop(section, {})
+        given = getattr(ranges, field) if ranges is not None else None
+        if given is not None:
+            entries = {**entries, lo: float(given[0]), hi: float(given[1])}
+        if entries:
+            lines += _section(section, entries)
     placed = set()
     values = params.values()   # every coefficient the version reads, defaults made explicit
     used = set(coefficient_keys(params.fittyp)) | set(SCALING_KEYS) | set(params.coefficients)
@@ -95,78 +293,182 @@ def tir_text(params: MFParameters, comments: tuple[str, ...] = ()) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_tir(params: MFParameters, path: str | Path, comments: tuple[str, ...] = ()) -> Path:
-    """Write ``params`` as a ``.tir`` file (atomically)."""
-    return write_atomic(path, tir_text(params, comments))
+def write_tir(params: MFParameters, path: str | Path, comments: tuple[str, ...] = (),
+              dimensions: TireDimensions | None = None, ranges: ValidityRanges | None = None) -> Path:
+    """Write ``params`` as a ``.tir`` file (atomically); see :func:`tir_text`."""
+    return write_atomic(path, tir_text(params, comments, dimensions, ranges))
 
 
-def parse_tir(path: str | Path) -> dict[str, dict]:
-    """Sections of a ``.tir`` file: {SECTION: {KEY: number or string, "_table": [lines]}}."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError("file not found", path=path)
-    sections: dict[str, dict] = {}
+@dataclasses.dataclass
+class _Parsed:
+    sections: dict[str, dict]
+    lines: dict[tuple[str, str], int]       # (section, key) -> line number
+    headers: dict[str, int]                 # section -> line of its [header]
+    n_lines: int
+
+
+def _parse(path: Path) -> _Parsed:
+    raw = read_bytes(path, ".tir file")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:     # older TNO files carry Latin-1 in comments (e.g. a degree sign)
+        text = raw.decode("latin-1")
+    out = _Parsed({}, {}, {}, 0)
     current = None
-    for i, raw in enumerate(path.read_text(errors="replace").splitlines(), start=1):
-        line = raw.strip()
+    rows = text.splitlines()
+    out.n_lines = len(rows)
+    for i, row in enumerate(rows, start=1):
+        line = row.strip()
         if not line or line[0] in "!$":
             continue
         if line.startswith("["):
-            if not line.endswith("]"):
-                raise InputError(f"bad section header '{line}'", path=path, line=i)
-            current = line[1:-1].strip().upper()
-            sections.setdefault(current, {})
+            name = line.split("$", 1)[0].split("!", 1)[0].strip()
+            if not name.endswith("]"):
+                raise InputError(f"bad section header '{line}': expected [NAME]", path=path, line=i)
+            current = name[1:-1].strip().upper()
+            if current in out.sections:
+                raise InputError(f"section [{current}] repeated (first at line {out.headers[current]})",
+                                 path=path, line=i)
+            out.sections[current] = {}
+            out.headers[current] = i
             continue
         if current is None:
             raise InputError("entry before the first [SECTION]", path=path, line=i)
-        m = _LINE.match(line.split("$", 1)[0])
-        if not m:
-            if line.startswith("{") or sections[current].get("_table") is not None:
-                sections[current].setdefault("_table", []).append(raw.rstrip())
+        m = _ENTRY.match(line)
+        if m is None:
+            body = line.split("$", 1)[0].split("!", 1)[0].strip()
+            if body.startswith("{") or _numbers(body):
+                out.sections[current].setdefault("_table", []).append(row.rstrip())
                 continue
-            raise InputError(f"expected KEY = value, found '{line}'", path=path, line=i)
-        key, text = m.group(1).upper(), m.group(2).strip()
-        sections[current][key] = _value(text, path, i, key)
-    return sections
+            raise InputError(f"expected KEY = value or a table row, found '{line}'", path=path, line=i)
+        key = m.group(1).upper()
+        out.sections[current][key] = _value(m.group(2).strip(), path, i, key)
+        out.lines[(current, key)] = i
+    return out
+
+
+def _numbers(text: str) -> bool:
+    try:
+        return bool(text.split()) and all(math.isfinite(float(t)) for t in text.split())
+    except ValueError:
+        return False
 
 
 def _value(text: str, path, line: int, key: str):
-    if len(text) >= 2 and text[0] == text[-1] == "'":
-        return text[1:-1].strip()
+    q = _QUOTED.match(text)
+    if q:
+        return q.group(1).strip()
+    body = re.split(r"[$!]", text, maxsplit=1)[0].strip()
     try:
-        number = float(text)
+        number = float(body)
     except ValueError:
-        raise InputError(f"{key}: expected a number or a quoted string, found '{text}'",
+        raise InputError(f"{key}: expected a number or a quoted string, found '{body}'",
                          path=path, line=line) from None
-    return int(number) if re.fullmatch(r"[-+]?\d+", text) else number
+    if not math.isfinite(number):
+        raise InputError(f"{key}: expected a finite number, found '{body}'", path=path, line=line)
+    return int(number) if re.fullmatch(r"[-+]?\d+", body) else number
+
+
+def parse_tir(path: str | Path) -> dict[str, dict]:
+    """Sections of a ``.tir`` file as written in it (file units): {SECTION: {KEY: number or
+    string, "_table": [lines]}}."""
+    return _parse(Path(path)).sections
+
+
+def _unit_factors(path: Path, p: _Parsed) -> tuple[dict[str, float], dict[str, str]]:
+    if "UNITS" not in p.sections:
+        raise InputError("[UNITS] missing: the units of the file are unknown", path=path, line=p.n_lines)
+    units = p.sections["UNITS"]
+    factors, names = {}, {}
+    for base in _BASE + ("PRESSURE",):
+        if base not in units:
+            if base == "PRESSURE":
+                continue
+            raise InputError(f"[UNITS] {base} missing", path=path, line=p.headers["UNITS"])
+        name = str(units[base]).strip().lower()
+        if name not in FILE_UNITS[base]:
+            raise InputError(f"[UNITS] {base} = '{units[base]}' is not supported (supported: "
+                             f"{', '.join(sorted(FILE_UNITS[base]))})", path=path,
+                             line=p.lines[("UNITS", base)])
+        factors[base], names[base] = FILE_UNITS[base][name], name
+    factors.setdefault("PRESSURE", factors["FORCE"] / factors["LENGTH"] ** 2)
+    return factors, names
+
+
+def _to_si(p: _Parsed, factors: dict[str, float]) -> tuple[dict[str, dict], list[str]]:
+    """Every dimensional number of the file in SI; the entries whose dimension is unknown in a
+    non-SI file."""
+    si = all(v == 1.0 for v in factors.values())
+    out, unconverted = {}, []
+    for name, entries in p.sections.items():
+        if name in ("MDI_HEADER", "UNITS"):
+            continue
+        conv = {}
+        for key, value in entries.items():
+            if key == "_table":
+                if not si and name != "SHAPE":
+                    unconverted.append(f"[{name}] table")
+            elif isinstance(value, (int, float)) and key in KEY_DIMENSIONS:
+                factor = math.prod(factors[b] ** e for b, e in KEY_DIMENSIONS[key].items())
+                value = value * factor if factor != 1.0 else value
+            elif (isinstance(value, (int, float)) and not si and key not in DIMENSIONLESS_KEYS
+                  and not name.endswith("_COEFFICIENTS")):
+                unconverted.append(f"[{name}] {key}")
+            conv[key] = value
+        out[name] = conv
+    return out, unconverted
 
 
 def read_tir(path: str | Path) -> MFParameters:
-    """An :class:`MFParameters` from a ``.tir`` file (SI units, FITTYP 61 or 52)."""
+    """An :class:`MFParameters` (SI) from a ``.tir`` file; see the module docstring."""
     path = Path(path)
-    sec = parse_tir(path)
-    if "UNITS" not in sec:
-        raise InputError("[UNITS] missing: the units of the coefficients are unknown", path=path)
-    for key, allowed in SI_UNITS.items():
-        if key not in sec["UNITS"]:
-            raise InputError(f"[UNITS] {key} missing", path=path)
-        value = str(sec["UNITS"][key]).lower()
-        if value not in allowed:
-            raise InputError(f"[UNITS] {key} = '{value}': only SI .tir files are read "
-                             f"(expected '{allowed[0]}')", path=path)
+    p = _parse(path)
+    factors, unit_names = _unit_factors(path, p)
+    sec, unconverted = _to_si(p, factors)
+
+    def where(section, key=None):
+        if key is not None and (section, key) in p.lines:
+            return p.lines[(section, key)]
+        return p.headers.get(section, p.n_lines)
 
     def need(section, key):
-        try:
-            return sec[section][key]
-        except KeyError:
-            raise InputError(f"[{section}] {key} missing", path=path) from None
+        if section not in sec:
+            raise InputError(f"section [{section}] missing (needed for {key})", path=path, line=p.n_lines)
+        if key not in sec[section]:
+            raise InputError(f"[{section}] {key} missing", path=path, line=where(section))
+        value = sec[section][key]
+        if isinstance(value, str):
+            raise InputError(f"[{section}] {key}: expected a number, found '{value}'", path=path,
+                             line=where(section, key))
+        return float(value)
 
-    fittyp = int(need("MODEL", "FITTYP"))
-    if fittyp not in VERSIONS:
-        raise InputError(f"[MODEL] FITTYP = {fittyp}: supported are 61 (MF 6.1) and 52 (MF 5.2)",
-                         path=path)
-    nompres = float(need("OPERATING_CONDITIONS", "NOMPRES")) if fittyp == 61 else \
-        float(sec.get("OPERATING_CONDITIONS", {}).get("NOMPRES", 0.0))
+    model = sec.get("MODEL")
+    if model is None:
+        raise InputError("section [MODEL] missing (FITTYP or PROPERTY_FILE_FORMAT)", path=path,
+                         line=p.n_lines)
+    fmt = str(model.get("PROPERTY_FILE_FORMAT", "")).upper()
+    fittyp_in_file = "FITTYP" in model
+    if fittyp_in_file:
+        fittyp = int(need("MODEL", "FITTYP"))
+        try:
+            family(fittyp)
+        except InputError as exc:
+            raise InputError(f"[MODEL] {exc.message}", path=path, line=where("MODEL", "FITTYP")) from None
+    elif fmt in ("PAC2002", "MF_05"):
+        fittyp = 52
+    else:
+        raise InputError("[MODEL] FITTYP missing and PROPERTY_FILE_FORMAT is not 'PAC2002' or "
+                         f"'MF_05' (found '{model.get('PROPERTY_FILE_FORMAT', '')}'): the Magic "
+                         "Formula version is unknown", path=path, line=where("MODEL", "PROPERTY_FILE_FORMAT"))
+    conditions = sec.get("TIRE_CONDITIONS", {})
+    if "NOMPRES" in sec.get("OPERATING_CONDITIONS", {}):
+        nompres = need("OPERATING_CONDITIONS", "NOMPRES")
+    elif "IP_NOM" in conditions:
+        nompres = need("TIRE_CONDITIONS", "IP_NOM")
+    elif family(fittyp) == 61:
+        nompres = need("OPERATING_CONDITIONS", "NOMPRES")
+    else:
+        nompres = 0.0
     coefficients, kept = {}, {}
     for name, entries in sec.items():
         if name in COEFFICIENT_SECTIONS or name == "OTHER_COEFFICIENTS":
@@ -175,14 +477,24 @@ def read_tir(path: str | Path) -> MFParameters:
                     kept.setdefault(name, {})[k] = v
                 else:
                     coefficients[k] = float(v)
-        elif name not in ("MDI_HEADER", "UNITS"):
-            kept[name] = {k: v for k, v in entries.items()
-                          if (name, k) not in (("MODEL", "FITTYP"), ("MODEL", "LONGVL"),
-                                               ("DIMENSION", "UNLOADED_RADIUS"),
-                                               ("VERTICAL", "FNOMIN"),
-                                               ("OPERATING_CONDITIONS", "NOMPRES"))}
-    return MFParameters(fittyp=fittyp, fnomin_N=float(need("VERTICAL", "FNOMIN")),
-                        unloaded_radius_m=float(need("DIMENSION", "UNLOADED_RADIUS")),
-                        nompres_Pa=nompres, longvl_m_per_s=float(sec["MODEL"].get("LONGVL", 0.0)),
-                        coefficients=coefficients, sections=kept,
-                        provenance=Provenance(inputs={str(path): sha256_file(path)}))
+        else:
+            kept[name] = {k: v for k, v in entries.items() if (name, k) not in _REFERENCE_KEYS}
+    longvl = model.get("LONGVL", 0.0)
+    params = MFParameters(
+        fittyp=fittyp, fnomin_N=need("VERTICAL", "FNOMIN"),
+        unloaded_radius_m=need("DIMENSION", "UNLOADED_RADIUS"), nompres_Pa=nompres,
+        longvl_m_per_s=float(longvl) if isinstance(longvl, (int, float)) else need("MODEL", "LONGVL"),
+        coefficients=coefficients, sections=kept,
+        provenance=Provenance(inputs={str(path): sha256_file(path)},
+                              parameters={"file_units": unit_names, "fittyp_in_file": fittyp_in_file,
+                                          "unconverted": unconverted}))
+    return params
+
+
+def operating_pressure(params: MFParameters) -> float:
+    """The pressure a file states for its use: INFLPRES (MF 6.1) or IP (PAC2002), else NOMPRES."""
+    for section, key in (("OPERATING_CONDITIONS", "INFLPRES"), ("TIRE_CONDITIONS", "IP")):
+        value = params.sections.get(section, {}).get(key)
+        if isinstance(value, (int, float)) and value > 0:
+            return float(value)
+    return params.nompres_Pa
