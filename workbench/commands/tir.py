@@ -158,7 +158,8 @@ def _eval(args) -> int:
     evaluate = combined_forces if combined else pure_forces
     iso = evaluate(params.values(), params.fittyp, np.full_like(A, load), K, alpha, gamma, pressure)
     out = to_axes(iso, args.axes)
-    points = [{"slip_angle_deg": float(np.degrees(a)), "slip_ratio": float(k), "fx_N": float(fx),
+    # 12 digits: the degrees given, without the noise of the round trip through radians
+    points = [{"slip_angle_deg": float(f"{np.degrees(a):.12g}"), "slip_ratio": float(k), "fx_N": float(fx),
                "fy_N": float(fy), "mz_Nm": float(mz)}
               for a, k, fx, fy, mz in zip(A, K, *(np.broadcast_to(out[c], A.shape)
                                                   for c in ("fx_N", "fy_N", "mz_Nm")))]
@@ -184,7 +185,8 @@ def _warn_ranges(path, rng, load, alpha_iso, kappa, gamma, pressure) -> None:
             continue
         out = (x < r[0] - 1e-12 * abs(r[0])) | (x > r[1] + 1e-12 * abs(r[1]))
         if np.any(out):
-            print(f"workbench: warning: {path}: {name} {', '.join(f'{v * scale:.6g}' for v in x[out][:5])}"
-                  f"{' ...' if out.sum() > 5 else ''} {unit} outside [{section}] "
+            bad = np.unique(x[out])
+            print(f"workbench: warning: {path}: {name} {', '.join(f'{v * scale:.6g}' for v in bad[:5])}"
+                  f"{' ...' if bad.size > 5 else ''} {unit} outside [{section}] "
                   f"{r[0] * scale:.6g} .. {r[1] * scale:.6g} {unit} ({int(out.sum())} of {x.size})",
                   file=sys.stderr)
