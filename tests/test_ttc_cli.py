@@ -1,6 +1,7 @@
 """``workbench ttc`` in-process: JSON shapes, filters, fit/.tir, plot, compare, errors."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,7 +10,10 @@ from workbench.cli import main
 from workbench.synthetic.ttc import SyntheticRunSpec, generate_run, write_dat, write_mat
 from workbench.units import parse_quantity
 from workbench.validation.magic_formula import sae_fy
-from workbench.validation.tir import read_tir
+from workbench.validation.tir import ranges_of, read_tir, write_tir
+
+MODEL_DIR = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"
+HMMWV = Path(__file__).resolve().parents[2] / "shared" / "data" / "tir_chrono" / "HMMWV_Pac02Tire.tir"
 
 PSI = parse_quantity("1 psi", "pressure")
 LBF = parse_quantity("1 lbf", "force")
@@ -79,7 +83,7 @@ def fitted(files):
     _, corner, drive, d = files
     out = d / "fit.tir"
     argv = ["ttc", "fit", str(corner), str(drive), "--tir", str(out), "--fnomin", "180 lbf",
-            "--nompres", "10 psi", "--json"]
+            "--nompres", "10 psi", "--tire-model", str(MODEL_DIR), "--json"]
     return argv, out
 
 
@@ -95,6 +99,15 @@ def test_fit_writes_tir(fitted, capsys):
     assert r["unloaded_radius_m"] == pytest.approx(0.2286, rel=1e-3) == p.unloaded_radius_m
     assert r["vertical_stiffness_N_per_m"] == pytest.approx(1e5, rel=0.01)
     assert p.sections["VERTICAL"]["VERTICAL_STIFFNESS"] == pytest.approx(1e5, rel=0.01)
+    # the file is complete: dimensions of the tire model, validity ranges of the data fitted
+    assert p.sections["DIMENSION"]["WIDTH"] == pytest.approx(8.5 * 0.0254, rel=1e-12)
+    rng = ranges_of(p)
+    assert rng.pressure_Pa == pytest.approx((10 * PSI, 12 * PSI), rel=0.01)
+    assert rng.load_N[0] == pytest.approx(150 * LBF, rel=0.03) and rng.load_N[1] == pytest.approx(200 * LBF, rel=0.03)
+    assert rng.inclination_rad[1] == pytest.approx(np.radians(2.0), abs=np.radians(0.2))
+    assert rng.slip_angle_rad[0] < -np.radians(5) and rng.slip_angle_rad[1] > np.radians(5)
+    assert rng.slip_ratio[0] < -0.05 < 0.05 < rng.slip_ratio[1]
+    assert p.model["PROPERTY_FILE_FORMAT"] == "USER" and "ANGLE                    = 'radian'" in out.read_text()
 
 
 def test_plot_and_compare(files, fitted, capsys, tmp_path):
@@ -110,6 +123,25 @@ def test_plot_and_compare(files, fitted, capsys, tmp_path):
     r = _json(capsys, ["ttc", "compare", str(corner), str(corner), "--json"])
     assert len(r["comparisons"]) == 8
     assert all(c["area_error_percent"] == 0 and c["residual_sd_N"] == 0 for c in r["comparisons"])
+
+
+def test_compare_run_with_tir(files, capsys, tmp_path):
+    """The generator's own tire against its run: small table 6.4 errors on every condition; a
+    truck tire's PAC2002 file against the same run: large ones. The run is the reference."""
+    gen, corner, _, _ = files
+    truth = write_tir(gen.tire, tmp_path / "truth.tir")
+    r = _json(capsys, ["ttc", "compare", str(corner), str(truth), "--json"])
+    assert r["version"].startswith("MF 6.1") and len(r["comparisons"]) == 8
+    assert all(abs(c["area_error_percent"]) < 1.0 for c in r["comparisons"])
+    assert all(c["stiffness_other"] == pytest.approx(c["stiffness_reference"], rel=0.05) for c in r["comparisons"])
+    if HMMWV.is_file():
+        r = _json(capsys, ["ttc", "compare", str(corner), str(HMMWV), "--json"])
+        assert all(abs(c["area_error_percent"]) > 30 for c in r["comparisons"])
+    bad = tmp_path / "bad.tir"
+    bad.write_text(truth.read_text().replace("[VERTICAL]", "[VERTICALS]"))
+    assert main(["ttc", "compare", str(corner), str(bad), "--json"]) == 2
+    err = capsys.readouterr()
+    assert err.out == "" and err.err.count("\n") == 1 and f"{bad}:" in err.err
 
 
 def test_errors_are_one_line_exit_2(files, capsys, tmp_path):

@@ -62,6 +62,8 @@ def register(sub) -> None:
     a.add_argument("--nompres", help="nominal pressure, e.g. '10 psi' (default: median)")
     a.add_argument("--unloaded-radius", help="UNLOADED_RADIUS, e.g. '9 in' (default: RL against "
                    "load extrapolated to zero load)")
+    a.add_argument("--tire-model", metavar="DIR", help="tire model folder (e.g. fe_models/hoosier_lc0) "
+                   "whose tire.toml [dimensions] give the .tir's WIDTH, ASPECT_RATIO, RIM_RADIUS, RIM_WIDTH")
     add_json_flag(a)
     a.set_defaults(func=_fit)
 
@@ -221,7 +223,7 @@ def _curves(args) -> int:
 def _fit(args) -> int:
     from ..validation.flat_track import analyse_files
     from ..validation.magic_formula import violations
-    from ..validation.tir import write_tir
+    from ..validation.tir import read_dimensions, validity_ranges, write_tir
 
     kw = {}
     if args.start:
@@ -244,8 +246,12 @@ def _fit(args) -> int:
     bad = violations(fit.constraints)
     if bad:
         comments += ("NOT PHYSICALLY ADMISSIBLE: " + ", ".join(f"{k} = {v:.3g}" for k, v in bad.items()),)
-    if args.tir:
-        write_tir(fit.parameters, args.tir, comments)
+    dims = read_dimensions(args.tire_model) if args.tire_model else None
+    if dims is None:
+        comments += ("WIDTH, ASPECT_RATIO, RIM_RADIUS, RIM_WIDTH unknown: no tire model given",)
+    if args.tir:   # validity ranges: those of the curves the fit used
+        write_tir(fit.parameters, args.tir, comments, dimensions=dims,
+                  ranges=validity_ranges([c for r in ft.runs for c in r.fit_curves]))
     result = {"tir": str(args.tir) if args.tir else None, "fittyp": fit.parameters.fittyp,
               "synthetic": fit.parameters.provenance.synthetic, "admissible": fit.admissible,
               "unloaded_radius_m": ft.unloaded_radius_m,
