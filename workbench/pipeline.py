@@ -94,7 +94,7 @@ def flat_track_stage(ctx: Context, done: dict) -> StageResult | None:
     from .report.ttc import ttc_section
     from .validation.compare import summary_row
     from .validation.flat_track import analyse_dataset
-    from .validation.tir import write_tir
+    from .validation.tir import read_dimensions, validity_ranges, write_tir
 
     ds = ctx.dataset("flat_track")
     if ds is None:
@@ -105,7 +105,14 @@ def flat_track_stage(ctx: Context, done: dict) -> StageResult | None:
     section = ttc_section(figdir, flat_track=ft)
     section = dataclasses.replace(section, figures=tuple(
         dataclasses.replace(f, path=f"{figdir.name}/{f.path}") for f in section.figures))
-    tir = write_tir(ft.fit.parameters, ctx.outdir / "flat_track" / f"{ctx.study}_fit.tir")
+    model_dir = ctx.fe_models / ctx.study     # [DIMENSION] of the .tir from the tire model
+    dims = read_dimensions(model_dir) if (model_dir / "tire.toml").is_file() else None
+    comments = (f"fitted by workbench reproduce to dataset {ds.id}: "
+                + ", ".join(Path(f.path).name for f in ds.files),)
+    if dims is None:
+        comments += (f"WIDTH, ASPECT_RATIO, RIM_RADIUS, RIM_WIDTH unknown: no {model_dir}/tire.toml",)
+    tir = write_tir(ft.fit.parameters, ctx.outdir / "flat_track" / f"{ctx.study}_fit.tir", comments,
+                    dimensions=dims, ranges=validity_ranges([c for r in ft.runs for c in r.fit_curves]))
     summary = {"dataset": ds.id, "synthetic": ds.synthetic, "tir": str(tir.relative_to(ctx.outdir)),
                "mf_admissible": ft.fit.admissible,
                "mf_curve_errors": [to_plain(e) for e in ft.fit.curve_errors],
