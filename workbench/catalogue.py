@@ -104,7 +104,8 @@ def fe_models_root(explicit: str | Path | None = None, lab_data: str | Path | No
 
 def load_dataset(toml_path: str | Path, root: Path | None = None) -> Dataset:
     """Parse one ``dataset.toml``; every missing or mistyped key is a one-line error."""
-    toml_path = Path(toml_path).resolve()
+    toml_path = Path(toml_path)
+    toml_path = toml_path.parent.resolve() / toml_path.name   # a link names itself in errors
     meta = read_toml(toml_path, "dataset.toml not found")
     head = table(meta, "dataset", toml_path, required=True)
     kinds = {"title": str, "synthetic": bool, "source": str, "format": str}
@@ -195,12 +196,16 @@ def resolve_input(spec: str, root: str | Path | None = None) -> list[tuple[Path,
                 base = None
             ds = load_dataset(toml_path, base)
         return [(p, ds)]
-    if p.is_dir() and (p / "dataset.toml").is_file():
-        ds = load_dataset(p / "dataset.toml")
+    meta = p / "dataset.toml"
+    if p.is_dir() and (meta.exists() or meta.is_symlink()):   # a broken one says why it is
+        ds = load_dataset(meta)
         return [(ds.path(f), ds) for f in ds.files]
     try:
         ds = find_dataset(spec, root)
     except InputError:
+        if p.is_dir():
+            raise InputError("folder has no dataset.toml (expected a data file, a dataset "
+                             "folder or a dataset id)", path=p) from None
         raise InputError(f"'{spec}' is neither a file nor a dataset id") from None
     return [(ds.path(f), ds) for f in ds.files]
 

@@ -204,6 +204,11 @@ def read_dic_export(path: str | Path, dataset=None) -> DICField:
                                  path=path)
     measure = str(columns.get("strain_measure", "green-lagrange"))
     corr = data[:, found[("corr", None)]] if ("corr", None) in found else np.full(len(data), np.nan)
+    outside = np.flatnonzero(np.abs(np.nan_to_num(corr)) > 1 + 1e-9)
+    if outside.size:   # a ZNCC is a correlation coefficient: -1..1
+        n = lines[1 + int(outside[0])][0]
+        raise InputError(f"column 'corr' has {corr[outside[0]]:g}, a ZNCC must be within -1..1",
+                         path=path, line=n)
     strain = {q: data[:, found[(q, None)]] for q in ("exx", "eyy", "exy")}
     grid = _grid_shape(pixel.get("x", metric.get("x")), pixel.get("y", metric.get("y")))
     provenance = (dataset.provenance(file=path.name) if dataset is not None
