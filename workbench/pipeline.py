@@ -77,16 +77,34 @@ def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
           s.between_specimen_relative_sd] for name, s in scatter.items()],
         ["sessions", "curves", "mean relative SD", "within specimen", "between specimens"],
         caption="Scatter of the stabilised loading curves (relative SD of stress at common stretch)")
+    refused = None if yeoh.stable else (f"the Yeoh fit is Drucker-unstable inside its check range "
+                                        f"{yeoh.stability.check_range}: {'; '.join(yeoh.warnings())}")
     section = materials_section(fits, figdir, ctx.outdir, lesson=lesson, scatter_html=scatter_html,
                                 notes=f"Fitted to {len(large)} stabilised loading curves "
-                                      f"({', '.join(c.label for c in large)}) of dataset {ds.id}.")
-    card = MaterialCard(name=f"{ctx.study}_tread", model="yeoh", parameters=yeoh.values,
-                        density_kg_per_m3=1122.0, bulk_to_shear=1000.0, provenance=yeoh.provenance)
-    card_path = write_card(card, ctx.outdir / "materials" / "tread_yeoh.toml")
+                                      f"({', '.join(c.label for c in large)}) of dataset {ds.id}. "
+                                      f"FE card rule: {RUBBER_CARD_RULE}. "
+                                      + (f"No card handed on: {refused}." if refused else
+                                         "The Yeoh card is Drucker-stable and handed on."))
     summary = {"fits": {f.model: f.summary() for f in fits}, "small_range_lesson": lesson.summary(),
-               "session_scatter": to_plain(scatter), "card": str(card_path.relative_to(ctx.outdir)),
-               "dataset": ds.id, "synthetic": ds.synthetic}
+               "session_scatter": to_plain(scatter), "card": None, "card_rule": RUBBER_CARD_RULE,
+               "card_refused": refused, "dataset": ds.id, "dataset_sha256": _dataset_sha256(ds),
+               "synthetic": ds.synthetic}
+    if refused:
+        return StageResult("rubber", section, summary, tuple(fits))
+    card = MaterialCard(name=f"{ctx.study}_tread", model="yeoh", parameters=yeoh.values,
+                        density_kg_per_m3=1122.0, bulk_to_shear=1000.0,
+                        provenance=yeoh.provenance.merged(dataset=ds.id, dataset_sha256=summary["dataset_sha256"],
+                                                          rule=RUBBER_CARD_RULE))
+    summary["card"] = str(write_card(card, ctx.outdir / "materials" / "tread_yeoh.toml").relative_to(ctx.outdir))
     return StageResult("rubber", section, summary, (*fits, card))
+
+
+#: the rubber stage's choice of the FE card (the study's, section 4.4.1), stated in the report
+RUBBER_CARD_RULE = ("the Yeoh fit (eq. 4.26, relative error eq. 4.28) of the stabilised loading curves "
+                    "that reach 30 % strain, over their whole stretch range, with density 1122 kg/m^3 "
+                    "(table 4.5) and K/G = 1000 (section 4.4.1); handed on only if Drucker-stable over "
+                    "its check range, otherwise no card (the coupon and tire stages then keep their "
+                    "model files' cards and say so)")
 
 
 def flat_track_stage(ctx: Context, done: dict) -> StageResult | None:
@@ -149,49 +167,93 @@ def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
                "predictions": {k: {"displacement_m": r.displacement_m, "force_N": r.force_N,
                                    "sensor_strain": r.sensor_strain} for k, r in preds.items()},
                "prediction_fits": to_plain(stats)}
-    return StageResult("coupon", section, to_plain(summary), (fit,))
+    cord = MaterialCard(name=f"{ctx.study}_cord_inverse", model="rebar",
+                        parameters={"E": fit.cord_modulus_Pa, "area_m2": fit.cord_area_m2,
+                                    "spacing_m": fit.cord_spacing_m},
+                        provenance=fit.provenance.merged(
+                            dataset=ds.id, dataset_sha256=_dataset_sha256(ds),
+                            rule="cord modulus E of the inverse FE fit of TC0D + TC90D (eqs. 4.30-4.31)"))
+    return StageResult("coupon", section, to_plain(summary), (fit, cord))
+
+
+def _stage_card(done: dict, stage: str, rebar: bool) -> "MaterialCard | None":
+    """The material card (rebar or not) a stage handed on in its records, if it ran and did."""
+    from .materials.card import MaterialCard
+
+    if stage not in done:
+        return None
+    return next((r for r in done[stage].records if isinstance(r, MaterialCard)
+                 and (r.model == "rebar") == rebar), None)
+
+
+def _dataset_sha256(ds: Dataset) -> str:
+    """The dataset's hash: SHA-256 of its dataset.toml, which lists the SHA-256 of every file."""
+    from .records import sha256_file
+
+    return sha256_file(Path(ds.root) / "dataset.toml")
 
 
 def tire_model_stage(ctx: Context, done: dict) -> StageResult | None:
-    """The FE tire (sections 5.1-5.2): wedge inflation against the PHB contour, and the virtual
-    load-deflection test at 8, 10, 12, 14 psi to 250 lbf (pressures in parallel)."""
-    from .report import Figure, Section, escape, html_table
-    from .report.tire import deflection_figures, inflation_figure
+    """The FE tire (sections 5.1-5.2) built from the cards the rubber and coupon stages handed
+    on (rubber: the fitted Yeoh card; cord: the inverse fit's E with the model's cord area and
+    spacing; pinned cards kept: ``workbench.tire.model``): wedge inflation against the PHB
+    contour and the virtual load-deflection test at the pressures of tire.toml's [reproduce]
+    (the study's 8, 10, 12, 14 psi to 250 lbf; pressures in parallel). Where fitted cards
+    replaced any, the test runs again with the model file's published cards at
+    [reproduce] published_pressures (10 psi: half the cost of a second full sweep)."""
+    from .report import Figure
+    from .report.tire import deflection_figures, fe_tire_section, inflation_figure
     from .tire.deflect import SWEEP_MESH, deflect
     from .tire.inflate import inflate
     from .tire.model import read_tire_model
-    from .units import parse_quantity
 
     model_dir = ctx.fe_models / ctx.study
     if not (model_dir / "tire.toml").is_file():
         return None
-    tire = read_tire_model(model_dir)
+    published = read_tire_model(model_dir)
+    tire = published.with_cards(rubber=_stage_card(done, "rubber", rebar=False),
+                                cord=_stage_card(done, "coupon", rebar=True))
+    plan = published.study_tests
+    mesh = SWEEP_MESH if plan.ring == "sweep" else None
     figdir = ctx.outdir / "figures"
-    inflation = inflate(tire, parse_quantity("10 psi", "pressure"), kind="wedge", out_dir=figdir)
+    inflation = inflate(tire, plan.inflation_pressure_Pa, kind="wedge", out_dir=figdir)
     inflation_png = inflation_figure(inflation, figdir)
-    result = deflect(tire, [parse_quantity(f"{p} psi", "pressure") for p in (8, 10, 12, 14)],
-                     parse_quantity("250 lbf", "force"), out_dir=figdir, mesh_overrides=SWEEP_MESH)
+    result = deflect(tire, plan.pressures_Pa, plan.max_load_N, out_dir=figdir, mesh_overrides=mesh)
     figures_png = deflection_figures(result, figdir)
-    rows = [[f"{c.pressure_Pa / 6894.757:.3g}", c.spring_rate_N_per_m / 1e3, c.spring_rate_N_per_m / 175.1268,
-             c.r2, float(c.centre_pressure_Pa[-1]) / 6894.757, float(c.footprint_area_m2[-1]) * 1e4,
-             c.sidewall_max_principal_strain, c.n_dofs, sum(c.iterations_per_step), c.time_s]
-            for c in result.cases]
-    body = (f"<p>Wedge inflation at 10 psi: carcass mid-surface against the PHB contour, max relative "
-            f"difference {inflation.phb_max_rel_diff:.2%} on tread and sidewall (study: 1.4 %). "
-            f"Model mass {result.mass_kg:.3f} kg (weighed 3.19 kg).</p>"
-            + html_table(rows, ["P (psi)", "rate (N/mm)", "rate (lbf/in)", "R^2",
-                                "centre pressure at 250 lbf (psi)", "footprint (cm^2)",
-                                "sidewall max principal strain", "DOFs", "Newton iterations", "time (s)"],
-                         caption="Virtual load-deflection test (table 5.2 steps)")
-            + f"<p>{escape('Predicted blind from specimen-level parameters; not calibrated to any tire test.')}</p>")
+    fitted = any(o.how == "fitted" for o in tire.origins.values())
+    reference = deflect(published, plan.published_pressures_Pa, plan.max_load_N, mesh_overrides=mesh) \
+        if fitted and plan.published_pressures_Pa else None
     figures = [Figure(str(Path(f).relative_to(ctx.outdir)), cap) for f, cap in (
-        (inflation_png, "Inflated carcass mid-surface at 10 psi against the PHB contour (fig. 5.2)"),
-        *[(f, "Contact pressure at 250 lbf (fig. 5.10)") for f in figures_png if f.name.endswith("_contact.png")])]
-    section = Section("FE tire: inflation and virtual load-deflection (sections 5.1-5.2)", body, tuple(figures),
-                      synthetic=inflation.provenance.synthetic, provenance=result.provenance.to_dict())
-    summary = {"inflation": inflation.summary(), "deflect": result.summary(),
+        (inflation_png, f"Inflated carcass mid-surface at {plan.inflation_pressure_Pa / 6894.757:.3g} psi "
+                        "against the PHB contour (fig. 5.2)"),
+        *[(f, f"Contact pressure at {plan.max_load_N / 4.4482216:.0f} lbf (fig. 5.10)")
+          for f in figures_png if f.name.endswith("_contact.png")])]
+    ring = "SWEEP_MESH (5 deg over +/-25 deg of the contact, 30 deg elsewhere)" if mesh else "tire.toml [mesh]"
+    section = fe_tire_section(inflation, result, figures, reference=reference, card_rule=TIRE_CARD_RULE,
+                              ring=ring)
+    ref = {round(c.pressure_Pa, 1): c.spring_rate_N_per_m for c in reference.cases} if reference else {}
+    summary = {"inflation": inflation.summary(), "deflect": result.summary(), "cards": tire.card_summary(),
+               "card_rule": TIRE_CARD_RULE,
+               "spring_rates": [{"pressure_Pa": c.pressure_Pa,
+                                 ("fitted_cards_N_per_m" if fitted else "model_file_cards_N_per_m"):
+                                     c.spring_rate_N_per_m,
+                                 "published_cards_N_per_m": ref.get(round(c.pressure_Pa, 1))}
+                                for c in result.cases],
+               "published_cards": None if reference is None else {
+                   "deflect": reference.summary(),
+                   "note": "the same test with the model file's published cards (tables 4.1-4.2), "
+                           "only at [reproduce] published_pressures to save its FE cost"},
                "contact_centre_pressure_Pa": [float(c.centre_pressure_Pa[-1]) for c in result.cases]}
-    return StageResult("tire_model", section, to_plain(summary), (inflation, result))
+    return StageResult("tire_model", section, to_plain(summary),
+                       (inflation, result) + ((reference,) if reference else ()))
+
+
+#: how the tire stage takes the specimen stages' cards (stated in the report and results.json)
+TIRE_CARD_RULE = ("rubber: the rubber stage's Yeoh card replaces every region whose model-file card "
+                  "is hyperelastic (tread, sidewall top and middle); cord: the coupon stage's inverse-fit "
+                  "cord modulus E replaces the carcass cord card's E, cord area and spacing stay the "
+                  "model's; a card pinned in tire.toml [pinned] is kept; a stage that did not run or "
+                  "handed on no card leaves the model file's card")
 
 
 def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
