@@ -155,20 +155,27 @@ class Provenance(Record):
         return hashlib.sha256(text.encode()).hexdigest()
 
 
-def write_atomic(path: str | Path, text: str | bytes) -> Path:
-    """Write to a temporary name beside ``path`` and rename: never a half-written result, and
-    no temporary file left behind when the write fails. An output path that cannot be a file
-    (a folder, or a path under an existing file) is a one-line InputError naming it."""
+def check_output_path(path: str | Path) -> Path:
+    """``path`` as a Path if a file can be written there (its folder may not exist yet); an
+    InputError naming it if it is a folder or lies under an existing file. Commands call it
+    before their work, so a bad ``--out`` costs nothing and leaves nothing."""
     from .errors import InputError
 
     path = Path(path)
     if path.is_dir():
         raise InputError("is a folder, expected an output file name", path=path)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except (FileExistsError, NotADirectoryError):
-        parent = next((p for p in path.parents if p.is_file()), path.parent)
-        raise InputError(f"cannot write here: '{parent}' is a file, not a folder", path=path) from None
+    blocker = next((p for p in path.parents if p.exists() and not p.is_dir()), None)
+    if blocker is not None:
+        raise InputError(f"cannot write here: '{blocker}' is a file, not a folder", path=path)
+    return path
+
+
+def write_atomic(path: str | Path, text: str | bytes) -> Path:
+    """Write to a temporary name beside ``path`` and rename: never a half-written result, and
+    no temporary file left behind when the write fails. An output path that cannot be a file
+    (a folder, or a path under an existing file) is a one-line InputError naming it."""
+    path = check_output_path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
     try:
         if isinstance(text, bytes):
