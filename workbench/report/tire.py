@@ -189,3 +189,57 @@ def deflection_figures(result, out_dir: str | Path) -> list[Path]:
     out = Path(out_dir)
     files = [plot_contact(c, out / f"{deflect_stem(c)}_contact.png") for c in result.cases]
     return files + [plot_model_load_deflection(result, out / "load_deflection.png")]
+
+
+def cards_table(cards: dict, rule: str = "") -> str:
+    """The material card of each region and its origin (``TireModel.card_summary()``)."""
+    from ..tire.model import CardOrigin
+
+    rows = [[region, c["card"], c["model"], ", ".join(f"{k} {v:.4g}" for k, v in c["parameters"].items()),
+             CardOrigin.from_dict(c["origin"]).describe()] for region, c in cards.items()]
+    return html_table(rows, ["region", "card", "model", "parameters (SI)", "origin"],
+                      caption="Material cards of the FE tire and where they came from"
+                              + (f" (rule: {rule})" if rule else ""))
+
+
+def fe_tire_section(inflation, result, figures: Sequence[Figure], reference=None, card_rule: str = "",
+                    ring: str = "") -> Section:
+    """Inflation and the virtual load-deflection test (sections 5.1-5.2) of an InflationResult
+    and a LoadDeflectionResult, with the cards' origins; ``reference``: the same test with the
+    model file's (published) cards, beside it where it ran."""
+    p_max = max(float(c.load_N[-1]) for c in result.cases)
+    rows = [[_psi(c.pressure_Pa), c.spring_rate_N_per_m / 1e3, from_si(c.spring_rate_N_per_m, "lbf/in"),
+             c.r2, f"{c.regression} {from_si(c.linear_range_N[0], 'lbf'):.0f}..{from_si(c.linear_range_N[1], 'lbf'):.0f}",
+             float(c.centre_pressure_Pa[-1]) / PSI_PA, float(c.footprint_area_m2[-1]) * 1e4,
+             c.sidewall_max_principal_strain, c.n_dofs, sum(c.iterations_per_step), c.time_s]
+            for c in result.cases]
+    fitted = any(c["origin"]["how"] == "fitted" for c in result.cards.values())
+    label = "fitted cards" if fitted else "model file cards"
+    body = [f"<p>Wedge inflation at {_psi(inflation.pressure_Pa)}: carcass mid-surface against the PHB "
+            f"contour, max relative difference {inflation.phb_max_rel_diff:.2%} on tread and sidewall "
+            f"(study: 1.4 %). Model mass {result.mass_kg:.3f} kg (weighed 3.19 kg). FE engine: "
+            f"{escape(result.engine)}.</p>",
+            cards_table(result.cards, card_rule),
+            html_table(rows, ["P", "rate (N/mm)", "rate (lbf/in)", "R^2", "regression (lbf)",
+                              f"centre pressure at {from_si(p_max, 'lbf'):.0f} lbf (psi)", "footprint (cm^2)",
+                              "sidewall max principal strain", "DOFs", "Newton iterations", "time (s)"],
+                       caption=f"Virtual load-deflection test (table 5.2 steps), {label}"
+                               + (f"; ring: {escape(ring)}" if ring else ""))]
+    if reference is not None:
+        ref = {round(c.pressure_Pa, 1): c.spring_rate_N_per_m for c in reference.cases}
+        body.append(html_table(
+            [[_psi(c.pressure_Pa), c.spring_rate_N_per_m / 1e3,
+              ref[round(c.pressure_Pa, 1)] / 1e3 if round(c.pressure_Pa, 1) in ref else "-",
+              f"{100 * (c.spring_rate_N_per_m / ref[round(c.pressure_Pa, 1)] - 1):+.1f}"
+              if round(c.pressure_Pa, 1) in ref else "-"] for c in result.cases],
+            ["P", "rate, fitted cards (N/mm)", "rate, published cards (N/mm)", "fitted vs published %"],
+            caption="Spring rates from the cards the specimen stages fitted, beside those from the "
+                    "study's published values (the model file's cards, tables 4.1-4.2); the "
+                    f"published-card run only at {', '.join(_psi(p) for p in sorted(ref))} to save "
+                    "its FE cost"))
+    origin = ("Predicted from the specimen-level cards above (fitted regions: their dataset and hash); "
+              if fitted else "Predicted from the model file's cards above (no specimen stage ran); ")
+    body.append(f"<p>{escape(origin + 'not calibrated to any tire load-deflection test. The section thicknesses are estimates tuned with the mass check (tire.toml), so the mass is a calibration input, not a validation.')}</p>")
+    return Section("FE tire: inflation and virtual load-deflection (sections 5.1-5.2)", "\n".join(body),
+                   tuple(figures), synthetic=inflation.provenance.synthetic,
+                   provenance=result.provenance.to_dict())

@@ -71,7 +71,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, SolverError
-from ..records import Provenance, Record
+from ..records import Provenance, Record, to_plain
 from .model import (CONTACT_PENALTY_PA_PER_M, LBF_N, PSI_PA, TireFE, TireModel, advance, build_tire,
                     inflated_path, iterations_per_step, pressure_load, rim_bcs, road_contact, tire_mesh)
 
@@ -443,7 +443,7 @@ def deflect(tire: TireModel, pressures_Pa, max_load_N: float, mode: str = "load"
         provenance=tire.provenance.merged(Provenance(parameters={
             "pressures_Pa": pressures, "max_load_N": float(max_load_N), "mode": mode,
             "penalty_Pa_per_m": CONTACT_PENALTY_PA_PER_M, "engine": engine,
-            "mesh_overrides": {k: float(v) for k, v in (mesh_overrides or {}).items()}})))
+            "mesh_overrides": to_plain(dict(mesh_overrides or {}))})))
     if out_dir is None:
         return result
     from ..fe.mesh import HexMesh

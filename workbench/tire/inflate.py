@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..records import Provenance, Record
+from ..records import Provenance, Record, to_plain
 from .model import PSI_PA, TireFE, TireModel, build_tire, inflated_path
 
 PHB_SEGMENTS = ("tread", "sidewall_top", "sidewall_middle")
@@ -132,7 +132,7 @@ def inflate(tire: TireModel, pressure_Pa: float, kind: str = "wedge", steps: int
         time_s=time.perf_counter() - t0, engine=fe.engine, cards=tire.card_summary(),
         provenance=tire.provenance.merged(Provenance(parameters={
             "pressure_Pa": float(pressure_Pa), "kind": kind, "steps": steps, "engine": fe.engine,
-            "mesh_overrides": {k: float(v) for k, v in (mesh_overrides or {}).items()}})))
+            "mesh_overrides": to_plain(dict(mesh_overrides or {}))})))
     if out_dir is not None:
         vtu = fe.model.write_vtu(path.x, Path(out_dir) / f"{inflation_stem(result)}.vtu")
         result = dataclasses.replace(result, files=(str(vtu),))

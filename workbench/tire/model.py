@@ -80,7 +80,7 @@ class StudyTests(Record):
     """The ``[reproduce]`` table of tire.toml: the virtual tests ``workbench reproduce`` runs on
     the model (defaults: the study's, sections 5.1-5.2). ``published_pressures_Pa``: the
     pressures of the second sweep with the model file's (published) cards, run beside the
-    fitted-card sweep when fitted cards replaced any; ``ring``: "sweep" (``SWEEP_MESH`` of
+    fitted-card sweep when fitted cards replaced any (``[]``: none); ``ring``: "sweep" (``SWEEP_MESH`` of
     ``workbench.tire.deflect``) or "model" (the [mesh] table as it is)."""
 
     inflation_pressure_Pa: float = 10.0 * PSI_PA
@@ -103,8 +103,10 @@ def _study_tests(table: dict, where: Path) -> StudyTests:
         if "inflation_pressure" in table:
             values["inflation_pressure_Pa"] = parse_quantity(table["inflation_pressure"], "pressure")
         for key in ("pressures", "published_pressures"):
-            if key in table:
+            if key in table and not (key == "published_pressures" and table[key] in ("", [])):
                 values[f"{key}_Pa"] = tuple(parse_quantity_list(table[key], "pressure"))
+            elif key in table:
+                values[f"{key}_Pa"] = ()
         if "max_load" in table:
             values["max_load_N"] = parse_quantity(table["max_load"], "force")
     except InputError as exc:
@@ -259,9 +261,10 @@ class TireFE:
 
 
 def _ply_spec(spec: MeshSpec, overrides: dict | None) -> MeshSpec:
-    """The mesh spec with two rows in the ply bands (one ply per row) and any overrides."""
+    """The mesh spec with any overrides and two rows in the ply bands (one ply per row)."""
+    spec = dataclasses.replace(spec, **(overrides or {}))
     rows = dict(spec.rows, carcass=max(2, spec.rows["carcass"]), turnup=max(2, spec.rows["turnup"]))
-    return dataclasses.replace(spec, rows=rows, **(overrides or {}))
+    return dataclasses.replace(spec, rows=rows)
 
 
 def _fe_body(mesh, tire: TireModel, spec: MeshSpec):
