@@ -137,17 +137,22 @@ def lumped_masses_kg(nodes_m: np.ndarray, cells: np.ndarray, density_kg_per_m3: 
 @dataclasses.dataclass(frozen=True)
 class RollingState:
     """One steady rolling state: spin omega about e_a (rad/s, signed), the road velocity in the
-    axle frame (m/s, (3,)) and the friction coefficient mu."""
+    axle frame (m/s, (3,)), the friction coefficient mu and the slip tolerance F_f of
+    g = 2 F_f |omega| R (a state variable, so that it can be continued downward: the friction
+    law's width in displacement, 2 F_f R dtheta between ring neighbours, is far below a Newton
+    step's size at F_f <= 5e-4)."""
 
     omega_rad_s: float
     road_velocity_m_s: tuple[float, float, float]
     mu: float
+    slip_tolerance: float = 5e-4
 
     def blend(self, other: "RollingState", t: float) -> "RollingState":
         """(1 - t) self + t other, componentwise."""
         v = (1 - t) * np.asarray(self.road_velocity_m_s) + t * np.asarray(other.road_velocity_m_s)
         return RollingState((1 - t) * self.omega_rad_s + t * other.omega_rad_s,
-                            tuple(float(c) for c in v), (1 - t) * self.mu + t * other.mu)
+                            tuple(float(c) for c in v), (1 - t) * self.mu + t * other.mu,
+                            (1 - t) * self.slip_tolerance + t * other.slip_tolerance)
 
 
 def road_velocity(speed_m_s: float, slip_angle_rad: float = 0.0) -> tuple[float, float, float]:
@@ -161,13 +166,12 @@ class SteadyRolling:
     ``ring``/``theta_rad`` give D (:func:`streamline_operator`) for the flow sign ``flow_sign``
     (omega must keep that sign); ``masses_kg`` the lumped nodal masses (inertia); ``contact``
     the penalty plane whose candidates carry friction, ``plane_dof`` the index of its advance d
-    in the state vector (None: d fixed at ``plane_advance_m``); ``slip_tolerance`` F_f and
-    ``radius_m`` R of g = 2 F_f |omega| R; ``n_dofs`` the state length (displacements first)."""
+    in the state vector (None: d fixed at ``plane_advance_m``); ``radius_m`` R of
+    g = 2 F_f |omega| R; ``n_dofs`` the state length (displacements first)."""
 
     def __init__(self, nodes_m, axle, centre_m, ring, theta_rad, flow_sign: int, n_dofs: int,
                  masses_kg=None, contact: PlaneContact | None = None, plane_dof: int | None = None,
-                 plane_advance_m: float = 0.0, slip_tolerance: float = 5e-4, radius_m: float = 1.0,
-                 inertia: bool = True):
+                 plane_advance_m: float = 0.0, radius_m: float = 1.0, inertia: bool = True):
         import scipy.sparse as sp
 
         self.nodes_m = np.asarray(nodes_m, float)
@@ -189,7 +193,6 @@ class SteadyRolling:
         self.contact = contact
         self.plane_dof = plane_dof
         self.plane_advance_m = float(plane_advance_m)
-        self.slip_tolerance = float(slip_tolerance)
         self.radius_m = float(radius_m)
         if contact is not None:
             c = np.asarray(contact.nodes, int)
@@ -215,7 +218,7 @@ class SteadyRolling:
 
     def slip_tolerance_m_s(self, state: RollingState) -> float:
         """g = 2 F_f |omega| R."""
-        return 2 * self.slip_tolerance * abs(state.omega_rad_s) * self.radius_m
+        return 2 * state.slip_tolerance * abs(state.omega_rad_s) * self.radius_m
 
     def slip_velocity_m_s(self, x, state: RollingState) -> np.ndarray:
         """v_s = P_T (omega (e_a x (X - C) + D u) - v_road) at the candidates (k, 3)."""
@@ -312,6 +315,10 @@ class SteadyRolling:
         arm = self.nodes_m[c.nodes] + self._u(x)[c.nodes] - np.asarray(about_m, float)
         return f.sum(axis=0), np.cross(arm, f).sum(axis=0)
 
+    def axle_torque_Nm(self, x, state: RollingState) -> float:
+        """Moment of the road forces about the axle, along e_a: zero when rolling freely."""
+        return float(self.resultant(x, state, self.centre_m)[1] @ self.axle)
+
     def sticking(self, x, state: RollingState, ratio: float = 0.5) -> np.ndarray:
         """Candidates in contact whose friction is below ``ratio`` x mu p (the stick region of
         the regularised law, figure 6.12's stick/slip map): |v_s| < g ratio / sqrt(1 - ratio^2)."""
@@ -361,6 +368,7 @@ class RollingPath:
                              options=self.options, volume_m3=volume_m3, n_u=n_u, ties=ties)
         self.path.x = np.asarray(x0, float).copy()
         self.converged = {0: self.path.x.copy()}
+        self.last = 0                       # the index of the last converged state
 
     def state_at(self, lam: float) -> RollingState:
         k = min(int(math.floor(lam + 1e-12)), len(self.states) - 1)
@@ -370,30 +378,79 @@ class RollingPath:
 
     @property
     def state(self) -> RollingState:
-        return self.states[int(round(self.path.load_factor))]
+        return self.states[self.last]
 
     @property
     def x(self) -> np.ndarray:
         return self.path.x
 
-    def solve(self, state: RollingState, restart_from: int | None = None) -> int:
+    def solve(self, state: RollingState, restart_from: int | None = None,
+              detour_slip_tolerance: float | None = 0.05, detour_steps: int = 5) -> int:
         """Converge at ``state``; returns the Newton iterations it took. ``restart_from``: the
-        index of an earlier converged state to start from instead of the last."""
-        if restart_from is not None:
-            self.path.x = self.converged[restart_from].copy()
-            self.states.append(self.states[restart_from])
+        index of an earlier converged state to start from instead of the last. If Newton fails
+        (the regularised friction is sharp at F_f <= 5e-4: a step across the stick/slip
+        transition can leave Newton's basin), the detour: from the start state raise F_f to
+        ``detour_slip_tolerance``, move to ``state`` there, and continue F_f down to its value
+        in ``detour_steps`` geometric steps (None: no detour, the SolverError propagates)."""
+        from ..errors import SolverError
+
+        n0 = len(self.path.log)
+        start = self.last if restart_from is None else restart_from
+        try:
+            self._advance_to(state, restart_from)
+        except SolverError:
+            if detour_slip_tolerance is None or state.slip_tolerance >= detour_slip_tolerance:
+                raise
+            wide = dataclasses.replace(self.states[start], slip_tolerance=detour_slip_tolerance)
+            self._advance_to(wide, restart_from=start)
+            for f in np.geomspace(detour_slip_tolerance, state.slip_tolerance, detour_steps + 1):
+                self._advance_to(dataclasses.replace(state, slip_tolerance=float(f)))
+        return len(self.path.log) - n0
+
+    def _advance_to(self, state: RollingState, restart_from: int | None = None) -> None:
+        if restart_from is not None or self.path.load_factor != self.last:
+            base = self.last if restart_from is None else restart_from
+            self.path.x = self.converged[base].copy()
+            self.states.append(self.states[base])
             self.path.load_factor = float(len(self.states) - 1)
             self.path._K = None          # the next predictor's tangent: the restored state's
             self.converged[len(self.states) - 1] = self.path.x.copy()
-        n0 = len(self.path.log)
         self.states.append(state)
         target = float(len(self.states) - 1)
         # LoadPath bounds the cut-backs by min_increment x target: keep them per segment
         self.path.options = dataclasses.replace(self.options,
                                                 min_increment=self.options.min_increment / target)
         self.path.advance(target)
-        self.converged[len(self.states) - 1] = self.path.x.copy()
-        return len(self.path.log) - n0
+        self.last = len(self.states) - 1
+        self.converged[self.last] = self.path.x.copy()
+
+
+def free_rolling(path: RollingPath, state_of: Callable[[float], RollingState], omega_a: float,
+                 omega_b: float, torque_tolerance_Nm: float, max_solves: int = 8):
+    """omega_0 of zero axle torque (free rolling, study section 6.1.2) by the secant method from
+    the spins ``omega_a``, ``omega_b`` (``state_of(omega)`` the rolling state at a spin), each
+    solve a warm start on ``path``. Returns (omega_0, torque at it, Newton iterations per
+    solve); raises SolverError if |torque| stays above the tolerance."""
+    from ..errors import SolverError
+
+    iterations, pts = [], []
+    for omega in (omega_a, omega_b):
+        iterations.append(path.solve(state_of(omega)))
+        pts.append((omega, path.rolling.axle_torque_Nm(path.x, path.state)))
+        if abs(pts[-1][1]) <= torque_tolerance_Nm:
+            return omega, pts[-1][1], iterations
+    for _ in range(max_solves - 2):
+        (w0, t0), (w1, t1) = pts[-2], pts[-1]
+        if t1 == t0:
+            break
+        omega = w1 - t1 * (w1 - w0) / (t1 - t0)
+        iterations.append(path.solve(state_of(omega)))
+        pts.append((omega, path.rolling.axle_torque_Nm(path.x, path.state)))
+        if abs(pts[-1][1]) <= torque_tolerance_Nm:
+            return omega, pts[-1][1], iterations
+    raise SolverError(f"free rolling: the axle torque did not fall below {torque_tolerance_Nm:.3g} "
+                      f"N m in {len(pts)} solves (last {pts[-1][1]:.3g} N m at omega "
+                      f"{pts[-1][0]:.6g} rad/s)")
 
 
 # --------------------------------------------------------------------- verification body
