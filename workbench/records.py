@@ -155,15 +155,18 @@ class Provenance(Record):
         return hashlib.sha256(text.encode()).hexdigest()
 
 
-def check_output_path(path: str | Path) -> Path:
-    """``path`` as a Path if a file can be written there (its folder may not exist yet); an
-    InputError naming it if it is a folder or lies under an existing file. Commands call it
-    before their work, so a bad ``--out`` costs nothing and leaves nothing."""
+def check_output_path(path: str | Path, folder: bool = False) -> Path:
+    """``path`` as a Path if a file (``folder``: a folder of files) can be written there (its
+    parent may not exist yet); an InputError naming it if it is a folder (``folder``: a file)
+    or lies under an existing file. Commands call it before their work, so a bad ``--out``
+    costs nothing and leaves nothing."""
     from .errors import InputError
 
     path = Path(path)
-    if path.is_dir():
+    if not folder and path.is_dir():
         raise InputError("is a folder, expected an output file name", path=path)
+    if folder and path.exists() and not path.is_dir():
+        raise InputError("is a file, expected an output folder", path=path)
     blocker = next((p for p in path.parents if p.exists() and not p.is_dir()), None)
     if blocker is not None:
         raise InputError(f"cannot write here: '{blocker}' is a file, not a folder", path=path)
