@@ -128,6 +128,17 @@ def test_bad_tir_files(tmp_path, change, fragment):
     assert msg.startswith(f"{path}:") and fragment in msg and "\n" not in msg
 
 
+def test_trailing_comments_and_headerless_tables(tmp_path):
+    """Comments after '$' or '!' on a line; a table without a {...} header line."""
+    path = tmp_path / "c.tir"
+    path.write_text(SNIPPET.replace("PDY1 = 1.1", "PDY1 = 1.1 ! peak friction")
+                    .replace("TYRESIDE = 'LEFT'", "TYRESIDE = 'LEFT'   ! side $ of the bench")
+                    .replace("{radial width}\n", "").replace(" 1.0 0.4", " 1.0 0.4  $ last row"))
+    p = read_tir(path)
+    assert p.coefficients["PDY1"] == 1.1 and p.sections["MODEL"]["TYRESIDE"] == "LEFT"
+    assert p.sections["SHAPE"]["_table"] == [" 1.0 0.0", " 1.0 0.4  $ last row"]
+
+
 def test_units_section_required(tmp_path):
     path = tmp_path / "no_units.tir"
     path.write_text(SNIPPET.replace("FORCE = 'newton'\n", ""))

@@ -323,3 +323,28 @@ def test_pac2002_without_fittyp_needs_its_format(tmp_path):
     path.write_text(HMMWV.read_text().replace("'PAC2002'", "'FTIRE'"))
     with pytest.raises(InputError, match=r"x.tir:15: \[MODEL\] FITTYP missing"):
         read_tir(path)
+
+
+def test_mf61_combined_reduces_to_pure_plus_scrub_moment():
+    """MF 6.1 at kappa = 0 (representative combined-slip coefficients on the synthetic tire):
+    Fy = Fy0 exactly, and Mz = Mz0 + s Fx with s = R0 (SSZ1 + SSZ2 Fy / Fz0' + (SSZ3 + SSZ4 dfz)
+    sin(gamma)) LS (4.E71), (4.E76): the trail and residual torque reduce to their pure forms."""
+    r = dict(RBX1=13.0, RBX2=9.7, RBX3=0.5, RCX1=1.0, REX1=-0.44, REX2=-0.47, RHX1=-1e-4,
+             RBY1=10.6, RBY2=7.8, RBY3=0.002, RBY4=1.5, RCY1=1.06, REY1=0.31, REY2=0.005, RHY1=0.0095,
+             RHY2=0.0098, RVY1=0.052, RVY2=0.0005, RVY3=0.1, RVY4=94.6, RVY5=1.89, RVY6=23.8,
+             SSZ1=0.0092, SSZ2=0.039, SSZ3=0.02, SSZ4=0.01)
+    tire = synthetic_tire().with_coefficients(**r)
+    v = tire.values()
+    fz, g, pr = 900.0, 0.03, 7.5e4
+    alpha = np.radians(np.linspace(-12, 12, 25))
+    c = combined_forces(v, 61, fz, 0.0, alpha, g, pr)
+    assert np.array_equal(c["fy_N"], fy0(v, 61, fz, alpha, g, pr))
+    dfz = (fz - tire.fnomin_N) / tire.fnomin_N
+    s = tire.unloaded_radius_m * (r["SSZ1"] + r["SSZ2"] * c["fy_N"] / tire.fnomin_N
+                                  + (r["SSZ3"] + r["SSZ4"] * dfz) * math.sin(g))
+    np.testing.assert_allclose(c["mz_Nm"] - s * c["fx_N"], mz0(v, 61, fz, alpha, g, pr), rtol=1e-12, atol=1e-9)
+    kappa = np.linspace(-0.2, 0.2, 21)
+    assert np.array_equal(combined_forces(v, 61, fz, kappa, 0.0, g, pr)["fx_N"], fx0(v, 61, fz, kappa, g, pr))
+    both = combined_forces(v, 61, fz, 0.1, np.radians(6.0), g, pr)
+    pure = pure_forces(v, 61, fz, 0.1, np.radians(6.0), g, pr)
+    assert abs(both["fx_N"]) < abs(pure["fx_N"]) and abs(both["fy_N"]) < abs(pure["fy_N"])
