@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..records import check_output_path
 from . import add_json_flag, emit, table
 
 
@@ -187,6 +188,7 @@ def _run(args) -> int:
     from ..dic.images import read_image
     from ..io.dicexport import write_fields_csv
 
+    check_output_path(args.out)
     ref_path, def_path = Path(args.reference), Path(args.deformed)
     ref, de = read_image(ref_path), read_image(def_path)
     if ref.shape != de.shape:
@@ -218,6 +220,7 @@ def _sequence(args) -> int:
     from ..dic.sequence import track_sequence
     from ..io.dicexport import write_fields_csv
 
+    check_output_path(args.out, folder=True)
     files = sequence_files(args.folder)
     images = [read_image(f) for f in files]
     for f, im in zip(files[1:], images[1:]):
@@ -249,6 +252,7 @@ def _plot(args) -> int:
     from ..dic.images import read_image
     from ..dic.plot import plot_field
 
+    check_output_path(args.out)
     field = _read_fields(args)
     if args.mm and field.x_m is None:
         raise InputError("--mm needs a scale: the file has no _mm columns; give --scale "
@@ -265,6 +269,8 @@ def _compare(args) -> int:
     from ..dic.compare import FESurfaceField, ImageFrame, compare_with_fe, sensor_readings
     from ..dic.plot import plot_comparison
 
+    if args.plot:
+        check_output_path(args.plot)
     field = _read_fields(args)
     fe = _read_fe(Path(args.fe))
     ox, oy = _numbers(args.origin_mm, 2, "--origin-mm")
@@ -328,6 +334,7 @@ def _synth(args) -> int:
     from ..io.dicexport import write_fields_csv
     from ..records import sha256_file
 
+    check_output_path(args.out, folder=True)
     width, height = _numbers(args.size, 2, "--size", int)
     if min(width, height) < 64 or max(width, height) > 8192:
         raise InputError(f"--size {args.size}: each side must be 64..8192 px")

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
+from ..records import check_output_path
 from ..units import parse_positive
 from . import add_json_flag, emit, table
 
@@ -105,6 +106,8 @@ def _fit(args) -> int:
     from ..materials.fit import fit_hyperelastic
 
     density = parse_positive(args.density, "density", "--density")
+    if args.out:
+        check_output_path(args.out)
     if not args.bulk_to_shear >= 100:   # checked before the fit: the card would refuse it after
         raise InputError(f"--bulk-to-shear must be >= 100 (nearly incompressible rubber), got "
                          f"{args.bulk_to_shear:g}")
@@ -150,6 +153,8 @@ def _prony(args) -> int:
     from ..io.viscoelastic import DMAData, read_viscoelastic
     from ..materials.viscoelastic import fit_dma, fit_relaxation, write_table
 
+    if args.out:
+        check_output_path(args.out)
     data = read_viscoelastic(args.file)
     if isinstance(data, DMAData):
         series = fit_dma(data.frequency_Hz, data.storage_modulus_Pa, data.loss_modulus_Pa,
@@ -171,6 +176,7 @@ def _plot(args) -> int:
     from ..materials.fit import fit_hyperelastic
     from ..report.materials import plot_fits
 
+    check_output_path(args.out, folder=True)
     curves = _curves(args)
     models = args.model or ["neo_hookean", "mooney_rivlin", "yeoh"]
     fits = [fit_hyperelastic(m, curves, error=args.error, stretch_range=parse_range(args.range))

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..records import check_output_path
 from ..units import parse_positive, parse_quantity
 from . import add_json_flag, emit, table
 
@@ -225,6 +226,8 @@ def _fit(args) -> int:
     from ..validation.magic_formula import violations
     from ..validation.tir import read_dimensions, validity_ranges, write_tir
 
+    if args.tir:
+        check_output_path(args.tir)
     kw = {}
     if args.start:
         from ..validation.tir import read_tir
@@ -328,6 +331,7 @@ def _plot(args) -> int:
     from ..validation.segment import all_curves
     from ..validation.tir import read_tir
 
+    check_output_path(args.out, folder=True)
     run, seg = _read(args.file, args)
     curves = all_curves(run, seg)
     comps = mf_comparisons(curves, read_tir(args.tir)) if args.tir else ()
