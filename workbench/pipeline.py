@@ -51,7 +51,9 @@ class StageResult:
 
 
 def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
-    """Table 4.1 fits of the stabilised loading curves; the fig. 4.11 small-range lesson; card."""
+    """Table 4.1 fits of the stabilised loading curves; the fig. 4.11 small-range lesson; the FE
+    card by RUBBER_CARD_RULE, with its dataset's id and digest."""
+    from .catalogue import dataset_digest
     from .materials.card import MaterialCard, write_card
     from .materials.cyclic import session_scatter, stable_curves
     from .materials.fit import fit_hyperelastic
@@ -87,7 +89,7 @@ def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
                                          "The Yeoh card is Drucker-stable and handed on."))
     summary = {"fits": {f.model: f.summary() for f in fits}, "small_range_lesson": lesson.summary(),
                "session_scatter": to_plain(scatter), "card": None, "card_rule": RUBBER_CARD_RULE,
-               "card_refused": refused, "dataset": ds.id, "dataset_sha256": _dataset_sha256(ds),
+               "card_refused": refused, "dataset": ds.id, "dataset_sha256": dataset_digest(ds),
                "synthetic": ds.synthetic}
     if refused:
         return StageResult("rubber", section, summary, tuple(fits))
@@ -140,7 +142,9 @@ def flat_track_stage(ctx: Context, done: dict) -> StageResult | None:
 
 def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
     """Cord modulus by the inverse FE fit of TC0D + TC90D (eqs. 4.30-4.31) with the rubber
-    card of the rubber stage; TC45D and planar predictions (section 4.4.3)."""
+    card of the rubber stage; TC45D and planar predictions (section 4.4.3). Hands on the cord
+    card (the fitted E, the coupons' cord area and spacing) with its dataset's id and digest."""
+    from .catalogue import dataset_digest
     from .coupon.inverse import fit_cord_modulus, predict, prediction_fits, read_curves, read_models
     from .materials.card import MaterialCard
     from .report.coupon import coupon_section
@@ -171,7 +175,7 @@ def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
                         parameters={"E": fit.cord_modulus_Pa, "area_m2": fit.cord_area_m2,
                                     "spacing_m": fit.cord_spacing_m},
                         provenance=fit.provenance.merged(
-                            dataset=ds.id, dataset_sha256=_dataset_sha256(ds),
+                            dataset=ds.id, dataset_sha256=dataset_digest(ds),
                             rule="cord modulus E of the inverse FE fit of TC0D + TC90D (eqs. 4.30-4.31)"))
     return StageResult("coupon", section, to_plain(summary), (fit, cord))
 
@@ -186,11 +190,50 @@ def _stage_card(done: dict, stage: str, rebar: bool) -> "MaterialCard | None":
                  and (r.model == "rebar") == rebar), None)
 
 
-def _dataset_sha256(ds: Dataset) -> str:
-    """The dataset's hash: SHA-256 of its dataset.toml, which lists the SHA-256 of every file."""
-    from .records import sha256_file
+def dic_stage(ctx: Context, done: dict) -> StageResult | None:
+    """DIC of the planar coupon's image pair (section 4.4.3.2, figures 4.22-4.23) against the
+    top-surface field of the planar virtual test, run with the cards the rubber and coupon
+    stages handed on (the coupon models' own cards where a stage did not run): ``dic run`` and
+    ``dic compare`` of the CLI, strain error per component and at the model's sensor points."""
+    from .coupon.inverse import read_models
+    from .coupon.virtual import simulate
+    from .dic.analysis import analyse_pair
+    from .dic.compare import compare_with_fe, sensor_readings
+    from .dic.images import dataset_pair, read_image
+    from .report.dic import dic_section
 
-    return sha256_file(Path(ds.root) / "dataset.toml")
+    ds = ctx.dataset("dic")
+    if ds is None:
+        return None
+    pair = dataset_pair(ds)
+    models = read_models(ctx.fe_models / "coupons")
+    if pair.coupon not in models:
+        raise InputError(f"{ds.id}: specimen coupon '{pair.coupon}' has no model in "
+                         f"{ctx.fe_models / 'coupons'} (has {', '.join(models)})")
+    rubber, cord = _stage_card(done, "rubber", rebar=False), _stage_card(done, "coupon", rebar=True)
+    model = models[pair.coupon].with_changes(
+        **({"rubber": rubber} if rubber else {}),
+        **({"cord_modulus_Pa": cord.parameters["E"]} if cord else {}))
+    fe = simulate(model, progress=True)
+    _, field = analyse_pair(read_image(pair.reference), read_image(pair.deformed), pair.settings,
+                            pair.strain_window, scale_m_per_px=pair.scale_m_per_px)
+    comparison = compare_with_fe(field, fe.surface_field(), pair.frame)
+    readings = sensor_readings(comparison, [(x, 0.0) for x in fe.sensor_x_m], "exx",
+                               radius_m=pair.settings.step_px * pair.scale_m_per_px)
+    failed = int(np.count_nonzero(~np.isfinite(field.exx)))
+    dic_summary = {"points": int(len(field.exx)), "failed": failed,
+                   "corr_median": float(np.nanmedian(field.corr))}
+    source = (f"{pair.coupon} virtual test, cord E {fe.cord_modulus_Pa / 1e6:.0f} MPa "
+              f"({'coupon stage inverse fit' if cord else 'coupon model card'}), rubber "
+              f"{'rubber stage fit' if rubber else 'coupon model card'}, engine {fe.engine}")
+    section = dic_section(comparison, readings, source, dic_summary, ctx.outdir / "figures",
+                          ctx.outdir, ds.synthetic,
+                          band_m=0.5 * pair.settings.step_px * pair.scale_m_per_px,
+                          notes=f"Images: dataset {ds.id}.")
+    summary = {"dataset": ds.id, "synthetic": ds.synthetic, "fe_source": source,
+               "dic": dic_summary, "strain_error": comparison.summary,
+               "sensors": to_plain(readings), "fe_force_N": float(fe.force_N[-1])}
+    return StageResult("dic", section, to_plain(summary))
 
 
 def tire_model_stage(ctx: Context, done: dict) -> StageResult | None:
@@ -293,8 +336,9 @@ def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
 
 
 #: the stages, in the order of the workflow; later issues add theirs here
-STAGES: list[Callable[[Context, dict], StageResult | None]] = [rubber_stage, coupon_stage, tire_model_stage,
-                                                              static_tire_stage, flat_track_stage]
+STAGES: list[Callable[[Context, dict], StageResult | None]] = [rubber_stage, coupon_stage, dic_stage,
+                                                              tire_model_stage, static_tire_stage,
+                                                              flat_track_stage]
 
 
 def stage_names() -> list[str]:
@@ -315,6 +359,7 @@ class StageInputs:
 STAGE_INPUTS: dict[str, StageInputs] = {
     "rubber": StageInputs(datasets=("tensile",)),
     "coupon": StageInputs(datasets=("coupons",), models=("coupons",), upstream=("rubber",)),
+    "dic": StageInputs(datasets=("dic",), models=("coupons",), upstream=("rubber", "coupon")),
     "tire_model": StageInputs(models=("{study}",), upstream=("rubber", "coupon")),
     "static_tire": StageInputs(datasets=("load_deflection",), upstream=("tire_model",)),
     "flat_track": StageInputs(datasets=("flat_track",)),

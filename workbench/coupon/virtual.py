@@ -10,7 +10,11 @@ dL/dE = sum_grip (r_cords / E + K_cf dx_f/dE)  (the Jacobian of the inverse fit,
 
 Surface strain: axial engineering strain sqrt(1 + 2 E_xx) - 1 of the top-surface cells (the
 tread face, where DIC looks); sensor strain: that strain on the axis y = 0 at the model's
-sensor points (table 4.3: x = -15, 0, +15 mm from the gauge centre).
+sensor points (table 4.3: x = -15, 0, +15 mm from the gauge centre). At the last step the
+top-surface field is also kept for DIC (:meth:`CouponResult.surface_field`): at each top cell's
+centre (reference x, y) its Green-Lagrange E_xx, E_yy, E_xy (cell average) and the in-plane
+displacement of its top face (mean of the face's four nodes), the quantities a 2D DIC system
+measures on that face.
 """
 
 from __future__ import annotations
@@ -48,11 +52,26 @@ class CouponResult(Record):
     surface_x_m: np.ndarray                 # top-surface cell centres (reference)
     surface_y_m: np.ndarray
     surface_strain: np.ndarray              # axial strain there, at the last step
+    surface_green: np.ndarray               # (n, 3) E_xx, E_yy, E_xy there, at the last step
+    surface_displacement_m: np.ndarray      # (n, 2) u, v of the cells' top faces, last step
     n_dofs: int
     wall_s: float
     solver: dict
     engine: str = "kernel"                  # FEModel engine: "kernel" | "sfepy"
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
+
+    def surface_field(self):
+        """The top-surface field at the last step as the DIC comparison's FESurfaceField
+        (FE frame: x along the pull, origin at the gauge centre)."""
+        from ..dic.compare import FESurfaceField
+
+        E, U = np.asarray(self.surface_green), np.asarray(self.surface_displacement_m)
+        return FESurfaceField(
+            x_m=np.asarray(self.surface_x_m), y_m=np.asarray(self.surface_y_m),
+            values={"exx": E[:, 0], "eyy": E[:, 1], "exy": E[:, 2], "u_m": U[:, 0], "v_m": U[:, 1]},
+            label=f"{self.coupon} FE, {self.displacement_m[-1] * 1e3:.3g} mm, E_cord "
+                  f"{self.cord_modulus_Pa / 1e6:.0f} MPa ({self.engine})",
+            provenance=self.provenance)
 
 
 def _sensor_name(x_m: float) -> str:
@@ -101,13 +120,15 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
         force.append(float(r[grip].sum()))
         if sensitivity:
             dforce.append(_force_sensitivity(path, fe, grip, E))
-        strain = _axial_strain(fe.green_strain(path.x)[:, 0, 0])
+        green = fe.green_strain(path.x)
+        strain = _axial_strain(green[:, 0, 0])
         ax_x, ax_e = axis[0], strain[axis[1]].mean(axis=1)
         for x_s in model.sensor_x_m:
             sensors[_sensor_name(x_s)].append(float(np.interp(x_s, ax_x, ax_e)))
     if vtu_path is not None:
         fe.write_vtu(path.x, vtu_path)
     centres = mesh.cell_centres_m()[top]
+    top_faces = _top_faces(mesh, top)
     return CouponResult(
         coupon=model.name, test="uniaxial" if model.shape == "dogbone" else "planar",
         cord_modulus_Pa=float(E), displacement_m=np.asarray(disp), force_N=np.asarray(force),
@@ -115,6 +136,8 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
         sensor_x_m=tuple(model.sensor_x_m),
         sensor_strain={k: np.asarray(v) for k, v in sensors.items()},
         surface_x_m=centres[:, 0], surface_y_m=centres[:, 1], surface_strain=strain[top],
+        surface_green=green[top][:, [0, 1, 0], [0, 1, 1]],
+        surface_displacement_m=fe.displacement_m(path.x)[top_faces][:, :, :2].mean(axis=1),
         n_dofs=fe.n_dofs, wall_s=time.perf_counter() - t0, solver=path.solve_log().summary(),
         engine=engine,
         provenance=model.provenance.merged(cord_modulus_Pa=float(E), mesh=mesh.digest(), engine=engine))
@@ -128,6 +151,13 @@ def _axial_strain(Exx: np.ndarray) -> np.ndarray:
 def _top_cells(mesh) -> np.ndarray:
     z = mesh.cell_centres_m()[:, 2]
     return np.flatnonzero(np.isclose(z, z.max()))
+
+
+def _top_faces(mesh, top) -> np.ndarray:
+    """(n, 4) nodes of each top cell's upper face (the four of its eight with the largest z)."""
+    nodes = mesh.cells[top]
+    z = mesh.nodes_m[nodes, 2]
+    return np.take_along_axis(nodes, np.argsort(z, axis=1, kind="stable")[:, 4:], axis=1)
 
 
 def _axis_cells(mesh, top):

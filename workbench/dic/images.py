@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -65,3 +66,84 @@ def write_image(path: str | Path, image: np.ndarray) -> Path:
     if not ok:
         raise InputError("cannot encode image", path=path)
     return write_atomic(path, data.tobytes())
+
+
+@dataclasses.dataclass(frozen=True)
+class ImagePair:
+    """A reference/deformed pair of a DIC dataset with what its ``dataset.toml`` says about it:
+    the camera scale, where the FE frame sits in the image, the correlation settings, the
+    specimen's coupon model."""
+
+    reference: Path
+    deformed: Path
+    scale_m_per_px: float
+    frame: "ImageFrame"
+    settings: "CorrelationSettings"
+    strain_window: int
+    coupon: str
+
+
+def dataset_pair(ds) -> ImagePair:
+    """The image pair of a DIC dataset (:class:`~workbench.catalogue.Dataset`): the first and
+    last of its ``[[images]]`` (hashes checked: raw files are never rewritten), ``[test]``
+    ``length_per_px`` (with unit), ``origin_mm`` (the FE origin in the image's mm, x right, y
+    down), ``rotation_deg``, ``flip_y``, ``[test.dic]`` subset_px / step_px / strain_window,
+    ``[specimen] coupon``. Every missing or wrong value is a one-line error naming dataset.toml."""
+    import math
+
+    from ..records import sha256_file
+    from ..units import parse_positive
+    from .compare import ImageFrame
+    from .correlate import CorrelationSettings
+
+    toml = Path(ds.root) / "dataset.toml"
+    images = ds.extra.get("images")
+    if not isinstance(images, list) or len(images) < 2 or not all(
+            isinstance(i, dict) and isinstance(i.get("path"), str) and isinstance(i.get("sha256"), str)
+            for i in images):
+        raise InputError("[[images]] must list at least two images, each with path and sha256",
+                         path=toml)
+    paths = []
+    for entry in (images[0], images[-1]):
+        p = Path(ds.root) / entry["path"]
+        if not p.is_file():
+            raise InputError(f"image '{entry['path']}' listed in [[images]] is missing", path=toml)
+        if sha256_file(p) != entry["sha256"]:
+            raise InputError("sha256 differs from dataset.toml [[images]] (raw files are never "
+                             "rewritten)", path=p)
+        paths.append(p)
+    test, dic = ds.test, ds.test.get("dic", {})
+
+    def number(table, key, where, default=None, kind=float):
+        v = table.get(key, default)
+        if v is None or isinstance(v, bool) or not isinstance(v, (int, float)) \
+                or not math.isfinite(v) or (kind is int and v != int(v)):
+            raise InputError(f"[{where}] {key} must be a{'n integer' if kind is int else ' number'}"
+                             f", found {v!r}", path=toml)
+        return kind(v)
+
+    origin = test.get("origin_mm")
+    if not (isinstance(origin, list) and len(origin) == 2 and all(
+            isinstance(o, (int, float)) and not isinstance(o, bool) and math.isfinite(o)
+            for o in origin)):
+        raise InputError("[test] origin_mm must be [x, y] (mm in the image, y down)", path=toml)
+    flip = test.get("flip_y", True)
+    if not isinstance(flip, bool):
+        raise InputError(f"[test] flip_y must be true or false, found {flip!r}", path=toml)
+    coupon = ds.specimen.get("coupon")
+    if not isinstance(coupon, str):
+        raise InputError("[specimen] coupon must name the coupon model (e.g. \"planar\")", path=toml)
+    try:
+        scale = parse_positive(str(test.get("length_per_px", "")), "length", "[test] length_per_px")
+        settings = CorrelationSettings(subset_px=number(dic, "subset_px", "test.dic", 31, int),
+                                       step_px=number(dic, "step_px", "test.dic", 8, int))
+    except InputError as exc:
+        raise InputError(exc.message, path=toml) from None
+    frame = ImageFrame(origin_m=(origin[0] * 1e-3, origin[1] * 1e-3),
+                       rotation_rad=math.radians(number(test, "rotation_deg", "test", 0.0)),
+                       flip_y=flip)
+    window = number(dic, "strain_window", "test.dic", 15, int)
+    if window < 3 or window % 2 == 0:
+        raise InputError(f"[test.dic] strain_window must be an odd number >= 3, found {window}",
+                         path=toml)
+    return ImagePair(paths[0], paths[1], scale, frame, settings, window, coupon)

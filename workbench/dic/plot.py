@@ -80,7 +80,7 @@ def plot_field(field: DICField, quantity: str, path: str | Path, image: np.ndarr
     ax.set_xlabel(f"x ({unit})")
     ax.set_ylabel(f"y ({unit})")
     ax.set_title(title or f"{field.label} {quantity}".strip())
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_comparison(comparison: FEComparison, quantity: str, path: str | Path) -> Path:
@@ -113,10 +113,10 @@ def plot_comparison(comparison: FEComparison, quantity: str, path: str | Path) -
         ax.set_title(f"{name} {quantity}")
         ax.set_xlabel("x (mm)")
     axes[0].set_ylabel("y (mm)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
-def _save(fig, path) -> Path:
+def save_figure(fig, path) -> Path:
     import io
 
     import matplotlib.pyplot as plt

@@ -77,6 +77,49 @@ class ShearWave(Record):
         return x - self.displacement(x, y)[0], y
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class FieldMotion:
+    """A displacement field known at scattered reference points (an FE surface, in px):
+    u(X) by linear interpolation on their Delaunay triangulation, the nearest point's value
+    outside it. ``inverse`` solves X + u(X) = x by fixed-point iteration X <- x - u(X), which
+    contracts while |grad u| < 1 (strains of tens of percent); it stops at ``tol_px``."""
+
+    x_px: np.ndarray
+    y_px: np.ndarray
+    u_px: np.ndarray
+    v_px: np.ndarray
+    tol_px: float = 1e-6
+    max_iterations: int = 100
+
+    def __post_init__(self):
+        from scipy.interpolate import LinearNDInterpolator, NearestNDInterpolator
+
+        points = np.column_stack([self.x_px, self.y_px])
+        values = np.column_stack([self.u_px, self.v_px])
+        object.__setattr__(self, "_linear", LinearNDInterpolator(points, values))
+        object.__setattr__(self, "_nearest", NearestNDInterpolator(points, values))
+
+    def displacement(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q = np.column_stack([np.ravel(x), np.ravel(y)])
+        uv = self._linear(q)
+        outside = np.isnan(uv[:, 0])
+        if outside.any():
+            uv[outside] = self._nearest(q[outside])
+        return uv[:, 0].reshape(np.shape(x)), uv[:, 1].reshape(np.shape(x))
+
+    def inverse(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        X, Y = np.array(x, float), np.array(y, float)
+        for _ in range(self.max_iterations):
+            u, v = self.displacement(X, Y)
+            Xn, Yn = x - u, y - v
+            step = max(np.abs(Xn - X).max(), np.abs(Yn - Y).max())
+            X, Y = Xn, Yn
+            if step < self.tol_px:
+                return X, Y
+        raise ValueError(f"FieldMotion.inverse: no convergence in {self.max_iterations} "
+                         f"iterations (last step {step:.3g} px)")
+
+
 @dataclasses.dataclass(frozen=True)
 class SpecklePattern(Record):
     """The dots of one pattern, drawn once and shared by every frame rendered from it."""
@@ -128,7 +171,8 @@ class SpecklePattern(Record):
         lo, hi = self.grey_levels
         return lo + (hi - lo) * (1.0 - np.exp(-total))
 
-    def render(self, motion: AffineMotion | ShearWave | None = None, noise_sd: float = 0.0,
+    def render(self, motion: AffineMotion | ShearWave | FieldMotion | None = None,
+               noise_sd: float = 0.0,
                noise_seed: int = 0) -> np.ndarray:
         """The 8-bit image of the pattern displaced by ``motion`` (None: the reference).
 
