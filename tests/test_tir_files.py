@@ -300,13 +300,16 @@ def test_units_of_the_file_converted_to_si(tmp_path):
     assert read_tir(no_p).nompres_Pa == pytest.approx(220000.0, rel=1e-12)
 
 
-def test_unknown_dimension_in_a_non_si_file_is_listed_and_not_written(tmp_path):
+def test_unknown_dimension_in_a_non_si_file_is_left_out_and_named(tmp_path):
     path = tmp_path / "mm.tir"
-    path.write_text(SI_TEXT.replace("'meter'", "'mm'").replace("[VERTICAL]", "[VERTICAL]\nQ_FOO_LENGTH = 3"))
+    path.write_text(SI_TEXT.replace("'meter'", "'mm'").replace("[VERTICAL]", "[VERTICAL]\nQ_FOO_LENGTH = 3")
+                    + "[BOTTOMING_CURVE]\n{pen fz}\n0.0 0.0\n10.0 5.0\n")
     p = read_tir(path)
-    assert p.provenance.parameters["unconverted"] == ["[VERTICAL] Q_FOO_LENGTH"]
-    with pytest.raises(InputError, match="Q_FOO_LENGTH"):
-        write_tir(p, tmp_path / "out.tir")
+    assert p.provenance.parameters["unconverted"] == ["[VERTICAL] Q_FOO_LENGTH", "[BOTTOMING_CURVE] table"]
+    assert "Q_FOO_LENGTH" not in p.sections["VERTICAL"] and p.sections["BOTTOMING_CURVE"] == {}
+    out = write_tir(p, tmp_path / "out.tir")
+    assert "not carried over from a non-SI file (dimension unknown): [VERTICAL] Q_FOO_LENGTH" in out.read_text()
+    assert "Q_FOO_LENGTH" not in read_tir(out).sections["VERTICAL"]
 
 
 def test_pac2002_pressure_terms_refused_off_nominal(tmp_path):

@@ -85,7 +85,7 @@ def _read(path):
     params = read_tir(path)
     unconverted = params.provenance.parameters.get("unconverted")
     if unconverted:
-        print(f"workbench: warning: {path}: kept in the file's units (dimension unknown): "
+        print(f"workbench: warning: {path}: left out, dimension unknown in a non-SI file: "
               f"{', '.join(unconverted)}", file=sys.stderr)
     return params
 

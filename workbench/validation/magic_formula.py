@@ -393,8 +393,9 @@ def combined_forces(p: Mapping[str, float], fittyp: int, fz_N, kappa, slip_angle
     ar_eq = np.sqrt(m["ar"] ** 2 + ratio2) * np.sign(m["ar"])                        # (4.E78)
     t = _trail(m, at_eq, alpha)                                                      # (4.E73)
     mzr = m["Dr"] * np.cos(np.arctan(m["Br"] * ar_eq)) * np.cos(alpha)               # (4.E75)
+    gs = np.sin(g) if fam == 61 else g
     s = p["UNLOADED_RADIUS"] * (p["SSZ1"] + p["SSZ2"] * fy / m["fz0"]
-                                + (p["SSZ3"] + p["SSZ4"] * dfz) * (np.sin(g) if fam == 61 else g)) * p["LS"]  # (4.E76)
+                                + (p["SSZ3"] + p["SSZ4"] * dfz) * gs) * p["LS"]      # (4.E76)
     return {"fx_N": fx, "fy_N": fy, "mz_Nm": -t * fy_prime + mzr + s * fx}           # (4.E71)
 
 
@@ -412,7 +413,8 @@ def to_axes(forces: Mapping[str, np.ndarray], axes: str) -> dict[str, np.ndarray
         return dict(forces)
     if axes != "sae":
         raise InputError(f"axes '{axes}': expected 'iso-w' or 'sae'")
-    return {"fx_N": forces["fx_N"], "fy_N": -np.asarray(forces["fy_N"]), "mz_Nm": -np.asarray(forces["mz_Nm"])}
+    return {"fx_N": forces["fx_N"], "fy_N": -np.asarray(forces["fy_N"]),
+            "mz_Nm": -np.asarray(forces["mz_Nm"])}
 
 
 def sae_fy(p, fittyp, load_N, slip_angle_deg, ia_deg=0.0, pressure_Pa=None):

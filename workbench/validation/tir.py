@@ -10,8 +10,9 @@ the radii and widths, loads, pressures, speeds, stiffnesses, masses, inertias an
 ranges (:data:`KEY_DIMENSIONS`). The Magic Formula coefficients (P*, Q*, R*, S*, L*) are
 dimensionless by the model's construction (loads normalised by Fz0, lengths by R0, angles in
 radians as alpha* = tan(alpha) enters the equations), so no unit applies to them. A number of
-unknown dimension in a non-SI file (or a table other than [SHAPE]) is listed in the record
-(``provenance.parameters["unconverted"]``) and the writer refuses such a set.
+unknown dimension in a non-SI file (or a table other than [SHAPE]) is left out of the record
+and listed in it (``provenance.parameters["unconverted"]``): an SI record never holds a number in
+another unit; a file written from it says what was not carried over.
 
 Missing coefficients take the default MF-Tyre and ADAMS PAC2002 readers use, 0 for a coefficient
 and 1 for a scaling factor; :meth:`MFParameters.defaulted` lists those the evaluation reads.
@@ -240,8 +241,8 @@ def tir_text(params: MFParameters, comments: tuple[str, ...] = (),
     """The ``.tir`` text of ``params``; ``dimensions`` and ``ranges`` replace what it carries."""
     unconverted = params.provenance.parameters.get("unconverted")
     if unconverted:
-        raise InputError("cannot write as SI: these entries kept the units of the file they were "
-                         f"read from: {', '.join(unconverted)}")
+        comments = comments + ("not carried over from a non-SI file (dimension unknown): "
+                               + ", ".join(unconverted),)
     sec = {k: dict(v) for k, v in params.sections.items()}
     model = sec.pop("MODEL", {})
     fittyp = {"FITTYP": params.fittyp} if params.provenance.parameters.get("fittyp_in_file", True) else {}
@@ -397,7 +398,7 @@ def _unit_factors(path: Path, p: _Parsed) -> tuple[dict[str, float], dict[str, s
 
 def _to_si(p: _Parsed, factors: dict[str, float]) -> tuple[dict[str, dict], list[str]]:
     """Every dimensional number of the file in SI; the entries whose dimension is unknown in a
-    non-SI file."""
+    non-SI file are left out and named."""
     si = all(v == 1.0 for v in factors.values())
     out, unconverted = {}, []
     for name, entries in p.sections.items():
@@ -408,12 +409,14 @@ def _to_si(p: _Parsed, factors: dict[str, float]) -> tuple[dict[str, dict], list
             if key == "_table":
                 if not si and name != "SHAPE":
                     unconverted.append(f"[{name}] table")
+                    continue
             elif isinstance(value, (int, float)) and key in KEY_DIMENSIONS:
                 factor = math.prod(factors[b] ** e for b, e in KEY_DIMENSIONS[key].items())
                 value = value * factor if factor != 1.0 else value
             elif (isinstance(value, (int, float)) and not si and key not in DIMENSIONLESS_KEYS
                   and not name.endswith("_COEFFICIENTS")):
                 unconverted.append(f"[{name}] {key}")
+                continue
             conv[key] = value
         out[name] = conv
     return out, unconverted
