@@ -11,6 +11,11 @@ material card, never its files.
     coupons/          coupon load-displ.   -> cord modulus by inverse FE (sections 4.4.2-4.4.3)
     load_deflection/  tire load frame      -> spring rates (section 5.2)
     flat_track/       TTC runs             -> curves, metrics, Magic Formula, .tir (chapter 6)
+
+Each stage declares what it reads in :data:`STAGE_INPUTS` (datasets, model folders, upstream
+stages); its result is cached under the digest of those inputs (:mod:`workbench.cache`), so a
+second ``reproduce`` with nothing changed re-renders from the cache, and a changed input re-runs
+only the stages that read it and those downstream.
 """
 
 from __future__ import annotations
