@@ -154,7 +154,7 @@ def _eval(args) -> int:
         print(f"workbench: warning: {args.file} describes pure slip only (USE_MODE "
               f"{params.model.get('USE_MODE', 'absent')}): Fx0(kappa), Fy0(alpha), Mz0(alpha) "
               "at points with both slips", file=sys.stderr)
-    _warn_ranges(args.file, ranges_of(params), load, alpha, K, gamma, pressure)
+    warn_ranges(args.file, ranges_of(params), load, alpha, K, gamma, pressure)
     evaluate = combined_forces if combined else pure_forces
     iso = evaluate(params.values(), params.fittyp, np.full_like(A, load), K, alpha, gamma, pressure)
     out = to_axes(iso, args.axes)
@@ -169,16 +169,18 @@ def _eval(args) -> int:
         ["SA deg", "SR", "Fx N", "Fy N", "Mz N m"]))
 
 
-def _warn_ranges(path, rng, load, alpha_iso, kappa, gamma, pressure) -> None:
-    """One stderr line per quantity that leaves the file's validity range."""
-    checks = [("load", np.array([load]), rng.load_N, 1.0, "N", "VERTICAL_FORCE_RANGE"),
+def warn_ranges(path, rng, load, alpha_iso, kappa, gamma, pressure) -> None:
+    """One stderr line per quantity (scalars or arrays, SI, ISO-W) that leaves the file's
+    validity range ``rng`` (:class:`~workbench.validation.tir.ValidityRanges`)."""
+    load, alpha_iso, kappa, gamma = (np.atleast_1d(np.asarray(x, float)) for x in (load, alpha_iso, kappa, gamma))
+    checks = [("load", load, rng.load_N, 1.0, "N", "VERTICAL_FORCE_RANGE"),
               ("slip angle (ISO-W)", alpha_iso, rng.slip_angle_rad, 180 / math.pi, "deg",
                "SLIP_ANGLE_RANGE"),
               ("slip ratio", kappa, rng.slip_ratio, 1.0, "", "LONG_SLIP_RANGE"),
-              ("inclination", np.array([gamma]), rng.inclination_rad, 180 / math.pi, "deg",
+              ("inclination", gamma, rng.inclination_rad, 180 / math.pi, "deg",
                "INCLINATION_ANGLE_RANGE")]
     if pressure is not None:
-        checks.append(("pressure", np.array([pressure]), rng.pressure_Pa, 1.0, "Pa",
+        checks.append(("pressure", np.atleast_1d(np.asarray(pressure, float)), rng.pressure_Pa, 1.0, "Pa",
                        "INFLATION_PRESSURE_RANGE"))
     for name, x, r, scale, unit, section in checks:
         if r is None:

@@ -309,13 +309,20 @@ def _compare_tir(args) -> int:
     from ..validation.segment import all_curves
     from ..validation.tir import read_tir, version_label
 
+    from ..validation.tir import ranges_of
+    from .tir import warn_ranges
+
     params = read_tir(args.reference)
     run, seg = _read(args.file, args)
-    rows = [summary_row(compare(model_curve(params, d[args.direction], sx_per_sr=c.sx_per_sr),
-                                d[args.direction]))
-            for c, d in all_curves(run, seg) if args.direction in d]
-    if not rows:
+    curves = [(c, d[args.direction]) for c, d in all_curves(run, seg) if args.direction in d]
+    if not curves:
         raise InputError(f"no {args.direction} curve in the run", path=args.file)
+    corner = [x for _, x in curves if x.test == "cornering"]
+    warn_ranges(args.reference, ranges_of(params), [x.load_N for _, x in curves],
+                -np.radians(np.concatenate([x.slip for x in corner] or [[0.0]])),   # SAE -> ISO-W
+                np.concatenate([x.slip for _, x in curves if x.test != "cornering"] or [[0.0]]),
+                np.radians([x.ia_deg for _, x in curves]), [x.pressure_Pa for _, x in curves])
+    rows = [summary_row(compare(model_curve(params, x, sx_per_sr=c.sx_per_sr), x)) for c, x in curves]
     result = {"tir": str(args.reference), "version": version_label(params), "comparisons": rows}
     return emit(args, result, lambda r: f"{r['tir']}: {r['version']} against {args.file}\n" + table(
         [[x["test"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"], x["area_error_percent"],
