@@ -1,0 +1,123 @@
+"""Tire-level uncertainty plumbing (issue 15): the declared ranges of uncertainty.toml, the
+perturbed model, the measured inputs' distributions, and `workbench tire sensitivity --json`
+with a cheap stand-in for the FE spring rate (the real FE band costs about an hour)."""
+
+import dataclasses
+import json
+import types
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from workbench.cli import main
+from workbench.tire.model import read_tire_model
+from workbench.uncertainty import tire as ut
+from workbench.uncertainty.sensitivity import UncertainInput
+
+MODEL = "fe_models/hoosier_lc0"
+
+
+@pytest.fixture(scope="module")
+def tire():
+    return read_tire_model(MODEL)
+
+
+def test_every_declared_range_holds_the_model_value(tire):
+    inputs = ut.read_estimates(MODEL)
+    names = [i.name for i in inputs]
+    assert len(names) == len(set(names)) == 13
+    assert {"thickness.crown", "carcass.turnup_end_fraction", "bead.filler_apex_height",
+            "dimensions.rim_flange_height", "thickness.shoulder_taper"} <= set(names)
+    crown = inputs[names.index("thickness.crown")]
+    assert crown.parameters == pytest.approx((4.4e-3, 5.0e-3)) and crown.unit == "m"
+    assert crown.parameters[0] < tire.estimates.crown_thickness_m < crown.parameters[1]
+    flange = inputs[names.index("dimensions.rim_flange_height")]
+    assert flange.parameters == pytest.approx((0.4 * 0.0254, 0.6 * 0.0254))
+    assert all(i.source for i in inputs)
+
+
+def test_perturbed_model_changes_exactly_what_it_is_given(tire):
+    values = {"thickness.crown": 4.9e-3, "carcass.turnup_end_fraction": 0.45,
+              "dimensions.rim_flange_height": 0.015, "cord_modulus": 3.3e9}
+    p = ut.perturbed(tire, values)
+    assert p.estimates.crown_thickness_m == pytest.approx(4.9e-3, rel=1e-12)
+    assert p.estimates.turnup_end_fraction == pytest.approx(0.45)
+    assert p.mesh_spec.rim_flange_height_m == pytest.approx(0.015)
+    assert p.cord_card.parameters["E"] == 3.3e9
+    assert p.cord_card.parameters["area_m2"] == tire.cord_card.parameters["area_m2"]
+    same = {f.name for f in dataclasses.fields(tire.estimates)} - {"crown_thickness_m",
+                                                                  "turnup_end_fraction"}
+    assert all(getattr(p.estimates, f) == getattr(tire.estimates, f) for f in same)
+    assert tire.estimates.crown_thickness_m == pytest.approx(4.7e-3)     # the input record kept
+
+
+def _yeoh_fit():
+    se = {"C10": 2.6e3, "C20": 7.1e3, "C30": 5.4e3}
+    return types.SimpleNamespace(
+        model="yeoh", parameters={k: types.SimpleNamespace(value=0.0, stderr=v) for k, v in se.items()},
+        correlations={"C10:C20": -0.83, "C10:C30": 0.68, "C20:C30": -0.96})
+
+
+def test_rubber_components_reproduce_the_fit_covariance(tire):
+    fit = _yeoh_fit()
+    inputs, L = ut.rubber_inputs(fit)
+    se = np.array([2.6e3, 7.1e3, 5.4e3])
+    rho = np.array([[1, -0.83, 0.68], [-0.83, 1, -0.96], [0.68, -0.96, 1]])
+    assert np.allclose(L @ L.T, rho * np.outer(se, se))
+    assert [i.name for i in inputs] == ["rubber_pc1", "rubber_pc2", "rubber_pc3"]
+    z = np.array([1.0, -0.5, 2.0])
+    p = ut.perturbed(tire, dict(zip(("rubber_pc1", "rubber_pc2", "rubber_pc3"), z)), L)
+    before = next(c for c in tire.cards.values() if c.is_hyperelastic).parameters
+    after = p.cards["tread"].parameters
+    assert np.allclose([after[k] - before[k] for k in ("C10", "C20", "C30")], L @ z)
+
+
+def test_cord_modulus_input_is_the_specimen_interval():
+    fit = types.SimpleNamespace(specimen_modulus_Pa=3.445e9, specimen_stderr_Pa=16e6,
+                                specimen_dof=2.0,
+                                interval95_Pa=lambda: (3.445e9 - stats.t.ppf(0.975, 2) * 16e6,
+                                                       3.445e9 + stats.t.ppf(0.975, 2) * 16e6))
+    inp = ut.cord_modulus_input(fit)
+    lo, hi = fit.interval95_Pa()
+    u = (0.025 - 0.005) / 0.99     # the input's quantile map cuts 0.5 % tails
+    assert inp.value(u) == pytest.approx(lo) and inp.value(1 - u) == pytest.approx(hi)
+    with pytest.raises(Exception, match="honest spread"):
+        ut.cord_modulus_input(types.SimpleNamespace(specimen_stderr_Pa=float("nan"), specimen_dof=2))
+
+
+class CheapSpringRate:
+    """Stand-in for the FE spring rate: k = k0 (t_crown / 4.7 mm)^2 (E / 3415 MPa)^0.2, plus a
+    weak turn-up term; the crown thickness dominates by construction."""
+
+    def __init__(self, tire, pressure_Pa, max_load_N, mesh_overrides=None, rubber_factor=None):
+        self.k0 = 80e3 * pressure_Pa / 68947.57
+
+    def __call__(self, v):
+        return (self.k0 * (v["thickness.crown"] / 4.7e-3) ** 2
+                * (v.get("cord_modulus", 3.415e9) / 3.415e9) ** 0.2
+                * (1 + 0.01 * (v["carcass.turnup_end_fraction"] - 0.4)))
+
+
+def test_tire_sensitivity_json_with_a_cheap_evaluator(monkeypatch, capsys):
+    cord = UncertainInput("cord_modulus", "student_t", (3.445e9, 16e6, 2.0), "Pa", "coupons",
+                          key="cord.E")
+    monkeypatch.setitem(ut.OUTPUTS, "spring_rate", ("N/m", CheapSpringRate))
+    monkeypatch.setattr(ut, "measured_inputs", lambda model, progress=False: ([cord], None, {}))
+    assert main(["tire", "sensitivity", MODEL, "--output", "spring_rate", "--pressure", "10psi",
+                 "--trajectories", "3", "--band-runs", "16", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    k = 14
+    assert out["output"] == "spring_rate" and out["unit"] == "N/m"
+    assert out["runs"] == 3 * (k + 1) + 1 + 16
+    b = out["band"]
+    assert b["p05"] < b["p50"] < b["p95"]
+    # the band lies inside the stand-in's range over the declared crown range
+    assert 80e3 * (4.4 / 4.7) ** 2 * 0.99 < b["p05"] and b["p95"] < 80e3 * (5.0 / 4.7) ** 2 * 1.01
+    assert out["nominal"] == pytest.approx(80e3 * (3.445 / 3.415) ** 0.2, rel=1e-6)   # medians
+    ranking = out["ranking"]
+    assert len(ranking) == k and ranking[0]["input"] == "thickness.crown"
+    assert {r["input"] for r in ranking if r["mu_star"] == 0} == {
+        r["input"] for r in ranking} - {"thickness.crown", "cord_modulus", "carcass.turnup_end_fraction"}
+    assert all(set(r) >= {"input", "mu_star", "S1", "ST"} for r in ranking)
+    assert out["wall_s"] > 0

@@ -1,0 +1,74 @@
+"""``workbench tire sensitivity MODEL_DIR --output spring_rate --pressure 10psi``: Morris
+screening of a tire prediction over every declared uncertain input (``uncertainty.toml`` beside
+``tire.toml``: the estimates' ranges; the cord modulus and rubber spreads from their fits),
+its Latin-hypercube 90 % band and, on request, Sobol indices of the top inputs. Each FE run is
+a full virtual load-deflection test (about 2 minutes at 10 psi on the sweep mesh on 2 cores):
+r (k + 1) + 1 + n runs, k inputs, r trajectories, n band runs."""
+
+from __future__ import annotations
+
+from ..units import parse_quantity
+from . import add_json_flag, emit, table
+
+
+def add_parser(s) -> None:
+    from ..uncertainty.tire import OUTPUTS
+
+    a = s.add_parser("sensitivity", help="Morris ranking and 90 % band of a prediction over "
+                                         "the declared uncertain inputs (uncertainty.toml)")
+    a.add_argument("model", help="model folder with tire.toml and uncertainty.toml")
+    a.add_argument("--output", choices=tuple(OUTPUTS), default="spring_rate",
+                   help="the prediction (spring_rate: over 50 lbf to --load, N/m)")
+    a.add_argument("--pressure", default="10psi", help="inflation pressure with unit")
+    a.add_argument("--load", default="250lbf", help="maximum wheel load with unit")
+    a.add_argument("--trajectories", type=int, default=4, help="Morris trajectories r")
+    a.add_argument("--band-runs", type=int, default=32, help="Latin-hypercube runs of the band")
+    a.add_argument("--sobol-top", type=int, default=0,
+                   help="Sobol indices of this many top inputs (0: none; base x (m + 2) runs)")
+    a.add_argument("--sobol-base", type=int, default=8, help="Sobol base samples (power of 2)")
+    a.add_argument("--seed", type=int, default=0, help="seed of the designs")
+    a.add_argument("--workers", type=int, default=2, help="FE runs in parallel processes")
+    a.add_argument("--mesh", choices=("sweep", "full"), default="sweep",
+                   help="sweep: the tire deflect sweep mesh (default); full: tire.toml [mesh]")
+    a.add_argument("--estimates-only", action="store_true",
+                   help="leave out the measured inputs (no coupon and rubber fits)")
+    add_json_flag(a)
+    a.set_defaults(func=_sensitivity)
+
+
+def _sensitivity(args) -> int:
+    from ..errors import InputError
+    from ..tire.deflect import SWEEP_MESH, _worker_init
+    from ..tire.model import read_tire_model
+    from ..uncertainty.sensitivity import process_executor
+    from ..uncertainty.tire import OUTPUTS, measured_inputs, read_estimates, tire_sensitivity
+
+    if min(args.trajectories, args.band_runs, args.workers) < 1:
+        raise InputError("--trajectories, --band-runs and --workers must be at least 1")
+    tire = read_tire_model(args.model)
+    inputs = read_estimates(args.model)
+    factor = None
+    if not args.estimates_only:
+        measured, factor, _ = measured_inputs(args.model, progress=True)
+        inputs += measured
+    unit, evaluator = OUTPUTS[args.output]
+    fn = evaluator(tire, parse_quantity(args.pressure, "pressure"),
+                   parse_quantity(args.load, "force"),
+                   mesh_overrides=SWEEP_MESH if args.mesh == "sweep" else None,
+                   rubber_factor=factor)
+    with process_executor(args.workers, initializer=_worker_init) as ex:
+        result = tire_sensitivity(fn, inputs, args.output, unit, trajectories=args.trajectories,
+                                  band_runs=args.band_runs, sobol_top=args.sobol_top,
+                                  sobol_base=args.sobol_base, seed=args.seed, executor=ex)
+    out = result.summary()
+
+    def text(r):
+        b = r["band"]
+        head = (f"{r['output']} ({r['unit']}): nominal {r['nominal']:.5g}, 90 % band "
+                f"{b['p05']:.5g} - {b['p95']:.5g} (median {b['p50']:.5g}, {b['runs']} runs); "
+                f"{r['runs']} FE runs, {r['wall_s']:.0f} s")
+        return head + "\n" + table([[x["input"], x["mu_star"], x["sigma"], x["S1"], x["ST"],
+                                     x["source"][:60]] for x in r["ranking"]],
+                                   ["input", "mu_star", "sigma", "S1", "ST", "source"])
+
+    return emit(args, out, text)

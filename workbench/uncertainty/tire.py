@@ -1,0 +1,275 @@
+"""Tire-level uncertainty: the declared inputs of a tire model and the perturbed model.
+
+``uncertainty.toml`` beside ``tire.toml`` declares (see the file in fe_models/hoosier_lc0):
+
+* ``[[estimate]]``: one ESTIMATE of tire.toml (``key = "table.key"``) uniform over
+  [low, high], with its unit and why;
+* ``[measured.cord_modulus]``: the coupon dataset and models whose inverse fit gives the cord
+  modulus a Student-t distribution from its interval with specimen scatter,
+  t_nu(E_w, se) (:meth:`workbench.coupon.inverse.InverseResult.interval95_Pa`), never the
+  residual one;
+* ``[measured.rubber]``: the tensile dataset whose Yeoh fit gives the covariance of
+  (C10, C20, C30), Sigma_ij = rho_ij se_i se_j. Morris and Sobol need independent inputs, so the
+  rubber enters as k independent standard normals z (``rubber_pc1..``) with
+  C = C_card + L z, L L^T = Sigma (Cholesky): centred on the model's own card, spread as fitted.
+
+:func:`perturbed` maps a dict of input values to the TireModel the FE run takes: tire.toml's
+parsed tables with the estimates replaced, re-read into the section and mesh spec by the tire
+package's own readers, and the cards through ``TireModel.with_cards``. :class:`SpringRate`
+is the picklable evaluator of the spring rate over table 5.2's fixed range (50 lbf to the
+maximum load, :func:`workbench.tire.deflect.regression_range_N`), the same range for every run
+so the band compares like with like.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..tomlfile import read_toml
+from ..units import parse_quantity
+from .sensitivity import UncertainInput
+
+FILE = "uncertainty.toml"
+CORD_E = "cord_modulus"
+RUBBER_PARAMETERS = ("C10", "C20", "C30")
+
+
+def _dimension(table: str, key: str) -> str:
+    from ..tire.section import ESTIMATE_KEYS
+
+    for name, k, dim in ESTIMATE_KEYS.values():
+        if (name, k) == (table, key):
+            return dim
+    if (table, key) == ("dimensions", "rim_flange_height"):
+        return "length"
+    raise KeyError(key)
+
+
+def read_estimates(model_dir: str | Path) -> list[UncertainInput]:
+    """The ``[[estimate]]`` entries of ``uncertainty.toml`` as uniform inputs (SI)."""
+    where = Path(model_dir) / FILE
+    data = read_toml(where, f"no {FILE} in the model folder")
+    tire = read_toml(Path(model_dir) / "tire.toml", "no tire.toml in the model folder")
+    out = []
+    for i, e in enumerate(data.get("estimate", [])):
+        what = f"[[estimate]] entry {i + 1}"
+        missing = [k for k in ("key", "low", "high", "why") if k not in e]
+        if missing:
+            raise InputError(f"{what} lacks {', '.join(missing)}", path=where)
+        table, _, key = str(e["key"]).partition(".")
+        if key not in tire.get(table, {}):
+            raise InputError(f"{what}: key '{e['key']}' is not in tire.toml", path=where)
+        try:
+            dim = _dimension(table, key)
+        except KeyError:
+            raise InputError(f"{what}: '{e['key']}' is not a tire.toml estimate the model reads",
+                             path=where) from None
+        unit = "1" if dim == "dimensionless" else {"length": "m", "angle": "rad"}[dim]
+        lo, hi = (parse_quantity(e[k], dim, default_unit="1" if dim == "dimensionless" else None)
+                  for k in ("low", "high"))
+        nominal = parse_quantity(tire[table][key], dim,
+                                 default_unit="1" if dim == "dimensionless" else None)
+        if not lo <= nominal <= hi:
+            raise InputError(f"{what}: range [{e['low']}, {e['high']}] does not hold the "
+                             f"model's {tire[table][key]}", path=where)
+        out.append(UncertainInput(str(e["key"]), "uniform", (lo, hi), unit, str(e["why"]),
+                                  key=str(e["key"])))
+    return out
+
+
+def measured_sources(model_dir: str | Path) -> dict[str, dict[str, Path]]:
+    """The ``[measured.*]`` tables with their paths resolved against the model folder."""
+    where = Path(model_dir) / FILE
+    data = read_toml(where, f"no {FILE} in the model folder")
+    return {name: {k: (Path(model_dir) / v).resolve() for k, v in table.items()}
+            for name, table in data.get("measured", {}).items()}
+
+
+def cord_modulus_input(fit) -> UncertainInput:
+    """t_nu(E_w, se) of an InverseResult's interval with specimen scatter."""
+    if not (np.isfinite(fit.specimen_stderr_Pa) and fit.specimen_dof > 0):
+        raise InputError("the coupon fit has no specimen-scatter interval (a coupon type with "
+                         "fewer than two specimens): the cord modulus has no honest spread")
+    lo, hi = fit.interval95_Pa()
+    return UncertainInput(CORD_E, "student_t",
+                          (fit.specimen_modulus_Pa, fit.specimen_stderr_Pa, fit.specimen_dof),
+                          "Pa", f"coupon inverse fit, 95 % with specimen scatter "
+                                f"{lo / 1e6:.0f}-{hi / 1e6:.0f} MPa", key="cord.E")
+
+
+def rubber_inputs(fit) -> tuple[list[UncertainInput], np.ndarray]:
+    """Independent standard normals ``rubber_pc1..`` and the Cholesky factor L of the Yeoh
+    fit's covariance (module docstring)."""
+    se = np.array([fit.parameters[p].stderr or np.nan for p in RUBBER_PARAMETERS])
+    if not np.all(np.isfinite(se)):
+        raise InputError(f"the {fit.model} fit has no standard errors for "
+                         f"{', '.join(RUBBER_PARAMETERS)}")
+    rho = np.eye(len(se))
+    for i, a in enumerate(RUBBER_PARAMETERS):
+        for j, b in enumerate(RUBBER_PARAMETERS):
+            if i != j:
+                rho[i, j] = fit.correlations.get(f"{a}:{b}", fit.correlations.get(f"{b}:{a}", 0.0))
+    L = np.linalg.cholesky(rho * np.outer(se, se))
+    inputs = [UncertainInput(f"rubber_pc{k + 1}", "normal", (0.0, 1.0), "1",
+                             f"{fit.model} fit covariance (se {', '.join(f'{p} {s:.3g} Pa' for p, s in zip(RUBBER_PARAMETERS, se))})",
+                             key="rubber." + ",".join(RUBBER_PARAMETERS))
+              for k in range(len(se))]
+    return inputs, L
+
+
+def perturbed(tire, values: dict, rubber_factor: np.ndarray | None = None):
+    """The TireModel with ``values`` (input name -> SI value, names as :func:`read_estimates`,
+    :func:`cord_modulus_input`, :func:`rubber_inputs` give them) applied."""
+    from ..tire.mesh import mesh_spec_from_toml
+    from ..tire.section import read_tire_toml, section_from_toml
+
+    data = copy.deepcopy(read_tire_toml(tire.model_dir))
+    changed = False
+    for name, v in values.items():
+        table, dot, key = name.partition(".")
+        if not dot:
+            continue
+        if key not in data.get(table, {}):
+            raise InputError(f"'{name}' is not in tire.toml", path=Path(tire.model_dir) / "tire.toml")
+        dim = _dimension(table, key)
+        data[table][key] = float(v) if dim == "dimensionless" else \
+            f"{float(v)!r} {'m' if dim == 'length' else 'rad'}"
+        changed = True
+    out = tire
+    if changed:
+        where = Path(tire.model_dir) / "tire.toml"
+        out = dataclasses.replace(tire, section=section_from_toml(data, tire.model_dir),
+                                  mesh_spec=mesh_spec_from_toml(data, where))
+    if CORD_E in values:
+        card = dataclasses.replace(tire.cord_card,
+                                   parameters=dict(tire.cord_card.parameters, E=float(values[CORD_E])))
+        out = out.with_cards(cord=card)
+    z = [values[k] for k in sorted(v for v in values if v.startswith("rubber_pc"))]
+    if z:
+        if rubber_factor is None:
+            raise InputError("rubber components given without the fit's Cholesky factor")
+        rubber = next(c for c in tire.cards.values() if c.is_hyperelastic)
+        shift = rubber_factor @ np.asarray(z, float)
+        params = dict(rubber.parameters)
+        for p, dp in zip(RUBBER_PARAMETERS, shift):
+            params[p] = params[p] + float(dp)
+        out = out.with_cards(rubber=dataclasses.replace(rubber, parameters=params))
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class SpringRate:
+    """f(values) = the spring rate (N/m) of the perturbed tire at ``pressure_Pa`` over table
+    5.2's fixed range to ``max_load_N`` (picklable: goes to worker processes as is)."""
+
+    tire: object
+    pressure_Pa: float
+    max_load_N: float
+    mesh_overrides: dict | None = None
+    rubber_factor: np.ndarray | None = None
+    engine: str = "kernel"
+
+    def __call__(self, values: dict) -> float:
+        from ..io.loaddeflection import LoadDeflectionTest
+        from ..tire.deflect import deflect_case, deflect_spring_rate, regression_range_N
+
+        model = perturbed(self.tire, values, self.rubber_factor)
+        case = deflect_case(model, self.pressure_Pa, self.max_load_N,
+                            mesh_overrides=self.mesh_overrides, progress=False, engine=self.engine)
+        test = LoadDeflectionTest(session="virtual", pressure_Pa=self.pressure_Pa, control="load",
+                                  condition="static", speed_m_per_s=float("nan"),
+                                  deflection_m=case.deflection_m, load_N=case.load_N,
+                                  peak_index=len(case.load_N) - 1)
+        return deflect_spring_rate(test, self.max_load_N,
+                                   regression_range_N(self.max_load_N)).rate_N_per_m
+
+
+OUTPUTS = {"spring_rate": ("N/m", SpringRate)}
+
+
+def measured_inputs(model_dir: str | Path, progress: bool = False):
+    """The measured inputs ``uncertainty.toml`` declares, from their fits: (inputs, the rubber
+    Cholesky factor or None, the fits by name). Runs the coupon inverse fit (a few minutes)
+    and the Yeoh fit (seconds)."""
+    sources = measured_sources(model_dir)
+    inputs, factor, fits = [], None, {}
+    if CORD_E in sources:
+        from ..coupon.inverse import fit_cord_modulus, read_curves, read_models
+
+        src = sources[CORD_E]
+        fits[CORD_E] = fit_cord_modulus(read_models(src["models"]), read_curves(src["coupons"]),
+                                        progress=progress)
+        inputs.append(cord_modulus_input(fits[CORD_E]))
+    if "rubber" in sources:
+        from ..materials.cyclic import stable_curves
+        from ..materials.fit import fit_hyperelastic
+
+        curves = [c for c in stable_curves(sources["rubber"]["tensile"], mode="uniaxial")
+                  if c.stretch.max() > 1.3]      # the rubber stage's large-strain sessions
+        if not curves:
+            raise InputError("no tensile session reaches 30 % strain for the Yeoh fit",
+                             path=sources["rubber"]["tensile"])
+        fits["rubber"] = fit_hyperelastic("yeoh", curves, error="relative")
+        pcs, factor = rubber_inputs(fits["rubber"])
+        inputs.extend(pcs)
+    return inputs, factor, fits
+
+
+@dataclasses.dataclass(frozen=True)
+class TireSensitivity:
+    """A tire output's Morris screen over every declared input, its Latin-hypercube band and
+    (optionally) Sobol indices of the top inputs."""
+
+    output: str
+    unit: str
+    inputs: tuple[UncertainInput, ...]
+    screen: object            # Sensitivity (Morris, with Sobol columns where computed)
+    band: object              # Band
+    nominal: float            # the output at every input's median
+    wall_s: float
+
+    def summary(self) -> dict:
+        """The issue's JSON: output, band, ranking, runs, wall time (SI)."""
+        ranking = self.screen.ranking()
+        by_name = {i.name: i for i in self.inputs}
+        for r in ranking:
+            inp = by_name[r["input"]]
+            r.update(distribution=inp.distribution, parameters=list(inp.parameters),
+                     unit=inp.unit, source=inp.source)
+        return {"output": self.output, "unit": self.unit, "nominal": self.nominal,
+                "band": {"p05": self.band.p05, "p50": self.band.p50, "p95": self.band.p95,
+                         "runs": self.band.runs},
+                "ranking": ranking, "runs": self.screen.runs + self.band.runs + 1,
+                "wall_s": self.wall_s}
+
+
+def tire_sensitivity(fn, inputs: list[UncertainInput], output: str, unit: str,
+                     trajectories: int = 4, band_runs: int = 32, sobol_top: int = 0,
+                     sobol_base: int = 8, seed: int = 0, executor=None) -> TireSensitivity:
+    """Morris over all ``inputs`` (r (k + 1) runs), the nominal run, an LHS band over all
+    inputs (``band_runs``), and with ``sobol_top`` > 0 Sobol indices of the top inputs by mu*
+    (the rest at their medians; ``sobol_base`` (m + 2) runs)."""
+    import time
+
+    from .sensitivity import combined, evaluate, lhs_band, morris, ranked_names, sobol
+
+    t0 = time.perf_counter()
+    screen = morris(fn, inputs, trajectories=trajectories, seed=seed, executor=executor,
+                    output=output, unit=unit)
+    medians = {i.name: float(i.value(0.5)) for i in inputs}
+    nominal = float(evaluate(fn, inputs, np.array([[medians[i.name] for i in inputs]]))[0])
+    band = lhs_band(fn, inputs, n=band_runs, seed=seed, executor=executor, output=output,
+                    unit=unit)
+    if sobol_top > 0:
+        top = set(ranked_names(screen, sobol_top))
+        sub = [i for i in inputs if i.name in top]
+        screen = combined(screen, sobol(fn, sub, base_samples=sobol_base, seed=seed,
+                                        executor=executor, output=output, unit=unit,
+                                        fixed={k: v for k, v in medians.items() if k not in top}))
+    return TireSensitivity(output, unit, tuple(inputs), screen, band, nominal,
+                           time.perf_counter() - t0)
