@@ -270,7 +270,12 @@ def fy0(p, fittyp, fz_N, slip_angle_rad, gamma_rad=0.0, pressure_Pa=None):
 def _mz_terms(p: Mapping[str, float], fittyp: int, fz, alpha, g, pressure) -> dict:
     """Trail and residual-torque factors of (4.E32)-(4.E48), shared by pure and combined Mz:
     Bt, Ct, Dt, Et (with at = alpha* + SHt), Br, Dr, ar = alpha* + SHy + SVy / Kya', and the
-    Fy0 factors at the actual inclination."""
+    Fy0 factors at the actual inclination.
+
+    Bt: the book's (4.E40) has (1 + QBZ5 |gamma*| + QBZ6 gamma*^2), but .tir files carry QBZ4 and
+    QBZ5 and no QBZ6, so Bt takes (1 + QBZ4 gamma* + QBZ5 |gamma*|) (Besselink et al. 2010, (A58);
+    MFeval does the same). Dt keeps the book's (1 + QDZ3 |gamma*| + QDZ4 gamma*^2) (4.E42) for MF
+    6.1, where that paper's (A60) has QDZ3 gamma*: the two differ at non-zero camber only."""
     fam = family(fittyp)
     a = np.tan(alpha)
     fz0, dfz, dpi = _common(p, fz, pressure)
