@@ -52,12 +52,13 @@ class CouponResult(Record):
     surface_x_m: np.ndarray                 # top-surface cell centres (reference)
     surface_y_m: np.ndarray
     surface_strain: np.ndarray              # axial strain there, at the last step
-    surface_green: np.ndarray               # (n, 3) E_xx, E_yy, E_xy there, at the last step
-    surface_displacement_m: np.ndarray      # (n, 2) u, v of the cells' top faces, last step
     n_dofs: int
     wall_s: float
     solver: dict
     engine: str = "kernel"                  # FEModel engine: "kernel" | "sfepy"
+    # the top cells' E_xx, E_yy, E_xy (n, 3) and top-face u, v (n, 2) at the last step
+    surface_green: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))
+    surface_displacement_m: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 2)))
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def surface_field(self):
