@@ -209,7 +209,10 @@ def test_two_fy_channels_refused(tmp_path):
 
     path = write_dat(generate_run(SyntheticRunSpec(seed=7)), tmp_path / "r.dat", "SI")
     lines = path.read_text().splitlines()
-    lines[1] = lines[1].replace("FX", "FY")
+    k = lines[1].split("\t").index("FY")
+    lines[1] += "\tFY"                    # a second FY: the old reader took the last one
+    lines[2] += "\tN"
+    lines[3:] = [r + "\t" + r.split("\t")[k] for r in lines[3:]]
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(InputError, match=rf"^{path}:2 \[FY\]: channel appears twice"):
         read_ttc(path)

@@ -53,6 +53,17 @@ def _map_column(text: str, first: int, col: int, fn, sep: str = ",") -> str:
     return "\n".join(lines) + "\n"
 
 
+def _add_copy(text: str, heads: dict[int, str], first: int, col: int, sep: str = ",") -> str:
+    """A second column of the same name: ``heads`` maps a header line (names, units) to what
+    to append to it; every data row repeats its cell ``col`` (so nothing else is wrong)."""
+    lines, data = _data_lines(text, first)
+    for i, extra in heads.items():
+        lines[i] += sep + extra
+    for i in data:
+        lines[i] += sep + lines[i].split(sep)[col]
+    return "\n".join(lines) + "\n"
+
+
 def _truncate_after_last(text: str, sep: str = ",") -> str:
     """Cut inside the last row: after its last separator, so the row lacks its last cell."""
     return text[:text.rstrip().rindex(sep) + 1]
@@ -87,7 +98,7 @@ VISCO = {
     "truncated": lambda t: _truncate_after_last(t),
     "nan": lambda t: _replace_cell(t, 1, 1, "inf"),
     "wrong_type": lambda t: _replace_cell(t, 1, 0, "ten"),
-    "duplicate": lambda t: _replace_line(t, 0, "time_s,time_s"),
+    "duplicate": lambda t: _add_copy(t, {0: "relaxation_ratio"}, 1, 1),
     "impossible": lambda t: _map_column(t, 1, 1, lambda r: 1.5 * r),   # G(t)/G0 above 1
 }
 
@@ -98,7 +109,7 @@ DIC = {   # an empty last cell would be a failed point's corr: cut two cells
     "truncated": lambda t: _truncate_after_last(_truncate_after_last(t)[:-1]),
     "nan": lambda t: _replace_cell(t, 1, 4, "inf"),     # NaN marks a failed point: allowed
     "wrong_type": lambda t: _replace_cell(t, 1, 2, "0,1"),
-    "duplicate": lambda t: _replace_line(t, 0, "x_px,y_px,u_px,v_px,exx,exx,exy,corr"),
+    "duplicate": lambda t: _add_copy(t, {0: "exx"}, 1, 4),
     "impossible": lambda t: _replace_cell(t, 1, 7, "1.7"),   # a ZNCC above 1
 }
 
@@ -107,7 +118,7 @@ TTC = {
     "truncated": lambda t: t.rstrip()[:-3],
     "nan": lambda t: _replace_cell(t, TTC_FIRST, 9, "nan", sep="\t"),
     "wrong_type": lambda t: _replace_cell(t, TTC_FIRST, 9, "abc", sep="\t"),
-    "duplicate": lambda t: _replace_line(t, 1, t.splitlines()[1].replace("FX", "FY")),
+    "duplicate": lambda t: _add_copy(t, {1: "FY", 2: "lb"}, TTC_FIRST, 9, sep="\t"),
     "impossible": lambda t: _map_column(t, TTC_FIRST, 7, lambda p: -p, sep="\t"),  # P < 0
 }
 
@@ -167,9 +178,9 @@ def _mat_mutation(case: str):
             out["FY"] = np.where(np.arange(out["FY"].size) == 7, np.nan, out["FY"])
         elif case == "wrong_type":           # a channel holding strings
             out["FY"] = np.array(["n/a"] * out["FY"].size, dtype=object)
-        elif case == "duplicate":
-            names[names.index("FX")] = "FY"
-            out["channel"]["name"] = np.array(names, dtype=object)
+        elif case == "duplicate":      # a second FY entry in the channel list
+            out["channel"] = {"name": np.array(names + ["FY"], dtype=object),
+                              "units": np.array(list(mat["channel"].units) + ["N"], dtype=object)}
         elif case == "impossible":
             out["P"] = -np.abs(out["P"])
         scipy.io.savemat(str(dst), out)
