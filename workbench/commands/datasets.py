@@ -36,7 +36,7 @@ def register(sub) -> None:
     add_json_flag(a)
     a.set_defaults(func=_add)
     a = s.add_parser("new-tire", help="scaffold lab_data/NAME and fe_models/NAME (values marked ESTIMATE)")
-    a.add_argument("name")
+    a.add_argument("name", help="tire name: the folder created under lab_data and fe_models")
     a.add_argument("--lab-data", default=argparse.SUPPRESS, help="lab-data folder (created if missing)")
     a.add_argument("--fe-models", default=None, help="model folder (default: fe_models beside lab_data)")
     add_json_flag(a)
