@@ -307,9 +307,7 @@ def _compare_tir(args) -> int:
     from ..validation.compare import compare, summary_row
     from ..validation.mf_fit import model_curve
     from ..validation.segment import all_curves
-    from ..validation.tir import read_tir, version_label
-
-    from ..validation.tir import ranges_of
+    from ..validation.tir import ranges_of, read_tir, version_label
     from .tir import warn_ranges
 
     params = read_tir(args.reference)
