@@ -293,7 +293,7 @@ def test_units_ignore_case_where_it_is_not_needed():
 
 
 #: the commands of this issue's CLI part (others' commands have their own tests)
-MY_COMMANDS = (("datasets", "list"), ("datasets", "show"), ("datasets", "check"), ("materials",),
+MY_COMMANDS = (("datasets",), ("materials",),
                ("dic",), ("ttc",), ("reproduce",))
 
 
