@@ -1,5 +1,7 @@
 """TNO .tir writer and reader: exact round trip, TNO layout, and one-line errors."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -137,6 +139,16 @@ def test_trailing_comments_and_headerless_tables(tmp_path):
     p = read_tir(path)
     assert p.coefficients["PDY1"] == 1.1 and p.sections["MODEL"]["TYRESIDE"] == "LEFT"
     assert p.sections["SHAPE"]["_table"] == [" 1.0 0.0", " 1.0 0.4  $ last row"]
+
+
+@pytest.mark.parametrize("content, fragment", [
+    (b"", ":1: no [SECTION] in the file"), (b"! only a comment\n", ":1: no [SECTION] in the file"),
+    (b"\x00\x01\x02", ": binary content"), (b"PKY1 = 1\n[UNITS]\n", ":1: entry before the first [SECTION]")])
+def test_not_a_tir_file(tmp_path, content, fragment):
+    path = tmp_path / "x.tir"
+    path.write_bytes(content)
+    with pytest.raises(InputError, match=re.escape(f"{path}{fragment}")):
+        read_tir(path)
 
 
 def test_units_section_required(tmp_path):

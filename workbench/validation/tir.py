@@ -310,6 +310,8 @@ class _Parsed:
 
 def _parse(path: Path) -> _Parsed:
     raw = read_bytes(path, ".tir file")
+    if b"\x00" in raw:
+        raise InputError("binary content, expected a .tir property file (text)", path=path)
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:     # older TNO files carry Latin-1 in comments (e.g. a degree sign)
@@ -345,6 +347,9 @@ def _parse(path: Path) -> _Parsed:
         key = m.group(1).upper()
         out.sections[current][key] = _value(m.group(2).strip(), path, i, key)
         out.lines[(current, key)] = i
+    if not out.sections:
+        raise InputError("no [SECTION] in the file: not a .tir property file", path=path,
+                         line=max(out.n_lines, 1))
     return out
 
 
