@@ -106,6 +106,8 @@ def test_reads_tno_files_with_tables_and_comments(tmp_path):
     (("LENGTH = 'meter'", "LENGTH = meter"), ":5: LENGTH: expected a number or a quoted string"),
     (("FITTYP = 61", "FITTYP = 7"), ":11: [MODEL] FITTYP 7 is not supported"),
     (("FNOMIN = 4000", ""), ":18: [VERTICAL] FNOMIN missing"),
+    (("FNOMIN = 4000", "FNOMIN = -4000"), ":19: [VERTICAL] FNOMIN must be positive"),
+    (("PCY1 = 1.3", "LMUY = 0\nPCY1 = 1.3"), ":25: LMUY = 0.0: must be non-zero"),
     (("PDY1 = 1.1", "PDY1 = one"), ":26: PDY1: expected a number"),
     (("PDY1 = 1.1", "PDY1 = 1.1.2"), ":26: PDY1: expected a number"),
     (("[VERTICAL]", "[VERTICAL"), ":18: bad section header"),

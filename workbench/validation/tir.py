@@ -487,6 +487,17 @@ def read_tir(path: str | Path) -> MFParameters:
                     coefficients[k] = float(v)
         else:
             kept[name] = {k: v for k, v in entries.items() if (name, k) not in _REFERENCE_KEYS}
+    for section, key in (("VERTICAL", "FNOMIN"), ("DIMENSION", "UNLOADED_RADIUS")):
+        if not need(section, key) > 0:
+            raise InputError(f"[{section}] {key} must be positive", path=path, line=where(section, key))
+    for key in ("LFZO", "LMUY"):     # the equations divide by them
+        if coefficients.get(key, 1.0) == 0.0 or (key == "LFZO" and coefficients.get(key, 1.0) < 0):
+            line = next(n for (section, k), n in p.lines.items() if k == key)
+            raise InputError(f"{key} = {coefficients[key]!r}: must be "
+                             f"{'positive' if key == 'LFZO' else 'non-zero'}", path=path, line=line)
+    if nompres < 0:
+        raise InputError("nominal pressure (NOMPRES / IP_NOM) must not be negative", path=path,
+                         line=where("OPERATING_CONDITIONS", "NOMPRES"))
     longvl = model.get("LONGVL", 0.0)
     params = MFParameters(
         fittyp=fittyp, fnomin_N=need("VERTICAL", "FNOMIN"),
