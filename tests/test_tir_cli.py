@@ -124,6 +124,13 @@ def test_bad_files_one_line_exit_2(capsys, tmp_path, name, edit, fragment):
         assert err.startswith(f"workbench: error: {bad}:") and err.split(":")[3].isdigit()
 
 
+def test_non_finite_forces_are_an_error(capsys, tmp_path):
+    bad = tmp_path / "tiny.tir"
+    bad.write_text(HMMWV.read_text().replace("FNOMIN                     = 35000", "FNOMIN = 1e-320"))
+    out, err = _run(capsys, ["tir", "eval", str(bad), "--load", "30kN", "--slip-angle", "4", "--json"], code=2)
+    assert out == "" and err.count("\n") == 1 and "non-finite forces at 1 of 1 points" in err
+
+
 def test_bad_options(capsys):
     _, err = _run(capsys, ["tir", "eval", str(HMMWV), "--load", "20", "--json"], code=2)
     assert "--load" in err and err.count("\n") == 1

@@ -156,8 +156,15 @@ def _eval(args) -> int:
               "at points with both slips", file=sys.stderr)
     warn_ranges(args.file, ranges_of(params), load, alpha, K, gamma, pressure)
     evaluate = combined_forces if combined else pure_forces
-    iso = evaluate(params.values(), params.fittyp, np.full_like(A, load), K, alpha, gamma, pressure)
+    with np.errstate(all="ignore"):   # non-finite results are reported below, once
+        iso = evaluate(params.values(), params.fittyp, np.full_like(A, load), K, alpha, gamma, pressure)
     out = to_axes(iso, args.axes)
+    finite = np.all([np.isfinite(np.broadcast_to(out[c], A.shape)) for c in out], axis=0)
+    if not np.all(finite):
+        i = int(np.argmin(finite))
+        raise InputError(f"the coefficients give non-finite forces at {int((~finite).sum())} of "
+                         f"{A.size} points (first: slip angle {np.degrees(A[i]):.6g} deg, slip ratio "
+                         f"{K[i]:.6g})", path=args.file)
     # 12 digits: the degrees given, without the noise of the round trip through radians
     points = [{"slip_angle_deg": float(f"{np.degrees(a):.12g}"), "slip_ratio": float(k), "fx_N": float(fx),
                "fy_N": float(fy), "mz_Nm": float(mz)}
