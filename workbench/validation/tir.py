@@ -14,8 +14,9 @@ unknown dimension in a non-SI file (or a table other than [SHAPE]) is left out o
 and listed in it (``provenance.parameters["unconverted"]``): an SI record never holds a number in
 another unit; a file written from it says what was not carried over.
 
-Missing coefficients take the default MF-Tyre and ADAMS PAC2002 readers use, 0 for a coefficient
-and 1 for a scaling factor; :meth:`MFParameters.defaulted` lists those the evaluation reads.
+Missing coefficients take 0 and missing scaling factors 1: a term whose coefficient is absent is
+no term, an absent scaling factor no scaling; :meth:`MFParameters.defaulted` lists those the
+evaluation reads, so a file that lacks one says so.
 Every fault is one line naming the file and the line (a missing entry: the line of its section
 header, or the last line when the section is missing).
 
@@ -29,8 +30,9 @@ substitute its own), then any other section the set carries. Numbers are written
 (shortest round-trip form): a written file read back evaluates to identical forces. Axes are
 ISO-W, as in every TNO file.
 
-PROPERTY_FILE_FORMAT written for a set that has none: 'USER' for MF 6.1 / 6.2 (TNO's MF-Tyre 6
-files for ADAMS), 'MF_05' for FITTYP 52. USE_MODE for a set that has none: its last digit is the
+A set read from a file keeps its PROPERTY_FILE_FORMAT, USE_MODE and TYRESIDE. Written for a set
+that has none: PROPERTY_FILE_FORMAT 'USER' for MF 6.1 / 6.2 (as TNO's MF-Tyre 6 files for ADAMS),
+'MF_05' for FITTYP 52; TYRESIDE 'LEFT'. USE_MODE for a set that has none: its last digit is the
 switch of the MF-Tyre 5 / PAC2002 files (3: Fx, Fy, Mz uncombined, 4: combined); 3 or 4 for
 FITTYP 52, 113 or 114 (the three-digit form of MF-Tyre 6 files) for 61 / 62; combined (4) only
 when the set carries combined-slip coefficients, which the workbench's fit does not produce.
