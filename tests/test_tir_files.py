@@ -351,3 +351,22 @@ def test_mf61_combined_reduces_to_pure_plus_scrub_moment():
     both = combined_forces(v, 61, fz, 0.1, np.radians(6.0), g, pr)
     pure = pure_forces(v, 61, fz, 0.1, np.radians(6.0), g, pr)
     assert abs(both["fx_N"]) < abs(pure["fx_N"]) and abs(both["fy_N"]) < abs(pure["fy_N"])
+
+
+@pytest.mark.parametrize("use_mode, combined", [(4, True), (-4, True), (14, True), (-14, True), (124, True),
+                                                (3, False), (-13, False), (113, False), (2, False)])
+def test_use_mode_last_digit_says_combined(use_mode, combined):
+    """USE_MODE: last digit 4 = combined; +10 relaxation, a minus sign mirroring (PAC2002)."""
+    p = read_tir(HMMWV)
+    p2 = type(p)(**{**p.__dict__, "sections": {**p.sections, "MODEL": {**p.model, "USE_MODE": use_mode}}})
+    assert p2.combined is combined
+
+
+def test_mf52_vertical_shift_scaling():
+    """MF 5.2 / PAC2002: SVy = Fz ((PVY1 + PVY2 dfz) LVY + (PVY3 + PVY4 dfz) gamma_y) LMUY."""
+    from workbench.validation.magic_formula import fy0_terms
+
+    p = read_tir(HMMWV).with_coefficients(LVY=0.5, LGAY=0.8)
+    fz, g = HMMWV_C["FNOMIN"] * HMMWV_C["LFZO"], 0.05
+    want = fz * (HMMWV_C["PVY1"] * 0.5 + (-0.31373) * g * 0.8)      # PVY3 of the file, dfz = 0
+    assert fy0_terms(p.values(), 52, fz, 0.0, g)["SVy"] == pytest.approx(want, rel=1e-12)

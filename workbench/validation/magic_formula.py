@@ -126,7 +126,7 @@ class MFParameters(Record):
         or, without USE_MODE, a combined-slip coefficient present."""
         use_mode = self.model.get("USE_MODE")
         if isinstance(use_mode, (int, float)):
-            return int(use_mode) % 10 == 4
+            return abs(int(use_mode)) % 10 == 4      # -4, 14, -14, 124: combined (sign: mirroring)
         return any(k in self.coefficients for k in combined_keys(self.fittyp))
 
     @property
@@ -221,7 +221,8 @@ def fy0_terms(p: Mapping[str, float], fittyp: int, fz_N, slip_angle_rad, gamma_r
     sin[PKY4 atan(Fz / ((PKY2 + PKY5 gamma*^2)(1 + PPY2 dpi) Fz0'))] LKY (4.E25);
     SHy = (PHY1 + PHY2 dfz) LHY + (Kyg0 gamma* - SVyg) / Kya (4.E27).
     MF 5.2: gamma_y = gamma LGAY; Kya = PKY1 Fz0 sin(2 atan(Fz / (PKY2 Fz0'))) (1 - PKY3 |gamma_y|)
-    LFZO LKY; SHy = (PHY1 + PHY2 dfz) LHY + PHY3 gamma_y.
+    LFZO LKY; SHy = (PHY1 + PHY2 dfz) LHY + PHY3 gamma_y; SVy = Fz ((PVY1 + PVY2 dfz) LVY +
+    (PVY3 + PVY4 dfz) gamma_y) LMUY (LVY scales the camber-free shift only).
     """
     fam = family(fittyp)
     fz = np.asarray(fz_N, float)
@@ -250,7 +251,7 @@ def fy0_terms(p: Mapping[str, float], fittyp: int, fz_N, slip_angle_rad, gamma_r
         muy = (p["PDY1"] + p["PDY2"] * dfz) * (1 - p["PDY3"] * gy**2) * p["LMUY"]
         kya = (p["PKY1"] * p["FNOMIN"] * np.sin(2 * np.arctan(fz / (p["PKY2"] * fz0)))
                * (1 - p["PKY3"] * np.abs(gy)) * p["LFZO"] * p["LKY"])
-        svy = fz * (p["PVY1"] + p["PVY2"] * dfz + (p["PVY3"] + p["PVY4"] * dfz) * gy) * p["LVY"] * p["LMUY"]
+        svy = fz * ((p["PVY1"] + p["PVY2"] * dfz) * p["LVY"] + (p["PVY3"] + p["PVY4"] * dfz) * gy) * p["LMUY"]
         shy = (p["PHY1"] + p["PHY2"] * dfz) * p["LHY"] + p["PHY3"] * gy
         ay = a + shy
         ey = (p["PEY1"] + p["PEY2"] * dfz) * (1 - (p["PEY3"] + p["PEY4"] * gy) * np.sign(ay)) * p["LEY"]
