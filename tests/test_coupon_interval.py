@@ -80,19 +80,26 @@ def _report(label, fit):
 
 
 @pytest.mark.heavy
-def test_bundled_synthetic_coupons_interval_covers_truth():
-    from workbench.coupon.inverse import fit_cord_modulus, read_curves, read_models
+def test_bundled_synthetic_coupons_interval_covers_truth(capsys):
+    """`workbench coupon invert --json` on the bundled coupons (default mesh, the data's)."""
+    import json
 
-    curves = read_curves("lab_data/hoosier_lc0/coupons")
-    assert {cv.angle_tolerance_deg for cv in curves} == {2.0}
-    fit = fit_cord_modulus(read_models("fe_models/coupons"), curves)
-    lo, hi = _report("bundled", fit)
+    from workbench.cli import main
+    from workbench.coupon.inverse import read_curves
+
+    assert {cv.angle_tolerance_deg for cv in read_curves("lab_data/hoosier_lc0/coupons")} == {2.0}
+    assert main(["coupon", "invert", "--json"]) == 0
+    E = json.loads(capsys.readouterr().out)["cord_modulus_Pa"]
+    lo, hi = E["interval95"]
+    print(f"bundled: joint {E['value'] / 1e6:.1f} MPa, residual 95 % "
+          f"{[round(v / 1e6, 1) for v in E['interval95_residual']]}; specimens "
+          f"{E['specimens_combined'] / 1e6:.1f} +/- {E['stderr'] / 1e6:.1f} ({E['dof']:.1f} dof), "
+          f"95 % [{lo / 1e6:.1f}, {hi / 1e6:.1f}], angle bias {E['angle_bias']}")
     assert lo < TRUTH < hi
-    rlo, rhi = fit.interval95_residual_Pa()
+    rlo, rhi = E["interval95_residual"]
     assert not rlo < TRUTH < rhi          # the residual interval misses: why this exists
-    assert fit.angle_bias_Pa["TC0D"] > 0 and fit.specimen_modulus_Pa < fit.cord_modulus_Pa
-    assert {f.specimen for f in fit.curve_fits if np.isfinite(f.specimen_modulus_Pa)} == {
-        f"{c}-{i}" for c in ("TC0D", "TC90D") for i in (1, 2, 3)}
+    assert E["angle_bias"]["TC0D"] > 0 and E["specimens_combined"] < E["value"]
+    assert E["stderr"] > 3 * E["stderr_residual"]
 
 
 @pytest.mark.heavy
