@@ -9,7 +9,8 @@ and low-speed damping are not modelled (all zeta factors = 1, LMUV = 0, V = LONG
 
 Two equation families, chosen by FITTYP (:func:`family`):
 - **61**: MF 6.1 and MF 6.2 (FITTYP 61, 62): gamma* = sin(gamma), pressure terms, PKY4..PKY7,
-  camber stiffness Kyg0, RBX3, RBY4, QDZ10, QDZ11, PPZ1, PPZ2.
+  camber stiffness Kyg0, RBX3, RBY4, QDZ10, QDZ11, PPZ1, PPZ2. A 6.2 file is evaluated with these
+  steady-state force equations; what 6.2 changed elsewhere (Mx, My, low speed) is not modelled.
 - **52**: MF-Tyre 5.x and PAC2002 (FITTYP 5, 6, 21, 52; PAC2002 files without FITTYP): camber
   through gamma_x = gamma LGAX, gamma_y = gamma LGAY, gamma_z = gamma LGAZ, Kya with
   sin(2 atan(...)), SHy with PHY3; no pressure terms (a file of this family carrying non-zero
