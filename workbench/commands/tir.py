@@ -75,7 +75,8 @@ def _values(text: str, dimension: str, default_unit: str, what: str) -> np.ndarr
         n = int(math.floor((parts[1] - parts[0]) / parts[2] + 1e-9)) + 1
         if n > MAX_POINTS:
             raise InputError(f"{what} '{text}': {n} points, at most {MAX_POINTS}")
-        return parts[0] + parts[2] * np.arange(n)
+        # 12 digits: 0:0.3:0.1 gives 0.3, not 0.30000000000000004
+        return np.array([float(f"{x:.12g}") for x in parts[0] + parts[2] * np.arange(n)])
     return np.array([one(t) for t in text.split(",") if t.strip()] or [one(text)])
 
 
