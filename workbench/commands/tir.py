@@ -75,8 +75,7 @@ def _values(text: str, dimension: str, default_unit: str, what: str) -> np.ndarr
         n = int(math.floor((parts[1] - parts[0]) / parts[2] + 1e-9)) + 1
         if n > MAX_POINTS:
             raise InputError(f"{what} '{text}': {n} points, at most {MAX_POINTS}")
-        # 12 digits: 0:0.3:0.1 gives 0.3, not 0.30000000000000004
-        return np.array([float(f"{x:.12g}") for x in parts[0] + parts[2] * np.arange(n)])
+        return parts[0] + parts[2] * np.arange(n)
     return np.array([one(t) for t in text.split(",") if t.strip()] or [one(text)])
 
 
@@ -166,8 +165,9 @@ def _eval(args) -> int:
         raise InputError(f"the coefficients give non-finite forces at {int((~finite).sum())} of "
                          f"{A.size} points (first: slip angle {np.degrees(A[i]):.6g} deg, slip ratio "
                          f"{K[i]:.6g})", path=args.file)
-    # 12 digits: the degrees given, without the noise of the round trip through radians
-    points = [{"slip_angle_deg": float(f"{np.degrees(a):.12g}"), "slip_ratio": float(k), "fx_N": float(fx),
+    # 12 digits: the slips as given, without the noise of the grid arithmetic and of the round
+    # trip through radians (0:0.3:0.1 prints 0.3, not 0.30000000000000004)
+    points = [{"slip_angle_deg": float(f"{np.degrees(a):.12g}"), "slip_ratio": float(f"{k:.12g}"), "fx_N": float(fx),
                "fy_N": float(fy), "mz_Nm": float(mz)}
               for a, k, fx, fy, mz in zip(A, K, *(np.broadcast_to(out[c], A.shape)
                                                   for c in ("fx_N", "fy_N", "mz_Nm")))]
