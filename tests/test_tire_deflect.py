@@ -163,6 +163,53 @@ def test_pressure_sweep_stiffens_and_gives_the_issue_json(tmp_path):
     assert BAND_N_PER_M[0] < rates[1] < BAND_N_PER_M[1]
     s = json.loads(json.dumps(result.summary()))
     assert set(s) == {"cases", "mass_kg", "engine", "cards"}
-    assert set(s["cases"][0]) == {"pressure_Pa", "load_N", "deflection_m", "spring_rate_N_per_m", "r2"}
+    assert set(s["cases"][0]) == {"pressure_Pa", "load_N", "deflection_m", "spring_rate_N_per_m", "r2",
+                                  "regression", "regression_range_N"}
     assert s["mass_kg"] == pytest.approx(3.19, rel=0.10)
     assert len(result.files) == 4 and all((tmp_path / f).exists() for f in result.files)
+
+
+def stiffening_case(pressure_Pa, k0=22e3, c=2.6e6):
+    """A LoadDeflectionCase on W = k0 d + c d^2 at the FE output loads (0, 3 lbf, 50 ... 250 lbf)."""
+    from workbench.tire.deflect import LoadDeflectionCase
+
+    W = np.concatenate([[0.0, PRELOAD_N], _load_levels(250 * LBF_N)])
+    d = (-k0 + np.sqrt(k0**2 + 4 * c * W)) / (2 * c)
+    nan = np.full(len(W), np.nan)
+    return LoadDeflectionCase(pressure_Pa=pressure_Pa, control="load", load_N=W, deflection_m=d,
+                              spring_rate_N_per_m=0.0, r2=1.0, linear_range_N=(0.0, 0.0), regression="fixed",
+                              centre_pressure_Pa=nan, footprint_area_m2=nan, contact_x_m=nan, contact_y_m=nan,
+                              contact_pressure_Pa=nan, sidewall_max_principal_strain=0.0,
+                              sidewall_strain_by_angle=nan, ring_theta_rad=nan, n_dofs=0,
+                              iterations_per_step=(), time_s=0.0)
+
+
+def test_table_5_3_compares_like_for_like():
+    """The FE path over the static test's own linear region (25-250 lbf here: the FE points
+    50-250 lbf in it) and both over the fixed 50-250 lbf range; the regressions are the closed
+    form least-squares slopes of the points inside each range."""
+    from workbench.io.loaddeflection import LoadDeflectionTest
+    from workbench.report.tire import table_5_3
+    from workbench.tire.deflect import compare_rates
+    from workbench.validation.spring_rate import linear_fit, spring_rate
+
+    case = stiffening_case(10 * PSI_PA)
+    W = np.arange(0, 251, 25) * LBF_N                    # a static test: held points every 25 lbf
+    test = LoadDeflectionTest(session="1_manual", pressure_Pa=10 * PSI_PA, control="load", condition="static",
+                              speed_m_per_s=float("nan"), deflection_m=np.maximum(W - 10.0, 0) / 9.0e4,
+                              load_N=W, peak_index=len(W) - 1)
+    rate = spring_rate(test)
+    assert rate.method == "auto" and rate.load_range_N[0] <= 25 * LBF_N
+    x = compare_rates(case, [test], [rate])
+    on = case.load_N >= 50 * LBF_N * 0.99
+    assert x.model_N_per_m == pytest.approx(linear_fit(case.deflection_m[on], case.load_N[on])[0], rel=1e-12)
+    assert x.model_fixed_N_per_m == pytest.approx(x.model_N_per_m, rel=1e-12)   # no FE point at 25 lbf
+    held = W >= 50 * LBF_N
+    assert x.test_fixed_N_per_m == pytest.approx(linear_fit(test.deflection_m[held], W[held])[0], rel=1e-12)
+    assert x.test_N_per_m == rate.rate_N_per_m
+    s = x.summary()
+    assert s["tests_own_range"]["load_ranges_N"] == [list(rate.load_range_N)]
+    assert s["fixed_range"]["load_range_N"] == pytest.approx([50 * LBF_N, 250 * LBF_N])
+    assert s["fixed_range"]["error_percent"] == pytest.approx(100 * (x.model_fixed_N_per_m / x.test_fixed_N_per_m - 1))
+    html = table_5_3([rate], [x])
+    assert "own linear regions" in html and "50-250 lbf" in html and "error % (fixed range)" in html

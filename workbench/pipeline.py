@@ -306,9 +306,11 @@ TIRE_CARD_RULE = ("rubber: the rubber stage's Yeoh card replaces every region wh
 
 def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
     """Load-deflection tests: spring rate of each run (fig. 5.5); table 5.3 with the FE model's
-    rates when the tire-model stage ran."""
+    rates when the tire-model stage ran, like for like (``workbench.tire.deflect.compare_rates``:
+    the FE path over each static test's own linear region, and both over one fixed range)."""
     from .io.loaddeflection import read_load_deflection_dataset
     from .report.tire import static_section
+    from .tire.deflect import compare_rates
     from .validation.spring_rate import spring_rate
 
     ds = ctx.dataset("load_deflection")
@@ -317,27 +319,27 @@ def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
     tests = read_load_deflection_dataset(ds)
     rates = [spring_rate(t) for t in tests]
     model = done["tire_model"].records[1] if "tire_model" in done else None
-    model_rates = {c.pressure_Pa: c.spring_rate_N_per_m for c in model.cases} if model else None
+    comparisons = []
+    for c in model.cases if model else ():
+        pairs = [(t, r) for t, r in zip(tests, rates)
+                 if r.condition == "static" and abs(t.pressure_Pa - c.pressure_Pa) < 100.0]
+        if pairs:
+            comparisons.append(compare_rates(c, *map(list, zip(*pairs))))
     model_curves = [(c.pressure_Pa, c.deflection_m, c.load_N) for c in model.cases] if model else ()
-    section = static_section(tests, rates, ctx.outdir / "figures", ctx.outdir, model_rates=model_rates,
+    section = static_section(tests, rates, ctx.outdir / "figures", ctx.outdir, comparisons=comparisons,
                              model_curves=model_curves, synthetic=ds.synthetic,
                              notes=f"Test data: dataset {ds.id}."
                                    + (" FE model rates from the tire-model stage." if model else ""))
     summary = {"dataset": ds.id, "synthetic": ds.synthetic,
                "test_spring_rates": [{"session": r.session, "pressure_Pa": r.pressure_Pa,
                                       "condition": r.condition, "spring_rate_N_per_m": r.rate_N_per_m,
-                                      "r2": r.r2} for r in rates]}
-    if model_rates:
-        static = [r for r in rates if r.condition == "static"]
-        rows = []
-        for p, k in model_rates.items():
-            tests_p = [r.rate_N_per_m for r in static if abs(r.pressure_Pa - p) < 100.0]
-            if tests_p:
-                mean = float(np.mean(tests_p))
-                rows.append({"pressure_Pa": p, "model_N_per_m": k, "test_N_per_m": mean,
-                             "error_percent": 100.0 * (k / mean - 1.0)})
-        summary["model_vs_static_test"] = rows
-    return StageResult("static_tire", section, summary, tuple(rates))
+                                      "r2": r.r2, "method": r.method, "load_range_N": list(r.load_range_N)}
+                                     for r in rates]}
+    if comparisons:
+        summary["model_vs_static_test"] = [
+            dict(pressure_Pa=x.pressure_Pa, **x.summary()["tests_own_range"], fixed_range=x.summary()["fixed_range"])
+            for x in comparisons]
+    return StageResult("static_tire", section, summary, tuple(rates) + tuple(comparisons))
 
 
 #: the stages, in the order of the workflow; later issues add theirs here

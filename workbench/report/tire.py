@@ -22,9 +22,11 @@ def _psi(p_Pa: float) -> str:
     return f"{from_si(p_Pa, PSI):.0f} psi"
 
 
-def table_5_3(rates: Sequence, model: dict[float, float] | None = None) -> str:
-    """Rows: each session, the average of the static sessions, the model and its error (%);
-    columns: pressures (high to low, as table 5.3). Spring rates in lbf/in (N/mm)."""
+def table_5_3(rates: Sequence, comparisons: Sequence = ()) -> str:
+    """Rows: each session, the average of the static sessions, the model (RateComparison
+    records: the FE path over the static tests' own linear regions) and its error (%), then
+    test and model over one fixed range; columns: pressures (high to low, as table 5.3).
+    Spring rates in lbf/in (N/mm)."""
     pressures = sorted({round(r.pressure_Pa, 1) for r in rates}, reverse=True)
     sessions = list(dict.fromkeys(r.session for r in rates))
     by = {(r.session, round(r.pressure_Pa, 1)): r for r in rates}
@@ -41,14 +43,30 @@ def table_5_3(rates: Sequence, model: dict[float, float] | None = None) -> str:
               for p in pressures}
     avg = {p: float(np.mean(v)) if v else None for p, v in static.items()}
     rows.append(["average of static sessions"] + [cell(avg[p]) for p in pressures])
-    if model:
-        near = {p: next((k for q, k in model.items() if abs(q - p) < 100.0), None) for p in pressures}
-        rows.append(["model simulation"] + [cell(near[p]) for p in pressures])
-        rows.append(["error %"] + ["-" if near[p] is None or avg[p] is None else
-                                   f"{100 * (near[p] / avg[p] - 1):+.1f}" for p in pressures])
-    return html_table(rows, ["spring rate, lbf/in (N/mm)"] + [_psi(p) for p in pressures],
-                      caption="Tire spring rates (table 5.3 layout): regression slope over the linear "
-                              "region of the loading path")
+    caption = ("Tire spring rates (table 5.3 layout): each session regressed over its own automatic linear "
+               "region of the loading path (fig. 5.5)")
+    if comparisons:
+        near = {p: next((x for x in comparisons if abs(x.pressure_Pa - p) < 100.0), None) for p in pressures}
+
+        def error(p, model, test):
+            x = near[p]
+            return "-" if x is None else f"{100 * (getattr(x, model) / getattr(x, test) - 1):+.1f}"
+
+        fixed = {tuple(round(from_si(v, "lbf")) for v in x.fixed_range_N) for x in comparisons}
+        rows.append(["model simulation, over the static tests' own linear regions"]
+                    + [cell(near[p].model_N_per_m if near[p] else None) for p in pressures])
+        rows.append(["error %"] + [error(p, "model_N_per_m", "test_N_per_m") for p in pressures])
+        rows.append(["static sessions, fixed range"]
+                    + [cell(near[p].test_fixed_N_per_m if near[p] else None) for p in pressures])
+        rows.append(["model simulation, fixed range"]
+                    + [cell(near[p].model_fixed_N_per_m if near[p] else None) for p in pressures])
+        rows.append(["error % (fixed range)"] + [error(p, "model_fixed_N_per_m", "test_fixed_N_per_m")
+                                                 for p in pressures])
+        caption += ("; the model's FE loading path regressed over the same load range as the static tests "
+                    "at that pressure (like for like), and below both over one fixed range, "
+                    + ", ".join(f"{a}-{b} lbf" for a, b in sorted(fixed))
+                    + " (table 5.2's load-control range; the FE path has points every 50 lbf)")
+    return html_table(rows, ["spring rate, lbf/in (N/mm)"] + [_psi(p) for p in pressures], caption=caption)
 
 
 def plot_load_deflection(tests: Sequence, rates: Sequence, path: Path, model_curves=()) -> Path:
@@ -90,11 +108,11 @@ def plot_load_deflection(tests: Sequence, rates: Sequence, path: Path, model_cur
 
 
 def static_section(tests: Sequence, rates: Sequence, figdir: Path, relative_to: Path,
-                   model_rates: dict[float, float] | None = None, model_curves=(), notes: str = "",
+                   comparisons: Sequence = (), model_curves=(), notes: str = "",
                    synthetic: bool = False) -> Section:
     figdir.mkdir(parents=True, exist_ok=True)
     p = plot_load_deflection(tests, rates, figdir / "load_deflection_model_vs_test.png", model_curves)
-    body = [table_5_3(rates, model_rates),
+    body = [table_5_3(rates, comparisons),
             html_table([[r.session, _psi(r.pressure_Pa), r.condition, r.rate_N_per_m / 1e3, r.r2,
                          f"{from_si(r.load_range_N[0], 'lbf'):.0f}..{from_si(r.load_range_N[1], 'lbf'):.0f}", r.n_points]
                         for r in rates],

@@ -138,7 +138,8 @@ class LoadDeflectionResult(Record):
                            "load_N": [float(v) for v in c.load_N],
                            "deflection_m": [float(v) for v in c.deflection_m],
                            "spring_rate_N_per_m": float(c.spring_rate_N_per_m),
-                           "r2": float(c.r2)} for c in self.cases],
+                           "r2": float(c.r2), "regression": c.regression,
+                           "regression_range_N": [float(v) for v in c.linear_range_N]} for c in self.cases],
                 "mass_kg": float(self.mass_kg), "engine": self.engine, "cards": self.cards}
 
 
@@ -460,3 +461,58 @@ def deflect(tire: TireModel, pressures_Pa, max_load_N: float, mode: str = "load"
 def deflect_stem(case: LoadDeflectionCase) -> str:
     """File stem of one pressure's output files: ``deflect_<p>psi``."""
     return f"deflect_{case.pressure_Pa / PSI_PA:.3g}psi"
+
+
+@dataclasses.dataclass(frozen=True)
+class RateComparison(Record):
+    """Table 5.3 at one pressure, like for like (issue 13): the static tests' spring rates, each
+    over its own automatic linear region (figure 5.5), against the FE loading path regressed
+    over the same load ranges (each widened by 1 %: the FE output loads meet their targets to
+    the Newton tolerance); and beside it both over one fixed range, table 5.2's load-control
+    range (:func:`regression_range_N`). Rates are means over the static sessions."""
+
+    pressure_Pa: float
+    sessions: tuple[str, ...]
+    test_ranges_N: tuple[tuple[float, float], ...]    # each session's own linear region
+    test_N_per_m: float
+    model_N_per_m: float                              # the FE path over those ranges
+    fixed_range_N: tuple[float, float]                # nominal: 50 lbf to the FE's maximum load
+    test_fixed_N_per_m: float
+    model_fixed_N_per_m: float
+
+    def summary(self) -> dict:
+        """Plain values with the methods and ranges named."""
+        return {"pressure_Pa": self.pressure_Pa, "sessions": list(self.sessions),
+                "tests_own_range": {
+                    "method": "each static test over its own automatic linear region (fig. 5.5); the FE path "
+                              "regressed over the same load range",
+                    "load_ranges_N": [list(r) for r in self.test_ranges_N],
+                    "test_N_per_m": self.test_N_per_m, "model_N_per_m": self.model_N_per_m,
+                    "error_percent": 100.0 * (self.model_N_per_m / self.test_N_per_m - 1.0)},
+                "fixed_range": {
+                    "method": "test and FE regressed over one fixed range (table 5.2's load-control "
+                              "range, 50 lbf to the maximum load)",
+                    "load_range_N": list(self.fixed_range_N),
+                    "test_N_per_m": self.test_fixed_N_per_m, "model_N_per_m": self.model_fixed_N_per_m,
+                    "error_percent": 100.0 * (self.model_fixed_N_per_m / self.test_fixed_N_per_m - 1.0)}}
+
+
+def compare_rates(case: LoadDeflectionCase, tests, rates) -> RateComparison:
+    """:class:`RateComparison` of one FE ``case`` with the static ``tests`` at its pressure and
+    their automatic ``rates`` (SpringRate records, same order)."""
+    from ..validation.spring_rate import spring_rate
+
+    if not tests:
+        raise InputError(f"no static test at {case.pressure_Pa / PSI_PA:.3g} psi to compare with")
+    max_load = float(case.load_N[-1])
+    fe = case.loading_test()
+    own = [deflect_spring_rate(fe, max_load, (0.99 * r.load_range_N[0], 1.01 * r.load_range_N[1])).rate_N_per_m
+           for r in rates]
+    fixed = regression_range_N(max_load)
+    return RateComparison(
+        pressure_Pa=float(case.pressure_Pa), sessions=tuple(t.session for t in tests),
+        test_ranges_N=tuple(tuple(r.load_range_N) for r in rates),
+        test_N_per_m=float(np.mean([r.rate_N_per_m for r in rates])), model_N_per_m=float(np.mean(own)),
+        fixed_range_N=(FIRST_LOAD_N, max_load),
+        test_fixed_N_per_m=float(np.mean([spring_rate(t, load_range_N=fixed).rate_N_per_m for t in tests])),
+        model_fixed_N_per_m=deflect_spring_rate(fe, max_load, fixed).rate_N_per_m)
