@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from workbench.cli import main
-from workbench.validation.magic_formula import combined_forces, fy0
+from workbench.validation.magic_formula import combined_forces, fx0, fy0
 from workbench.validation.tir import read_tir
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "tir_chrono"
@@ -129,6 +129,15 @@ def test_non_finite_forces_are_an_error(capsys, tmp_path):
     bad.write_text(HMMWV.read_text().replace("FNOMIN                     = 35000", "FNOMIN = 1e-320"))
     out, err = _run(capsys, ["tir", "eval", str(bad), "--load", "30kN", "--slip-angle", "4", "--json"], code=2)
     assert out == "" and err.count("\n") == 1 and "non-finite forces at 1 of 1 points" in err
+
+
+def test_grids_print_the_slips_as_given(capsys):
+    """-0.3:0.3:0.1 passes through exactly 0 (not 5.6e-17) and prints -0.2, not -0.19999999999999998."""
+    r, _ = _run(capsys, ["tir", "eval", str(HMMWV), "--load", "16kN", "--slip-ratio", "-0.3:0.3:0.1", "--json"])
+    assert [p["slip_ratio"] for p in r["points"]] == [-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3]
+    assert r["points"][3]["fx_N"] == pytest.approx(float(fx0(read_tir(HMMWV).values(), 52, 16000.0, 0.0)), rel=1e-12)
+    r, _ = _run(capsys, ["tir", "eval", str(HMMWV), "--load", "16kN", "--slip-angle", "-1:1:0.1", "--json"])
+    assert [p["slip_angle_deg"] for p in r["points"]] == [round(-1 + 0.1 * k, 12) for k in range(21)]
 
 
 def test_bad_options(capsys):

@@ -75,7 +75,9 @@ def _values(text: str, dimension: str, default_unit: str, what: str) -> np.ndarr
         n = int(math.floor((parts[1] - parts[0]) / parts[2] + 1e-9)) + 1
         if n > MAX_POINTS:
             raise InputError(f"{what} '{text}': {n} points, at most {MAX_POINTS}")
-        return parts[0] + parts[2] * np.arange(n)
+        grid = parts[0] + parts[2] * np.arange(n)
+        grid[np.abs(grid) < 1e-9 * parts[2]] = 0.0     # -1:1:0.1 passes through 0, not 1e-17
+        return grid
     return np.array([one(t) for t in text.split(",") if t.strip()] or [one(text)])
 
 
@@ -167,8 +169,8 @@ def _eval(args) -> int:
                          f"{K[i]:.6g})", path=args.file)
     # 12 digits: the slips as given, without the noise of the grid arithmetic and of the round
     # trip through radians (0:0.3:0.1 prints 0.3, not 0.30000000000000004)
-    points = [{"slip_angle_deg": float(f"{np.degrees(a):.12g}"), "slip_ratio": float(f"{k:.12g}"), "fx_N": float(fx),
-               "fy_N": float(fy), "mz_Nm": float(mz)}
+    points = [{"slip_angle_deg": float(f"{np.degrees(a):.12g}"), "slip_ratio": float(f"{k:.12g}"),
+               "fx_N": float(fx), "fy_N": float(fy), "mz_Nm": float(mz)}
               for a, k, fx, fy, mz in zip(A, K, *(np.broadcast_to(out[c], A.shape)
                                                   for c in ("fx_N", "fy_N", "mz_Nm")))]
     result = {"version": version_label(params), "axes": args.axes, "points": points}
