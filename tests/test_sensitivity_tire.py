@@ -128,11 +128,7 @@ def test_fe_spring_rate_of_a_perturbed_model(tire):
     """The real evaluator on a coarse 3D mesh to 150 lbf (about 75 s a run on a loaded
     2-core machine): the nominal spring rate near the sweep mesh's 80 N/mm at 10 psi, and a
     12 % lower cord modulus softens it (measured: 80.78 -> 78.92 N/mm, -2.3 %)."""
-    mesh = {"contact_half_angle_rad": np.radians(30.0), "contact_element_angle_rad": np.radians(10.0),
-            "coarse_element_angle_rad": np.radians(60.0),
-            "columns": {"tread": 6, "sidewall_top": 3, "sidewall_middle": 2, "sidewall_root": 2,
-                        "bead": 1}}
-    fn = ut.SpringRate(tire, 68947.57293168, 150 * 4.4482216152605, mesh_overrides=mesh)
+    fn = ut.SpringRate(tire, 68947.57293168, 150 * 4.4482216152605, mesh_overrides=ut.COARSE_MESH)
     nominal, soft = fn({}), fn({"cord_modulus": 3.0e9})
     print(f"coarse FE spring rate: {nominal / 1e3:.2f} N/mm, cord 3.0 GPa {soft / 1e3:.2f} N/mm")
     assert 60e3 < nominal < 100e3

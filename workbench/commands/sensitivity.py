@@ -28,8 +28,9 @@ def add_parser(s) -> None:
     a.add_argument("--sobol-base", type=int, default=8, help="Sobol base samples (power of 2)")
     a.add_argument("--seed", type=int, default=0, help="seed of the designs")
     a.add_argument("--workers", type=int, default=2, help="FE runs in parallel processes")
-    a.add_argument("--mesh", choices=("sweep", "full"), default="sweep",
-                   help="sweep: the tire deflect sweep mesh (default); full: tire.toml [mesh]")
+    a.add_argument("--mesh", choices=("sweep", "full", "coarse"), default="sweep",
+                   help="sweep: the tire deflect sweep mesh (default); full: tire.toml [mesh]; "
+                        "coarse: to check the plumbing with real FE runs, not for results")
     a.add_argument("--estimates-only", action="store_true",
                    help="leave out the measured inputs (no coupon and rubber fits)")
     add_json_flag(a)
@@ -41,7 +42,8 @@ def _sensitivity(args) -> int:
     from ..tire.deflect import SWEEP_MESH, _worker_init
     from ..tire.model import read_tire_model
     from ..uncertainty.sensitivity import process_executor
-    from ..uncertainty.tire import OUTPUTS, measured_inputs, read_estimates, tire_sensitivity
+    from ..uncertainty.tire import (COARSE_MESH, OUTPUTS, measured_inputs, read_estimates,
+                                    tire_sensitivity)
 
     if min(args.trajectories, args.band_runs, args.workers) < 1:
         raise InputError("--trajectories, --band-runs and --workers must be at least 1")
@@ -54,7 +56,7 @@ def _sensitivity(args) -> int:
     unit, evaluator = OUTPUTS[args.output]
     fn = evaluator(tire, parse_quantity(args.pressure, "pressure"),
                    parse_quantity(args.load, "force"),
-                   mesh_overrides=SWEEP_MESH if args.mesh == "sweep" else None,
+                   mesh_overrides={"sweep": SWEEP_MESH, "coarse": COARSE_MESH}.get(args.mesh),
                    rubber_factor=factor)
     with process_executor(args.workers, initializer=_worker_init) as ex:
         result = tire_sensitivity(fn, inputs, args.output, unit, trajectories=args.trajectories,

@@ -61,7 +61,9 @@ class UncertainInput(Record):
             raise InputError(f"input '{self.name}': {self.distribution} takes {n} parameters, "
                              f"found {len(self.parameters)}")
         lo, hi = self.parameters[:2]
-        if not (np.isfinite(lo) and np.isfinite(hi) and hi > (lo if self.distribution == "uniform" else 0)):
+        dof_ok = self.distribution != "student_t" or self.parameters[2] > 0
+        if not (np.isfinite(lo) and np.isfinite(hi) and dof_ok
+                and hi > (lo if self.distribution == "uniform" else 0)):
             raise InputError(f"input '{self.name}': {self.distribution} parameters "
                              f"{self.parameters} are not a spread (hi > lo, sd > 0)")
 

@@ -30,9 +30,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..records import Record
 from ..tomlfile import read_toml
 from ..units import parse_quantity
-from .sensitivity import UncertainInput
+from .sensitivity import Band, Sensitivity, UncertainInput
 
 FILE = "uncertainty.toml"
 CORD_E = "cord_modulus"
@@ -191,6 +192,14 @@ class SpringRate:
 
 OUTPUTS = {"spring_rate": ("N/m", SpringRate)}
 
+#: a coarse 3D mesh for checking the plumbing with real FE runs (about 75 s a spring rate to
+#: 150 lbf on a loaded 2-core machine; 80.8 N/mm at 10 psi): not for results
+COARSE_MESH = {"contact_half_angle_rad": float(np.radians(30.0)),
+               "contact_element_angle_rad": float(np.radians(10.0)),
+               "coarse_element_angle_rad": float(np.radians(60.0)),
+               "columns": {"tread": 6, "sidewall_top": 3, "sidewall_middle": 2, "sidewall_root": 2,
+                           "bead": 1}}
+
 
 def measured_inputs(model_dir: str | Path, progress: bool = False):
     """The measured inputs ``uncertainty.toml`` declares, from their fits: (inputs, the rubber
@@ -221,15 +230,15 @@ def measured_inputs(model_dir: str | Path, progress: bool = False):
 
 
 @dataclasses.dataclass(frozen=True)
-class TireSensitivity:
+class TireSensitivity(Record):
     """A tire output's Morris screen over every declared input, its Latin-hypercube band and
     (optionally) Sobol indices of the top inputs."""
 
     output: str
     unit: str
     inputs: tuple[UncertainInput, ...]
-    screen: object            # Sensitivity (Morris, with Sobol columns where computed)
-    band: object              # Band
+    screen: Sensitivity       # Morris, with Sobol columns where computed
+    band: Band
     nominal: float            # the output at every input's median
     wall_s: float
 
