@@ -369,7 +369,7 @@ STAGE_INPUTS: dict[str, StageInputs] = {
     "dic": StageInputs(datasets=("dic",), models=("coupons",), upstream=("rubber", "coupon")),
     "tire_model": StageInputs(models=("{study}",), upstream=("rubber", "coupon")),
     "static_tire": StageInputs(datasets=("load_deflection",), upstream=("tire_model",)),
-    "flat_track": StageInputs(datasets=("flat_track",)),
+    "flat_track": StageInputs(datasets=("flat_track",), models=("{study}",)),
     "rolling": StageInputs(models=("{study}",), upstream=("rubber", "coupon", "flat_track")),
 }
 
