@@ -104,9 +104,7 @@ def test_reproduce_rubber_stage(tmp_path, capsys):
 
 
 def test_unknown_stage_and_study(capsys, tmp_path):
-    with pytest.raises(SystemExit) as exc:      # refused while the arguments are parsed
-        main(["reproduce", "hoosier_lc0", "--stages", "warp", "--out", str(tmp_path)])
-    assert exc.value.code == 2
+    assert main(["reproduce", "hoosier_lc0", "--stages", "warp", "--out", str(tmp_path)]) == 2
     assert "unknown stage(s) warp" in capsys.readouterr().err
     assert main(["reproduce", "no_such_tire", "--out", str(tmp_path)]) == 2
     assert "no study 'no_such_tire'" in capsys.readouterr().err
