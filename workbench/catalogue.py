@@ -348,11 +348,11 @@ def add_files(kind: str, files, tire: str, meta: dict[str, str] | None = None,
         names.add(s.name)
         known_hash[digest] = s.name
         digests.append(digest)
-    today = datetime.datetime.now(datetime.timezone.utc)
+    now = datetime.datetime.now(datetime.timezone.utc)
     head = dict(old.get("dataset", {})) or {
         "title": f"{tire} {kind.replace('_', ' ')}", "synthetic": False,
         "source": "measured; files added with `workbench datasets add`",
-        "date": today.date().isoformat(), "format": KINDS[kind]}
+        "format": KINDS[kind]}   # no date: the test's date is the lab's to give (dataset.date=...)
     for name, text in tables.pop("dataset", {}).items():
         if existing and head.get(name, text) != text:
             raise InputError(f"--meta dataset.{name}: the dataset says '{head[name]}'", path=toml_path)
@@ -364,7 +364,7 @@ def add_files(kind: str, files, tire: str, meta: dict[str, str] | None = None,
                 raise InputError(f"--meta {table_name}.{name}: the dataset says "
                                  f"'{merged[table_name][name]}'", path=toml_path)
             merged[table_name][name] = text
-    stamp = today.isoformat(timespec="seconds")
+    stamp = now.isoformat(timespec="seconds")
     entries = [dict(path=s.name, **file_attrs, added_from=str(s.resolve()), added=stamp, sha256=d)
                for s, d in zip(sources, digests)]
     staging = Path(tempfile.mkdtemp(prefix=f".add-{kind}-", dir=tire_dir))
