@@ -237,3 +237,28 @@ def test_static_tire_stage_compares_the_model_like_for_like(tmp_path):
         assert row["error_percent"] == pytest.approx(100 * (row["model_N_per_m"] / row["test_N_per_m"] - 1))
     assert {"method", "load_range_N"} <= set(r.summary["test_spring_rates"][0])
     assert "error % (fixed range)" in r.section.body_html and "own linear regions" in r.section.body_html
+
+
+def test_an_unstable_yeoh_fit_hands_on_no_card():
+    """A saturating stress-stretch curve (T = 0.5 MPa tanh(5 (lambda - 1))) drives the Yeoh fit
+    to C20 = -0.20 MPa, Drucker-unstable in equibiaxial tension at stretch 1.25, inside its check
+    range: the rubber stage's rule hands on no card and says why; the fit of the study's Yeoh
+    curve itself gets one."""
+    import numpy as np
+
+    from workbench.io.tensile import StressStretch
+    from workbench.materials.fit import fit_hyperelastic
+    from workbench.materials.hyperelastic import get_model
+    from workbench.pipeline import RUBBER_CARD_RULE, rubber_fe_card
+
+    lam = np.linspace(1.01, 1.8, 60)
+    flat = fit_hyperelastic("yeoh", [StressStretch("uniaxial", lam, 0.5e6 * np.tanh(5 * (lam - 1)))])
+    assert not flat.stable
+    card, why = rubber_fe_card(flat, "x", "a/tensile", "d" * 64)
+    assert card is None and "Drucker-unstable (or undefined) in equibiaxial tension at stretch 1.25" in why
+    T = get_model("yeoh").nominal_stress("uniaxial", lam, **HOOSIER_YEOH)
+    good = fit_hyperelastic("yeoh", [StressStretch("uniaxial", lam, T)])
+    card, why = rubber_fe_card(good, "x", "a/tensile", "d" * 64)
+    assert why is None and card.parameters == pytest.approx(HOOSIER_YEOH, rel=1e-6)
+    assert card.provenance.parameters["dataset_sha256"] == "d" * 64
+    assert card.provenance.parameters["rule"] == RUBBER_CARD_RULE

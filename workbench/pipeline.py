@@ -59,7 +59,7 @@ def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
     """Table 4.1 fits of the stabilised loading curves; the fig. 4.11 small-range lesson; the FE
     card by RUBBER_CARD_RULE, with its dataset's id and digest."""
     from .catalogue import dataset_digest
-    from .materials.card import MaterialCard, write_card
+    from .materials.card import write_card
     from .materials.cyclic import session_scatter, stable_curves
     from .materials.fit import fit_hyperelastic
     from .report import html_table
@@ -84,8 +84,8 @@ def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
           s.between_specimen_relative_sd] for name, s in scatter.items()],
         ["sessions", "curves", "mean relative SD", "within specimen", "between specimens"],
         caption="Scatter of the stabilised loading curves (relative SD of stress at common stretch)")
-    refused = None if yeoh.stable else (f"the Yeoh fit is Drucker-unstable inside its check range "
-                                        f"{yeoh.stability.check_range}: {'; '.join(yeoh.warnings())}")
+    digest = dataset_digest(ds)
+    card, refused = rubber_fe_card(yeoh, f"{ctx.study}_tread", ds.id, digest)
     section = materials_section(fits, figdir, ctx.outdir, lesson=lesson, scatter_html=scatter_html,
                                 notes=f"Fitted to {len(large)} stabilised loading curves "
                                       f"({', '.join(c.label for c in large)}) of dataset {ds.id}. "
@@ -94,16 +94,26 @@ def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
                                          "The Yeoh card is Drucker-stable and handed on."))
     summary = {"fits": {f.model: f.summary() for f in fits}, "small_range_lesson": lesson.summary(),
                "session_scatter": to_plain(scatter), "card": None, "card_rule": RUBBER_CARD_RULE,
-               "card_refused": refused, "dataset": ds.id, "dataset_sha256": dataset_digest(ds),
+               "card_refused": refused, "dataset": ds.id, "dataset_sha256": digest,
                "synthetic": ds.synthetic}
-    if refused:
+    if card is None:
         return StageResult("rubber", section, summary, tuple(fits))
-    card = MaterialCard(name=f"{ctx.study}_tread", model="yeoh", parameters=yeoh.values,
-                        density_kg_per_m3=1122.0, bulk_to_shear=1000.0,
-                        provenance=yeoh.provenance.merged(dataset=ds.id, dataset_sha256=summary["dataset_sha256"],
-                                                          rule=RUBBER_CARD_RULE))
     summary["card"] = str(write_card(card, ctx.outdir / "materials" / "tread_yeoh.toml").relative_to(ctx.outdir))
     return StageResult("rubber", section, summary, (*fits, card))
+
+
+def rubber_fe_card(yeoh, name: str, dataset_id: str, digest: str):
+    """(card, None) by RUBBER_CARD_RULE from the Yeoh fit ``yeoh`` (a MaterialFit) of dataset
+    ``dataset_id`` (``digest``: its dataset_digest), or (None, why) when the fit is
+    Drucker-unstable inside its check range."""
+    from .materials.card import MaterialCard
+
+    if not yeoh.stable:
+        return None, (f"the Yeoh fit is Drucker-unstable inside its check range "
+                      f"{tuple(round(v, 3) for v in yeoh.stability.check_range)}: {'; '.join(yeoh.warnings())}")
+    return MaterialCard(name=name, model="yeoh", parameters=yeoh.values, density_kg_per_m3=1122.0,
+                        bulk_to_shear=1000.0, provenance=yeoh.provenance.merged(
+                            dataset=dataset_id, dataset_sha256=digest, rule=RUBBER_CARD_RULE)), None
 
 
 #: the rubber stage's choice of the FE card (the study's, section 4.4.1), stated in the report

@@ -37,6 +37,7 @@ def register(sub) -> None:
     a.add_argument("--out", help="folder for the VTU (contact pressure, strain) and PNG files")
     add_json_flag(a)
     a.set_defaults(func=_deflect)
+    __import__("workbench.commands.roll", fromlist=["register"]).register(s)   # `tire roll` (issue 12)
     from .sensitivity import add_parser as add_sensitivity   # issue 15: its own module
     add_sensitivity(s)
 
@@ -139,7 +140,9 @@ def _mass(args) -> int:
         return "\n".join([table(rows, ["region", "kg", "cm^3"]),
                           f"total {r['mass_kg']:.3f} kg (rubber {r['rubber_kg']:.3f}, bead steel "
                           f"{r['bead_steel_kg']:.3f}); weighed {r['weighed_kg']:.3f} kg: "
-                          f"{r['relative_difference']:+.1%}", "cards:", _cards_text(r["cards"])])
+                          f"{r['relative_difference']:+.1%} (a calibration input where the model's "
+                          "thicknesses were tuned with this check, as tire.toml says: not a validation)",
+                          "cards:", _cards_text(r["cards"])])
 
     return emit(args, result, text)
 
