@@ -95,6 +95,13 @@ def test_add_copies_parses_hashes_and_refuses(root, tmp_path, capsys):
     assert _listing(lab) == state
     assert main(["datasets", "add", "tensile", str(good), "--tire", "nosuch", "--lab-data", str(lab)]) == 2
     assert "new-tire nosuch" in capsys.readouterr().err
+    coupon = tmp_path / "incoming" / "TC0D-1.csv"
+    shutil.copyfile(EXAMPLE / "coupons" / "TC0D-1.csv", coupon)
+    assert main(["datasets", "add", "coupons", str(coupon), "--tire", "tire2", "--lab-data", str(lab)]) == 2
+    assert "coupons files need --meta coupon=" in capsys.readouterr().err
+    assert main(["datasets", "add", "coupons", str(coupon), "--tire", "tire2", "--lab-data", str(lab),
+                 "--meta", "coupon=TC0D"]) == 0
+    assert find_dataset("tire2/coupons", lab).files[0].attributes["coupon"] == "TC0D"
 
 
 def test_new_tire_reproduces_rubber_and_flat_track(root, tmp_path, capsys):

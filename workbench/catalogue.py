@@ -228,6 +228,9 @@ def write_dataset_toml(folder: str | Path, meta: dict) -> Path:
 #: dataset kinds: the folder under ``lab_data/<tire>/`` a stage reads -> the format of its files
 KINDS: dict[str, str] = {"tensile": "tensile", "coupons": "tensile",
                          "load_deflection": "load-deflection", "flat_track": "ttc"}
+#: [[files]] attributes a kind's stage needs and its files cannot carry (``--meta KEY=VALUE``)
+KIND_ATTRIBUTES: dict[str, dict[str, str]] = {
+    "coupons": {"coupon": "the coupon model it tests, as named in fe_models/coupons (TC0D, TC90D, TC45D, planar)"}}
 #: the model definition a new tire starts from (``workbench datasets new-tire``)
 TEMPLATE_TIRE = "hoosier_lc0"
 
@@ -328,6 +331,9 @@ def add_files(kind: str, files, tire: str, meta: dict[str, str] | None = None,
     if not sources:
         raise InputError("no files given")
     file_attrs, tables = _split_meta(dict(meta or {}))
+    for key, what in KIND_ATTRIBUTES.get(kind, {}).items():
+        if key not in file_attrs:
+            raise InputError(f"{kind} files need --meta {key}=...: {what}")
     folder = tire_dir / kind
     toml_path = folder / "dataset.toml"
     old = read_toml(toml_path) if toml_path.is_file() else {}
