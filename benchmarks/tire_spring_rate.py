@@ -4,7 +4,7 @@ Prints the 3D mesh size, DOFs, Newton iterations per load step, time per pressur
 the spring rates with R^2 and the contact centre pressure. Target: the 4-pressure sweep in
 under 10 minutes on 2 cores (pressures in 2 parallel processes).
 
-    .venv/bin/python benchmarks/tire_spring_rate.py [--pressures 8,10,12,14] [--mode load]
+    .venv/bin/python benchmarks/tire_spring_rate.py [--pressures 8,10,12,14] [--mode load] [--engine sfepy]
 
 Measured (2026-12-13, 2 cores shared with other helpers' jobs, load average 5-6): 40.6 k DOFs
 (27 ring positions), 7-12 Newton iterations per 50 lbf load step; 409 / 449 / 485 / 517 lbf/in
@@ -36,13 +36,14 @@ def main(argv=None) -> int:
     ap.add_argument("--load", type=float, default=250.0, help="lbf")
     ap.add_argument("--mode", default="load", choices=("load", "displacement"))
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--engine", default="kernel", choices=("kernel", "sfepy"))
     args = ap.parse_args(argv)
     pressures = [float(p) * PSI_PA for p in args.pressures.split(",")]
     t0 = time.perf_counter()
     result = deflect(read_tire_model(MODEL), pressures, args.load * LBF_N, mode=args.mode,
-                     mesh_overrides=SWEEP_MESH, workers=args.workers)
+                     mesh_overrides=SWEEP_MESH, workers=args.workers, engine=args.engine)
     total = time.perf_counter() - t0
-    print(f"sweep mesh: {SWEEP_MESH}")
+    print(f"sweep mesh: {SWEEP_MESH}; engine {result.engine}")
     for c in result.cases:
         k_lbf_in = c.spring_rate_N_per_m * 0.0254 / LBF_N
         print(f"{c.pressure_Pa / PSI_PA:5.1f} psi: DOFs {c.n_dofs}, nodes {(c.n_dofs) // 3} approx, "

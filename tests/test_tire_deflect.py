@@ -20,8 +20,13 @@ from workbench.tire.deflect import (LANDING_TOLERANCE_N, PRELOAD_N, SWEEP_MESH, 
                                     deflect_spring_rate, land_on_load, regression_range_N)
 from workbench.tire.model import LBF_N, PSI_PA, read_tire_model
 
-MODEL = read_tire_model("fe_models/hoosier_lc0")
+MODEL = "fe_models/hoosier_lc0"
 BAND_N_PER_M = (300 * LBF_N / 0.0254, 900 * LBF_N / 0.0254)
+
+
+@pytest.fixture(scope="module")
+def tire():
+    return read_tire_model(MODEL)
 
 
 def test_load_schedule_follows_table_5_2():
@@ -31,7 +36,7 @@ def test_load_schedule_follows_table_5_2():
     with pytest.raises(InputError, match="must exceed 50 lbf"):
         _load_levels(40 * LBF_N)
     with pytest.raises(InputError, match="mode"):
-        deflect_case(MODEL, 10 * PSI_PA, 250 * LBF_N, mode="force")
+        deflect_case(None, 10 * PSI_PA, 250 * LBF_N, mode="force")     # refused before the model is read
 
 
 class StiffeningPlane:
@@ -106,8 +111,8 @@ def test_plane_stiffness_is_the_series_spring_in_both_controls():
 
 
 @pytest.fixture(scope="module")
-def case_10psi():
-    return deflect_case(MODEL, 10 * PSI_PA, 250 * LBF_N, mode="load", mesh_overrides=SWEEP_MESH)
+def case_10psi(tire):
+    return deflect_case(tire, 10 * PSI_PA, 250 * LBF_N, mode="load", mesh_overrides=SWEEP_MESH)
 
 
 @pytest.mark.heavy
@@ -133,9 +138,9 @@ def test_contact_centre_pressure_near_inflation_pressure(case_10psi):
 
 
 @pytest.mark.heavy
-def test_displacement_control_traces_the_load_control_curve(case_10psi):
+def test_displacement_control_traces_the_load_control_curve(case_10psi, tire):
     lc = case_10psi
-    dc = deflect_case(MODEL, 10 * PSI_PA, 250 * LBF_N, mode="displacement", mesh_overrides=SWEEP_MESH)
+    dc = deflect_case(tire, 10 * PSI_PA, 250 * LBF_N, mode="displacement", mesh_overrides=SWEEP_MESH)
     assert len(dc.load_N) == len(lc.load_N)
     np.testing.assert_allclose(dc.load_N[2:], lc.load_N[2:], rtol=0, atol=LANDING_TOLERANCE_N)
     # one equilibrium curve: the displacement-control deflection at the load-control loads
@@ -154,8 +159,8 @@ def test_displacement_control_traces_the_load_control_curve(case_10psi):
 
 
 @pytest.mark.heavy
-def test_pressure_sweep_stiffens_and_gives_the_issue_json(tmp_path):
-    result = deflect(MODEL, np.array([8, 10, 12, 14]) * PSI_PA, 250 * LBF_N,
+def test_pressure_sweep_stiffens_and_gives_the_issue_json(tmp_path, tire):
+    result = deflect(tire, np.array([8, 10, 12, 14]) * PSI_PA, 250 * LBF_N,
                      mesh_overrides=SWEEP_MESH, workers=2, out_dir=tmp_path)
     rates = [c.spring_rate_N_per_m for c in result.cases]
     assert np.all(np.diff(rates) > 0)

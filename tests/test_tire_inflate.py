@@ -16,12 +16,14 @@ from workbench.fe.solver import NewtonOptions
 from workbench.tire.inflate import inflate
 from workbench.tire.model import PSI_PA, read_tire_model
 
-MODEL = read_tire_model("fe_models/hoosier_lc0")
+@pytest.fixture(scope="module")
+def tire():
+    return read_tire_model("fe_models/hoosier_lc0")
 
 
 @pytest.fixture(scope="module")
-def wedge_10psi(tmp_path_factory):
-    return inflate(MODEL, 10 * PSI_PA, kind="wedge", out_dir=tmp_path_factory.mktemp("inflate"))
+def wedge_10psi(tmp_path_factory, tire):
+    return inflate(tire, 10 * PSI_PA, kind="wedge", out_dir=tmp_path_factory.mktemp("inflate"))
 
 
 def test_wedge_midsurface_matches_phb(wedge_10psi):
@@ -44,16 +46,16 @@ def test_inflate_summary_is_the_issue_json(wedge_10psi):
     assert s["midsurface"]["z_m"][0] == pytest.approx(0.0, abs=1e-12)
 
 
-def test_unconverged_inflation_raises_and_writes_nothing(tmp_path):
+def test_unconverged_inflation_raises_and_writes_nothing(tmp_path, tire):
     with pytest.raises(SolverError, match=r"inflate: .*pressure .* Pa.*residual"):
-        inflate(MODEL, 10 * PSI_PA, kind="wedge", steps=1, out_dir=tmp_path,
+        inflate(tire, 10 * PSI_PA, kind="wedge", steps=1, out_dir=tmp_path,
                 options=NewtonOptions(max_iterations=1, min_increment=0.5))
     assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.heavy
-def test_3d_inflation_equals_wedge(wedge_10psi):
-    ring = inflate(MODEL, 10 * PSI_PA, kind="3d", mesh_overrides={
+def test_3d_inflation_equals_wedge(wedge_10psi, tire):
+    ring = inflate(tire, 10 * PSI_PA, kind="3d", mesh_overrides={
         "contact_half_angle_rad": np.radians(20), "contact_element_angle_rad": np.radians(5),
         "coarse_element_angle_rad": np.radians(30)})
     # measured: 0.09 mm apart for a 1.8 mm crown growth (the ring's 30 deg facets at the top)
@@ -64,9 +66,9 @@ def test_3d_inflation_equals_wedge(wedge_10psi):
 
 
 @pytest.mark.heavy
-def test_shape_hardly_depends_on_pressure(wedge_10psi):
-    low = inflate(MODEL, 8 * PSI_PA, kind="wedge")
-    high = inflate(MODEL, 12 * PSI_PA, kind="wedge")
+def test_shape_hardly_depends_on_pressure(wedge_10psi, tire):
+    low = inflate(tire, 8 * PSI_PA, kind="wedge")
+    high = inflate(tire, 12 * PSI_PA, kind="wedge")
     span = wedge_10psi.r_m[0] - wedge_10psi.r_m[-1]
     assert np.abs(high.r_m - low.r_m).max() < 0.02 * span
     assert max(low.phb_max_rel_diff, high.phb_max_rel_diff) < 0.02
