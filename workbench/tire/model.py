@@ -18,7 +18,7 @@ are the study's published values (tables 4.1, 4.2). A fitted card replaces them 
 A region (or ``carcass_cord``) named in the ``[pinned]`` table of ``tire.toml`` keeps its file
 card whatever is fitted; the table's value says where the card's numbers come from (``tread =
 "table 4.1"``). Each region's :class:`CardOrigin` (model file, pinned, or fitted from which
-dataset with its SHA-256) goes into the provenance of every result built from the record.
+dataset with its digest) goes into the provenance of every result built from the record.
 
 *FE tire* (:func:`build_tire`): the section, wedge or 3D mesh of ``workbench.tire.mesh`` with
 one rebar ply per element row (the carcass and turn-up bands get two rows, the inner row hosts
@@ -58,7 +58,7 @@ ENGINES = ("kernel", "sfepy")
 class CardOrigin(Record):
     """Where one region's card came from: ``how`` "model file" (the card file tire.toml names),
     "pinned" (that file, pinned in [pinned]: ``source`` says from where), "fitted" (a stage's
-    fit: ``source`` the dataset id, ``sha256`` its dataset.toml's) or "card file" (a card given
+    fit: ``source`` the dataset id, ``sha256`` its digest) or "card file" (a card given
     by the user: ``source`` its path); ``rule`` how the card entered the model."""
 
     how: str
@@ -184,8 +184,9 @@ def _with_rule(origin: CardOrigin, rule: str) -> CardOrigin:
 
 
 def fitted_origin(card: MaterialCard) -> CardOrigin:
-    """Origin of a fitted card record: the dataset id and dataset.toml SHA-256 its provenance
-    names (``dataset``, ``dataset_sha256``, set by the stage that fitted it) and its rule;
+    """Origin of a fitted card record: the dataset id and digest its provenance names
+    (``dataset``, ``dataset_sha256``: ``workbench.catalogue.dataset_digest``, SHA-256 over the
+    dataset.toml and every file, set by the stage that fitted it) and its rule;
     without them, the provenance's key stands for its inputs."""
     p = card.provenance.parameters
     return CardOrigin("fitted", str(p.get("dataset", "unnamed inputs")),
