@@ -113,7 +113,8 @@ def rubber_fe_card(yeoh, name: str, dataset_id: str, digest: str):
                       f"{tuple(round(v, 3) for v in yeoh.stability.check_range)}: {'; '.join(yeoh.warnings())}")
     return MaterialCard(name=name, model="yeoh", parameters=yeoh.values, density_kg_per_m3=1122.0,
                         bulk_to_shear=1000.0, provenance=yeoh.provenance.merged(
-                            dataset=dataset_id, dataset_sha256=digest, rule=RUBBER_CARD_RULE)), None
+                            dataset=dataset_id, dataset_sha256=digest,
+                            rule="the rubber stage's Yeoh fit of the stabilised curves, Drucker-stable")), None
 
 
 #: the rubber stage's choice of the FE card (the study's, section 4.4.1), stated in the report
