@@ -5,6 +5,7 @@ Stages whose inputs are unchanged come from the report folder's cache (workbench
 
 from __future__ import annotations
 
+from ..errors import InputError
 from ..pipeline import stage_names
 from . import add_json_flag, emit
 
@@ -28,20 +29,24 @@ def register(sub) -> None:
 
 
 def _stages(text: str) -> list[str]:
-    """Stage names, checked before anything runs or is written."""
-    import argparse
+    return [s.strip() for s in text.split(",") if s.strip()]
 
-    names = [s.strip() for s in text.split(",") if s.strip()]
+
+def _check_stages(option: str, names: list[str] | None) -> None:
+    """Stage names known, checked before anything runs or is written."""
+    if names is None:
+        return
     unknown = [s for s in names if s not in stage_names()]
     if unknown or not names:
-        raise argparse.ArgumentTypeError(f"unknown stage(s) {', '.join(unknown) or '(none given)'}"
-                                         f" (known: {', '.join(stage_names())})")
-    return names
+        raise InputError(f"{option}: unknown stage(s) {', '.join(unknown) or '(none given)'} "
+                         f"(known: {', '.join(stage_names())})")
 
 
 def _run(args) -> int:
     from ..pipeline import reproduce
 
+    _check_stages("--stages", args.stages)
+    _check_stages("--force", args.force)
     stages = args.stages
     summary = reproduce(args.study, args.out, args.lab_data, args.fe_models, stages=stages, force=args.force,
                         cache=not args.no_cache)
