@@ -116,6 +116,14 @@ def test_wrong_typed_card_values_name_the_key(tmp_path):
             read_card(card)
 
 
+def test_dataset_id_with_a_broken_dataset_toml_says_why(tmp_path, capsys):
+    ds = tmp_path / "lab" / "rubber"
+    ds.mkdir(parents=True)
+    (ds / "dataset.toml").write_text('[dataset]\ntitle = "x"\nsynthetic = "yes"\n')
+    _fails(capsys, ["materials", "fit", "--uniaxial", "rubber", "--lab-data", str(tmp_path / "lab")],
+           f"{ds / 'dataset.toml'}: [dataset] synthetic must be true or false")
+
+
 # -- physically impossible values -----------------------------------------------------------------
 
 @pytest.mark.parametrize("old,new,says", [
@@ -184,6 +192,8 @@ def test_missing_lab_data_folder_does_not_fall_back(tmp_path, monkeypatch, capsy
     monkeypatch.chdir(REPO)          # ./lab_data exists here: the old code fell back to it
     _fails(capsys, ["datasets", "--lab-data", str(tmp_path / "nope"), "list"],
            f"{tmp_path / 'nope'}: --lab-data: no such lab-data folder")
+    _fails(capsys, ["materials", "fit", "--uniaxial", "hoosier_lc0/tensile", "--lab-data",
+                    str(tmp_path / "nope")], "--lab-data: no such lab-data folder")
     monkeypatch.setenv("WORKBENCH_LAB_DATA", str(tmp_path / "gone"))
     with pytest.raises(InputError, match="WORKBENCH_LAB_DATA: no such lab-data folder"):
         lab_data_root()

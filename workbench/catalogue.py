@@ -201,12 +201,19 @@ def resolve_input(spec: str, root: str | Path | None = None) -> list[tuple[Path,
         ds = load_dataset(meta)
         return [(ds.path(f), ds) for f in ds.files]
     try:
-        ds = find_dataset(spec, root)
+        base = lab_data_root(root)
     except InputError:
+        if root is not None or os.environ.get("WORKBENCH_LAB_DATA"):
+            raise                       # the folder the user named is missing: say that
+        base = None
+    meta = base / spec / "dataset.toml" if base is not None else None
+    if meta is None or not (meta.exists() or meta.is_symlink()):
         if p.is_dir():
             raise InputError("folder has no dataset.toml (expected a data file, a dataset "
-                             "folder or a dataset id)", path=p) from None
-        raise InputError(f"'{spec}' is neither a file nor a dataset id") from None
+                             "folder or a dataset id)", path=p)
+        raise InputError(f"'{spec}' is neither a file nor a dataset id"
+                         + (f" in {base}" if base is not None else " (no lab_data folder found)"))
+    ds = load_dataset(meta, base)       # a broken dataset.toml says why, naming itself
     return [(ds.path(f), ds) for f in ds.files]
 
 
