@@ -15,9 +15,10 @@
     tau_s = [1.86e-5, 1.81e-4, 1.6e-3]
     [provenance]                    # what the card was fitted from
 
-A density, when given, must be positive (a rebar card may say 0: the cords' mass is neglected,
-section 4.5.1). Parameter sets: a hyperelastic model's names (``C10``, ``mu1`` ...); ``linear_elastic``: ``E``,
-``nu``; ``rebar``: ``E`` (cord modulus), ``area_m2`` (cord cross-section), ``spacing_m``.
+A density, when given, must be positive (a rebar card may say 0: the cords' mass is
+neglected, section 4.5.1). Parameter sets: a hyperelastic model's names (``C10``, ``mu1``
+...); ``linear_elastic``: ``E``, ``nu``; ``rebar``: ``E`` (cord modulus), ``area_m2`` (cord
+cross-section), ``spacing_m``.
 """
 
 from __future__ import annotations
@@ -129,7 +130,10 @@ def read_card(path: str | Path) -> MaterialCard:
                    for x in series):
             raise InputError(f"[viscoelastic] {k} must be an array of finite numbers", path=path)
         prony[k] = tuple(float(x) for x in series)
-    provenance = table(data, "provenance", path)
+    try:
+        provenance = Provenance.from_dict(table(data, "provenance", path))
+    except (TypeError, ValueError, KeyError) as exc:   # a [provenance] table of the wrong shape
+        raise InputError(f"[provenance] cannot be read ({exc})", path=path) from None
     try:
         return MaterialCard(
             name=name, model=model, parameters={k: float(v) for k, v in params.items()},
@@ -137,11 +141,9 @@ def read_card(path: str | Path) -> MaterialCard:
                                     default=0.0, positive=model != "rebar"),
             bulk_to_shear=value(head, "bulk_to_shear", float, path, "material", default=1000.0),
             prony_g=prony["g"], prony_tau_s=prony["tau_s"],
-            provenance=Provenance.from_dict(provenance) if provenance else Provenance())
+            provenance=provenance)
     except InputError as exc:
         raise InputError(exc.message, path=path) from None
-    except (TypeError, ValueError, KeyError) as exc:   # a [provenance] table of the wrong shape
-        raise InputError(f"[provenance] cannot be read ({exc})", path=path) from None
 
 
 def card_toml(card: MaterialCard) -> str:
