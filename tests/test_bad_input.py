@@ -292,6 +292,18 @@ def test_dic_scale_needs_a_unit(tmp_path, capsys):
                     str(tmp_path / "p.png")], "must be a positive length")
 
 
+def test_dic_options_refused_before_any_work(tmp_path, capsys):
+    from workbench.dic.images import write_image
+
+    ref = write_image(tmp_path / "ref.png", np.random.default_rng(2).integers(0, 255, (64, 64)))
+    # one line: refused before the correlation (whose progress bar would be a second line)
+    _fails(capsys, ["dic", "run", str(ref), str(ref), "--strain-window", "4", "--out",
+                    str(tmp_path / "F.csv")], "strain window must be an odd number")
+    _fails(capsys, ["dic", "synth", str(tmp_path / "s"), "--seed", "-3"], "--seed must be >= 0")
+    _fails(capsys, ["dic", "synth", str(tmp_path / "s"), "--noise", "-1"], "--noise (grey levels)")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ref.png"]
+
+
 def test_units_ignore_case_where_it_is_not_needed():
     from workbench.units import parse_quantity
 

@@ -112,7 +112,9 @@ def _numbers(text: str, count: int, what: str, kind=float) -> list:
 
 def _settings(args):
     from ..dic.correlate import CorrelationSettings
+    from ..dic.strain import check_window
 
+    check_window(args.strain_window)   # before the correlation, not after it
     return CorrelationSettings(subset_px=args.subset, step_px=args.step, min_corr=args.min_corr)
 
 
@@ -340,6 +342,9 @@ def _synth(args) -> int:
         raise InputError(f"--size {args.size}: each side must be 64..8192 px")
     if args.frames < 2:
         raise InputError(f"--frames must be >= 2, got {args.frames}")
+    if not args.noise >= 0 or args.seed < 0:
+        raise InputError(f"--noise (grey levels) and --seed must be >= 0, got {args.noise:g} and "
+                         f"{args.seed}")
     translate = _numbers(args.translate, 2, "--translate")
     if args.length_per_px is not None:
         from ..units import parse_quantity

@@ -35,6 +35,12 @@ class Gradients:
     dvdy: np.ndarray
 
 
+def check_window(window: int) -> None:
+    """The plane-fit window: an odd number of grid points >= 3 (a centred square)."""
+    if window < 3 or window % 2 == 0:
+        raise InputError(f"strain window must be an odd number of grid points >= 3, got {window}")
+
+
 def plane_fit_gradients(u: np.ndarray, v: np.ndarray, step_px: float, window: int,
                         min_fraction: float = 0.25) -> Gradients:
     """Gradients of u, v (grid arrays, NaN = missing) by least-squares planes over a window.
@@ -45,8 +51,7 @@ def plane_fit_gradients(u: np.ndarray, v: np.ndarray, step_px: float, window: in
     """
     from scipy import ndimage
 
-    if window < 3 or window % 2 == 0:
-        raise InputError(f"strain window must be an odd number of grid points >= 3, got {window}")
+    check_window(window)
     u, v = np.asarray(u, float), np.asarray(v, float)
     valid = np.isfinite(u) & np.isfinite(v)
     w = valid.astype(float)
