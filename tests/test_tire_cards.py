@@ -144,3 +144,19 @@ def test_deflect_through_sfepy_equals_the_kernel(published):
             for e in ("kernel", "sfepy"))
     assert s.spring_rate_N_per_m == pytest.approx(k.spring_rate_N_per_m, rel=1e-6)
     np.testing.assert_allclose(s.deflection_m, k.deflection_m, rtol=1e-6, atol=1e-12)
+
+
+def test_cli_rubber_card_by_dataset_id(capsys):
+    """--rubber-card DATASET: the rubber stage's rule on that tensile dataset (the synthetic
+    specimens: the study's Yeoh card x their mean scale factor 1.009)."""
+    from workbench.catalogue import dataset_digest, find_dataset
+
+    lab = MODEL.parents[1] / "lab_data"
+    assert main(["tire", "mass", str(MODEL), "--rubber-card", "hoosier_lc0/tensile", "--json"]) == 0
+    tread = json.loads(capsys.readouterr().out)["cards"]["tread"]
+    assert tread["origin"]["how"] == "fitted" and tread["origin"]["source"] == "hoosier_lc0/tensile"
+    assert tread["origin"]["sha256"] == dataset_digest(find_dataset("hoosier_lc0/tensile", lab))
+    for k, v in {"C10": 0.566e6, "C20": -0.422e6, "C30": 0.229e6}.items():
+        assert tread["parameters"][k] == pytest.approx(v, rel=0.04)
+    assert main(["tire", "mass", str(MODEL), "--rubber-card", "hoosier_lc0/no_such"]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1

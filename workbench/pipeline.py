@@ -60,7 +60,7 @@ def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
     card by RUBBER_CARD_RULE, with its dataset's id and digest."""
     from .catalogue import dataset_digest
     from .materials.card import write_card
-    from .materials.cyclic import session_scatter, stable_curves
+    from .materials.cyclic import session_scatter
     from .materials.fit import fit_hyperelastic
     from .report import html_table
     from .report.materials import materials_section
@@ -68,11 +68,7 @@ def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
     ds = ctx.dataset("tensile")
     if ds is None:
         return None
-    curves = stable_curves(ds.root, mode="uniaxial", lab_data=ctx.lab_data)
-    large = [c for c in curves if c.stretch.max() > 1.3]
-    small = [c for c in curves if c.stretch.max() <= 1.3]
-    if not large:
-        raise InputError(f"{ds.id}: no session reaches 30 % strain; the Yeoh fit needs large-strain data")
+    large, small = rubber_curves(ds, ctx.lab_data)
     fits = [fit_hyperelastic(m, large, error="relative") for m in ("neo_hookean", "mooney_rivlin", "yeoh")]
     lesson = fit_hyperelastic("mooney_rivlin", small or large, stretch_range=(1.0, 1.09))
     yeoh = fits[-1]
@@ -100,6 +96,18 @@ def rubber_stage(ctx: Context, done: dict) -> StageResult | None:
         return StageResult("rubber", section, summary, tuple(fits))
     summary["card"] = str(write_card(card, ctx.outdir / "materials" / "tread_yeoh.toml").relative_to(ctx.outdir))
     return StageResult("rubber", section, summary, (*fits, card))
+
+
+def rubber_curves(ds: Dataset, lab_data: Path) -> tuple[list, list]:
+    """The stabilised uniaxial loading curves of the tensile dataset ``ds``: (those reaching
+    30 % strain, the fits' data; the others, the small-range lesson's)."""
+    from .materials.cyclic import stable_curves
+
+    curves = stable_curves(ds.root, mode="uniaxial", lab_data=lab_data)
+    large = [c for c in curves if c.stretch.max() > 1.3]
+    if not large:
+        raise InputError(f"{ds.id}: no session reaches 30 % strain; the Yeoh fit needs large-strain data")
+    return large, [c for c in curves if c.stretch.max() <= 1.3]
 
 
 def rubber_fe_card(yeoh, name: str, dataset_id: str, digest: str):

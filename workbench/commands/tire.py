@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..units import parse_quantity, parse_quantity_list
 from . import add_json_flag, emit, table
 
@@ -46,8 +48,9 @@ def _add_model_args(a, engine: bool = False) -> None:
     """The model folder, the card overrides (issue 11) and, for the solves, the FE engine."""
     a.add_argument("model", help="model folder with tire.toml (e.g. fe_models/hoosier_lc0)")
     a.add_argument("--rubber-card", metavar="CARD",
-                   help="hyperelastic card TOML (e.g. from `materials fit --out`) for every region "
-                        "whose model-file card is hyperelastic, unless pinned in tire.toml")
+                   help="hyperelastic card TOML (e.g. from `materials fit --out`), or a tensile "
+                        "dataset id (hoosier_lc0/tensile: its Yeoh card by the rubber stage's rule), "
+                        "for every region whose model-file card is hyperelastic, unless pinned in tire.toml")
     a.add_argument("--cord-card", metavar="CARD",
                    help="rebar card TOML whose cord modulus E replaces the carcass cord card's "
                         "(cord area and spacing stay the model's), unless pinned")
@@ -67,10 +70,28 @@ def _model(args):
     given = {}
     for key in ("rubber", "cord"):
         path = getattr(args, f"{key}_card", None)
-        if path:
+        if key == "rubber" and path and not Path(path).exists():
+            given[key] = _fitted_rubber_card(path)
+        elif path:
             card = read_card(path)
             given[key], given[f"{key}_origin"] = card, card_origin(path, card)
     return tire.with_cards(**given) if given else tire
+
+
+def _fitted_rubber_card(dataset_id: str):
+    """The rubber stage's card of a tensile dataset: its Yeoh fit, if Drucker-stable."""
+    from ..catalogue import dataset_digest, find_dataset, lab_data_root
+    from ..errors import SolverError
+    from ..materials.fit import fit_hyperelastic
+    from ..pipeline import rubber_curves, rubber_fe_card
+
+    ds = find_dataset(dataset_id)
+    large, _ = rubber_curves(ds, lab_data_root())
+    card, refused = rubber_fe_card(fit_hyperelastic("yeoh", large, error="relative"),
+                                   f"{ds.id.replace('/', '_')}_yeoh", ds.id, dataset_digest(ds))
+    if card is None:
+        raise SolverError(f"--rubber-card {dataset_id}: {refused}")
+    return card
 
 
 def _cards_text(cards: dict) -> str:
@@ -87,8 +108,6 @@ def _build(args):
 
 
 def _mesh(args) -> int:
-    from pathlib import Path
-
     from ..tire.mesh import quality, section_mesh, tire_mesh_3d, wedge_mesh
 
     from ..tire.model import read_tire_model
