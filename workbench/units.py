@@ -121,7 +121,7 @@ def to_si(value, unit: str, dimension: str | None = None):
     u = canonical_unit(unit)
     dim = dimension_of(u)
     if dimension is not None and dim != dimension:
-        raise InputError(f"unit '{unit}' is a {dim}, expected a {dimension}")
+        raise InputError(f"unit '{unit}' is {_a(dim)}, expected {_a(dimension)}")
     if dim == "temperature":
         scale, offset = _TEMPERATURE[u]
         return value * scale + offset
@@ -147,7 +147,7 @@ def parse_quantity(text: str | float | int, dimension: str, default_unit: str | 
     """
     if isinstance(text, (int, float)):
         if default_unit is None:
-            raise InputError(f"quantity {text!r} has no unit; expected a {dimension} such as "
+            raise InputError(f"quantity {text!r} has no unit; expected {_a(dimension)} such as "
                              f"'{_example(dimension)}'")
         return float(to_si(float(text), default_unit, dimension))
     m = _NUMBER.match(str(text))
@@ -157,7 +157,7 @@ def parse_quantity(text: str | float | int, dimension: str, default_unit: str | 
     number, unit = float(m.group(1)), m.group(2)
     if not unit:
         if default_unit is None:
-            raise InputError(f"quantity '{text}' has no unit; expected a {dimension} such as "
+            raise InputError(f"quantity '{text}' has no unit; expected {_a(dimension)} such as "
                              f"'{_example(dimension)}'")
         unit = default_unit
     return float(to_si(number, unit, dimension))
@@ -193,6 +193,11 @@ def format_quantity(value_si: float, dimension: str, unit: str, digits: int = 4)
     return f"{from_si(value_si, unit):.{digits}g} {canonical_unit(unit)}"
 
 
+def _a(dimension: str) -> str:
+    return f"{'an' if dimension[0] in 'aeiou' else 'a'} {dimension}"
+
+
 def _example(dimension: str) -> str:
-    return {"pressure": "10 psi", "force": "150 lbf", "length": "2.5 mm", "velocity": "0.2 in/min",
+    return {"density": "1122 kg/m^3", "angular_velocity": "600 rpm", "moment": "10 N-m",
+            "pressure": "10 psi", "force": "150 lbf", "length": "2.5 mm", "velocity": "0.2 in/min",
             "angle": "1 deg", "time": "10 s", "stiffness": "500 lbf/in"}.get(dimension, "1")
