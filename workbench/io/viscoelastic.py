@@ -43,6 +43,8 @@ def read_viscoelastic(path: str | Path, dataset=None) -> RelaxationData | DMADat
                                      "loss_modulus": "pressure"})
         if np.any(d["frequency"] <= 0) or np.any(d["storage_modulus"] <= 0):
             raise InputError("frequencies and storage moduli must be positive", path=path)
+        if np.any(d["loss_modulus"] < 0):   # a passive material dissipates: tan delta >= 0
+            raise InputError("loss moduli must be >= 0", path=path)
         return DMAData(d["frequency"], d["storage_modulus"], d["loss_modulus"], prov)
     if "time" in quantities:
         d = read_unit_columns(path, {"time": "time", "relaxation_ratio": "1"})
