@@ -25,6 +25,14 @@ def test_tire_mesh_json_and_vtu(capsys, tmp_path):
     assert out["mesh3d"]["positive"] and out["wedge"]["positive"] and out["section"]["positive"]
     assert out["mesh3d"]["dofs"] == 3 * out["mesh3d"]["nodes"]
     assert {"bead_tie", "inner_surface", "tread_surface", "centre_plane"} <= set(out["node_sets"])
+    # the meshes inflate and deflect solve: the builder's FE model has these DOFs
+    from workbench.tire.deflect import SWEEP_MESH
+    from workbench.tire.model import build_tire, read_tire_model
+
+    tire = read_tire_model(MODEL)
+    assert out["wedge"]["fe_dofs"] == build_tire(tire, "wedge").model.n_dofs
+    assert out["mesh3d"]["fe_dofs"] == build_tire(tire, "3d", SWEEP_MESH).model.n_dofs
+    assert out["ring"] == "sweep" and out["mesh3d"]["ring_positions"] == 27
     for f in out["files"]:
         assert Path(f).stat().st_size > 1000
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..units import parse_quantity, parse_quantity_list
 from . import add_json_flag, emit, table
 
@@ -11,8 +13,10 @@ from . import add_json_flag, emit, table
 def register(sub) -> None:
     p = sub.add_parser("tire", help="tire model: section mesh, 3D mesh, mass, virtual tests")
     s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
-    a = s.add_parser("mesh", help="build the section, wedge and 3D meshes; quality and sizes")
+    a = s.add_parser("mesh", help="the section, wedge and 3D meshes that inflate and deflect solve; "
+                                  "quality and sizes")
     a.add_argument("model", help="model folder with tire.toml (e.g. fe_models/hoosier_lc0)")
+    _add_ring_arg(a)
     a.add_argument("--out", help="write the 3D mesh to this VTU file (the section and wedge beside it)")
     add_json_flag(a)
     a.set_defaults(func=_mesh)
@@ -33,15 +37,19 @@ def register(sub) -> None:
     a.add_argument("--load", default="250lbf", help="maximum wheel load with unit")
     a.add_argument("--mode", choices=("load", "displacement"), default="load", help="load or displacement control")
     a.add_argument("--workers", type=int, default=2, help="pressures run in parallel processes")
-    a.add_argument("--mesh", choices=("sweep", "full"), default="sweep",
-                   help="sweep: 5 deg ring elements over +/-25 deg of the contact, 30 deg elsewhere "
-                        "(40 k DOFs, default); full: the ring of tire.toml [mesh]")
+    _add_ring_arg(a)
     a.add_argument("--out", help="folder for the VTU (contact pressure, strain) and PNG files")
     add_json_flag(a)
     a.set_defaults(func=_deflect)
     __import__("workbench.commands.roll", fromlist=["register"]).register(s)   # `tire roll` (issue 12)
     from .sensitivity import add_parser as add_sensitivity   # issue 15: its own module
     add_sensitivity(s)
+
+
+def _add_ring_arg(a) -> None:
+    a.add_argument("--mesh", choices=("sweep", "full"), default="sweep",
+                   help="3D ring of deflect: sweep: 5 deg ring elements over +/-25 deg of the contact, "
+                        "30 deg elsewhere (40 k DOFs, default); full: the ring of tire.toml [mesh]")
 
 
 def _add_model_args(a, engine: bool = False) -> None:
@@ -108,17 +116,24 @@ def _build(args):
 
 
 def _mesh(args) -> int:
-    from ..tire.mesh import quality, section_mesh, tire_mesh_3d, wedge_mesh
-
-    from ..tire.model import read_tire_model
+    from ..tire.deflect import SWEEP_MESH
+    from ..tire.mesh import quality
+    from ..tire.model import read_tire_model, tire_mesh
 
     tire = read_tire_model(args.model)
-    section, spec = tire.section, tire.mesh_spec
-    smesh = section_mesh(section, spec)
-    wedge = wedge_mesh(smesh, spec)
-    mesh3d = tire_mesh_3d(smesh, spec)
-    result = {"model": section.name, "section": quality(smesh), "wedge": quality(wedge),
-              "mesh3d": dict(quality(mesh3d), dofs=3 * mesh3d.n_nodes,
+    section = tire.section
+    _, wedge = tire_mesh(tire, "wedge")
+    _, mesh3d = tire_mesh(tire, "3d", SWEEP_MESH if args.mesh == "sweep" else None)
+    smesh = wedge.section
+    hyper = [i for i, n in enumerate(mesh3d.region_names) if tire.cards[n].is_hyperelastic]
+
+    def fe_dofs(m):
+        """Displacements and one pressure per rubber cell (deflect adds the plane's DOF)."""
+        return 3 * m.n_nodes + int(np.isin(m.cell_region, hyper).sum())
+
+    result = {"model": section.name, "ring": args.mesh, "section": quality(smesh),
+              "wedge": dict(quality(wedge), fe_dofs=fe_dofs(wedge)),
+              "mesh3d": dict(quality(mesh3d), dofs=3 * mesh3d.n_nodes, fe_dofs=fe_dofs(mesh3d),
                              ring_positions=len(mesh3d.theta_rad)),
               "regions": {n: int((mesh3d.cell_region == i).sum()) for i, n in enumerate(mesh3d.region_names)},
               "node_sets": {k: int(len(v)) for k, v in mesh3d.node_sets.items()},
@@ -137,7 +152,9 @@ def _mesh(args) -> int:
         lines = [f"{r['model']}: profile fit rms {r['profile_rms_residual_m'] * 1e3:.3f} mm"
                  + (" (generated profile, synthetic)" if r["synthetic_profile"] else ""),
                  table(rows, ["mesh", "nodes", "cells", "min rel. Jacobian", "positive"]),
-                 f"3D: {r['mesh3d']['dofs']} displacement DOFs, {r['mesh3d']['ring_positions']} ring positions"]
+                 f"3D ({r['ring']} ring): {r['mesh3d']['dofs']} displacement DOFs, {r['mesh3d']['fe_dofs']} "
+                 f"FE DOFs with the rubber pressures, {r['mesh3d']['ring_positions']} ring positions; "
+                 f"wedge {r['wedge']['fe_dofs']} FE DOFs (the meshes inflate and deflect solve)"]
         lines += [f"wrote {f}" for f in r["files"]]
         return "\n".join(lines)
 
