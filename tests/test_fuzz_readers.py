@@ -9,12 +9,15 @@ file, nothing on stdout, and no output file (nor a temporary one) left behind.
 chmod-000 file anyway. Cases that do not apply to a format are absent from its table, with the
 reason beside it. The load-deflection reader has no command of its own (only ``workbench
 reproduce``'s FE stage reaches it), so it is called directly: one-line InputError naming the file.
+tire.toml is read through the same TOML reader: its file-level faults are here, the types and
+values of its keys in the tire model's own tests.
 """
 
 from __future__ import annotations
 
 import os
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -367,3 +370,32 @@ def test_the_templates_are_valid(kind, tmp_path, templates):
     (folder / name).write_text(template())
     assert read(folder / name) is not None
     assert os.listdir(folder) == [name]
+
+
+@pytest.mark.parametrize("case", ("empty", "binary", "truncated", "folder", "unreadable",
+                                  "file_for_folder"))
+def test_tire_toml_file_faults_in_one_line(case, tmp_path, capsys):
+    """tire.toml as a file (through workbench.tomlfile); its keys' types and values are the tire
+    model's own tests (tests/test_tire_section.py)."""
+    model = tmp_path / "tire"
+    shutil.copytree(REPO / "fe_models/hoosier_lc0", model)
+    toml = model / "tire.toml"
+    text = toml.read_text()
+    toml.unlink()
+    if case == "empty":
+        toml.write_bytes(b"")
+    elif case == "binary":
+        toml.write_bytes(BINARY)
+    elif case == "truncated":                       # inside a quoted string: not TOML
+        toml.write_text(text[:text.index('"18.0 in"') + 4])
+    elif case == "folder":
+        toml.mkdir()
+    elif case == "unreadable":
+        toml.symlink_to(tmp_path / "nowhere.toml")
+    else:
+        toml.write_text(text)
+    given = toml if case == "file_for_folder" else model
+    code = main(["tire", "mesh", str(given), "--out", str(tmp_path / "out" / "mesh.vtu")])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and err.count("\n") == 1 and str(toml) in err, err
+    assert not (tmp_path / "out").exists()
