@@ -16,6 +16,8 @@ from ..units import from_si
 from . import Figure, Section, escape, html_table
 
 PSI = "psi"
+MASS_NOTE = ("not calibrated to any tire load-deflection test. The section thicknesses are estimates "
+             "tuned with the mass check (tire.toml), so the mass is a calibration input, not a validation.")
 
 
 def _psi(p_Pa: float) -> str:
@@ -256,8 +258,9 @@ def fe_tire_section(inflation, result, figures: Sequence[Figure], reference=None
                     f"published-card run only at {', '.join(_psi(p) for p in sorted(ref))} to save "
                     "its FE cost"))
     origin = ("Predicted from the specimen-level cards above (fitted regions: their dataset and hash); "
-              if fitted else "Predicted from the model file's cards above (no specimen stage ran); ")
-    body.append(f"<p>{escape(origin + 'not calibrated to any tire load-deflection test. The section thicknesses are estimates tuned with the mass check (tire.toml), so the mass is a calibration input, not a validation.')}</p>")
+              if fitted else
+              "Predicted from the model file's cards above (no specimen stage handed on a fitted card); ")
+    body.append(f"<p>{escape(origin + MASS_NOTE)}</p>")
     return Section("FE tire: inflation and virtual load-deflection (sections 5.1-5.2)", "\n".join(body),
                    tuple(figures), synthetic=inflation.provenance.synthetic,
                    provenance=result.provenance.to_dict())
