@@ -339,7 +339,6 @@ def test_brush_model_cornering_longitudinal_stiffness_and_trail(brush_ring):
     assert s["Mz"][0] == pytest.approx(-s["Mz"][1], rel=1e-6)
 
 
-@pytest.mark.heavy
 def test_coulomb_limit_at_full_sliding(brush_ring):
     """Far past full sliding (brush: tan alpha_sl = 3 mu Fz / (2 c_p a^2), 5.5 deg here) the
     tangential force is mu Fz along the rigid slip velocity V (cos alpha - 1, sin alpha) at the

@@ -385,26 +385,40 @@ class RollingPath:
         return self.path.x
 
     def solve(self, state: RollingState, restart_from: int | None = None,
-              detour_slip_tolerance: float | None = 0.05, detour_steps: int = 5) -> int:
+              detour_slip_tolerance: float | None = 0.05, detour_ratio: float = 3.0) -> int:
         """Converge at ``state``; returns the Newton iterations it took. ``restart_from``: the
-        index of an earlier converged state to start from instead of the last. If Newton fails
-        (the regularised friction is sharp at F_f <= 5e-4: a step across the stick/slip
-        transition can leave Newton's basin), the detour: from the start state raise F_f to
-        ``detour_slip_tolerance``, move to ``state`` there, and continue F_f down to its value
-        in ``detour_steps`` geometric steps (None: no detour, the SolverError propagates)."""
+        index of an earlier converged state to start from instead of the last.
+
+        The regularised friction is sharp at F_f <= 5e-4: its width in slip velocity,
+        g = 2 F_f |omega| R, is far below the change of the rigid slip velocity
+        dv = |d omega| R + |d v_road| of a sweep step, and Newton does not find the new
+        stick/slip pattern. Such a step (dv > ``detour_ratio`` g), or one where Newton fails,
+        takes the detour: at the start state F_f is raised to F_w = min(dv / (2 |omega| R),
+        ``detour_slip_tolerance``) (the law as wide as the step), the step is made there, and
+        F_f is continued down to its value in steps of at most ``detour_ratio``. None: no
+        detour (a failure raises SolverError)."""
         from ..errors import SolverError
 
         n0 = len(self.path.log)
         start = self.last if restart_from is None else restart_from
-        try:
-            self._advance_to(state, restart_from)
-        except SolverError:
-            if detour_slip_tolerance is None or state.slip_tolerance >= detour_slip_tolerance:
-                raise
-            wide = dataclasses.replace(self.states[start], slip_tolerance=detour_slip_tolerance)
-            self._advance_to(wide, restart_from=start)
-            for f in np.geomspace(detour_slip_tolerance, state.slip_tolerance, detour_steps + 1):
-                self._advance_to(dataclasses.replace(state, slip_tolerance=float(f)))
+        a = self.states[start]
+        dv = (abs(state.omega_rad_s - a.omega_rad_s) * self.rolling.radius_m
+              + float(np.linalg.norm(np.subtract(state.road_velocity_m_s, a.road_velocity_m_s))))
+        scale = 2 * max(abs(state.omega_rad_s), 1e-12) * self.rolling.radius_m
+        wide = None if detour_slip_tolerance is None else \
+            min(max(dv / scale, state.slip_tolerance), detour_slip_tolerance)
+        if wide is None or wide <= detour_ratio * state.slip_tolerance:
+            try:
+                self._advance_to(state, restart_from)
+                return len(self.path.log) - n0
+            except SolverError:
+                if detour_slip_tolerance is None or state.slip_tolerance >= detour_slip_tolerance:
+                    raise
+                wide = detour_slip_tolerance
+        self._advance_to(dataclasses.replace(a, slip_tolerance=max(wide, a.slip_tolerance)), restart_from=start)
+        n = max(int(np.ceil(np.log(wide / state.slip_tolerance) / np.log(detour_ratio))), 1)
+        for f in np.geomspace(wide, state.slip_tolerance, n + 1):
+            self._advance_to(dataclasses.replace(state, slip_tolerance=float(f)))
         return len(self.path.log) - n0
 
     def _advance_to(self, state: RollingState, restart_from: int | None = None) -> None:
