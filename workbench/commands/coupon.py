@@ -10,8 +10,7 @@ from . import add_json_flag, emit, table
 
 ENGINES = FEModel.ENGINES
 
-DEFAULT_MODELS = Path("fe_models/coupons")
-DEFAULT_DATA = Path("lab_data/hoosier_lc0/coupons")
+DEFAULT_DATA = "hoosier_lc0/coupons"         # dataset id in the lab-data catalogue
 
 
 def register(sub) -> None:
@@ -31,8 +30,7 @@ def register(sub) -> None:
     add_json_flag(a)
     a.set_defaults(func=_simulate)
     a = s.add_parser("invert", help="fit the cord modulus to TC0D + TC90D (eqs. 4.30-4.31)")
-    a.add_argument("--data", default=str(DEFAULT_DATA), help="coupon dataset folder")
-    a.add_argument("--models", default=str(DEFAULT_MODELS), help="coupon model folder")
+    _data_options(a)
     a.add_argument("--fit-ply-thickness", action="store_true", help="fit the ply thickness too")
     a.add_argument("--refine", type=float, default=1.0,
                    help="mesh refinement factor (the data's mesh is the default)")
@@ -40,12 +38,33 @@ def register(sub) -> None:
     add_json_flag(a)
     a.set_defaults(func=_invert)
     a = s.add_parser("plot", help="plot the dataset's curves (and model curves) to a PNG")
-    a.add_argument("--data", default=str(DEFAULT_DATA), help="coupon dataset folder")
-    a.add_argument("--models", default=str(DEFAULT_MODELS), help="coupon model folder")
+    _data_options(a)
     a.add_argument("--cord-modulus", help="overlay virtual tests at this modulus (with unit)")
     a.add_argument("--out", default="reports/coupon_curves.png", help="PNG to write")
     add_json_flag(a)
     a.set_defaults(func=_plot)
+
+
+def _data_options(a) -> None:
+    a.add_argument("--data", default=DEFAULT_DATA,
+                   help=f"coupon dataset: a folder, or a dataset id of the lab-data catalogue "
+                        f"(default {DEFAULT_DATA})")
+    a.add_argument("--lab-data", help="lab-data folder of the catalogue (default: ./lab_data, "
+                                      "else the repository's)")
+    a.add_argument("--models", help="coupon model folder (default: fe_models/coupons beside the "
+                                    "lab-data folder)")
+
+
+def _sources(args) -> tuple[Path, Path]:
+    """(dataset folder, model folder): --data as a folder, else a catalogue id; --models, else
+    the catalogue's fe_models/coupons (never the working directory)."""
+    from ..catalogue import fe_models_root, find_dataset, lab_data_root
+
+    data = Path(args.data)
+    if not data.is_dir():
+        data = Path(find_dataset(args.data, lab_data_root(args.lab_data)).root)
+    models = Path(args.models) if args.models else fe_models_root(lab_data=args.lab_data) / "coupons"
+    return data, models
 
 
 def _simulate(args) -> int:
@@ -76,8 +95,9 @@ def _invert(args) -> int:
     from ..coupon.inverse import (fit_cord_modulus, predict, prediction_fits, read_curves,
                                   read_models)
 
-    models = {k: m.refined(args.refine) for k, m in read_models(args.models).items()}
-    curves = read_curves(args.data)
+    data, model_dir = _sources(args)
+    models = {k: m.refined(args.refine) for k, m in read_models(model_dir).items()}
+    curves = read_curves(data)
     fit = fit_cord_modulus(models, curves, parse_quantity(args.initial_modulus, "pressure"),
                            fit_ply_thickness=args.fit_ply_thickness, progress=True)
     preds = predict(models, fit, curves, progress=True)
@@ -120,11 +140,12 @@ def _plot(args) -> int:
     from ..coupon.virtual import simulate
     from ..report.coupon import plot_curves
 
-    curves = read_curves(args.data)
+    data, model_dir = _sources(args)
+    curves = read_curves(data)
     sims = {}
     if args.cord_modulus:
         E = parse_quantity(args.cord_modulus, "pressure")
-        models = read_models(args.models)
+        models = read_models(model_dir)
         sims = {c: simulate(m, E, progress=True) for c, m in models.items()
                 if any(cv.coupon == c for cv in curves)}
     path = plot_curves(curves, sims, args.out)
