@@ -28,31 +28,36 @@ SA = np.array([-12, -9, -6, -4, -2, -1, -0.5, 0.5, 1, 2, 4, 6, 9, 12.0])
 SR = np.array([-0.15, -0.1, -0.07, -0.05, -0.04, -0.03, -0.02, -0.01, 0.0, 0.01, 0.02, 0.03, 0.06, 0.1, 0.15])
 
 
-def rolling_summary(load_N, fy, mz, fx, pressure_Pa=10 * PSI, mu=2.5, source="command line (--mu)"):
+def rolling_summary(load_N, fy, mz, fx, pressure_Pa=10 * PSI, mu=2.5, source="command line (--mu)",
+                    radii=(R_L, R_E)):
     """A `workbench tire roll --json` document at SA, then SR (loaded definition), with forces
-    given as functions of the slip angle (deg) and of S_X; the free-rolling point at SA = 0."""
-    omega0 = -V / R_E
+    given as functions of the slip angle (deg) and of S_X; the free-rolling point at SA = 0;
+    ``radii``: (R_L, R_e)."""
+    r_l, r_e = radii
+    omega0 = -V / r_e
 
     def point(sa, omega):
-        sr, sx = abs(omega) * R_L / V - 1, abs(omega) * R_E / V - 1
+        sr, sx = abs(omega) * r_l / V - 1, abs(omega) * r_e / V - 1
         return {"slip_angle_deg": sa, "slip_ratio": sr, "sr_loaded": sr, "sx_sae": sx, "omega_rad_s": omega,
                 "fx_N": fx(sx) if sa == 0 else 0.0, "fy_N": fy(sa), "fz_N": -load_N, "mx_Nm": 0.0,
                 "my_Nm": 0.0, "mz_Nm": mz(sa), "sticking_fraction": 0.5, "newton_iterations": 4}
 
     free = point(0.0, omega0)
     corner = sorted([point(float(a), omega0) for a in SA] + [free], key=lambda p: p["slip_angle_deg"])
-    drive = sorted([point(0.0, -(1 + float(s)) * V / R_L) for s in SR] + [free],
+    drive = sorted([point(0.0, -(1 + float(s)) * V / r_l) for s in SR] + [free],
                    key=lambda p: p["sr_loaded"])
     return {"pressure_Pa": pressure_Pa, "load_N": load_N, "speed_m_per_s": V,
-            "free_rolling": {"omega_rad_s": omega0, "effective_radius_m": R_E, "loaded_radius_m": R_L,
+            "free_rolling": {"omega_rad_s": omega0, "effective_radius_m": r_e, "loaded_radius_m": r_l,
                              "torque_Nm": 0.0, "newton_iterations": 5},
             "sweep": corner + drive, "cornering_stiffness_N_per_deg": None,
             "longitudinal_stiffness_N": None, "slip_ratio_definition": "loaded",
             "mu": {"value": mu, "source": source}}
 
 
-def mf_summary(load_N, scale=1.0, **kw):
-    p = synthetic_tire().values()
+def mf_summary(load_N, scale=1.0, tire=None, **kw):
+    """A rolling summary whose forces are ``scale`` x the Magic Formula ``tire`` (default the
+    synthetic flat-track tire) at 10 psi, IA 0."""
+    p = (tire or synthetic_tire()).values()
     return rolling_summary(load_N, lambda a: scale * float(sae_fy(p, 61, load_N, a, 0.0, 10 * PSI)),
                            lambda a: scale * float(sae_mz(p, 61, load_N, a, 0.0, 10 * PSI)),
                            lambda k: scale * float(sae_fx(p, 61, load_N, k, 0.0, 10 * PSI)), **kw)

@@ -182,3 +182,51 @@ def test_fit_from_a_start_file(files, fitted, capsys, tmp_path):
     assert r["vertical_stiffness_N_per_m"] == pytest.approx(1e5, rel=0.01)
     assert main(["ttc", "fit", str(corner), "--start", str(tir), "--fittyp", "52", "--tir", str(out)]) == 2
     assert "FITTYP 61" in capsys.readouterr().err
+
+
+def test_compare_run_with_fe_rolling_json(files, capsys, tmp_path):
+    """`ttc compare RUN ROLL.json`: FE sweeps made from the run's own Magic Formula (generator
+    radii R_L = R0 - Fz/kz, R_e = R0 - Fz/(3 kz)) match it to noise; scaled by 1.1 they give
+    table 6.4's +10 % area error and stiffness ratio 1.1; the run is the reference."""
+    from test_fe_validation import mf_summary
+
+    gen, corner, drive, _ = files
+    radii = {L: (0.2286 - L / 1e5, 0.2286 - L / 3e5) for L in (150 * LBF, 200 * LBF)}
+
+    def write(name, scale, loads=(150 * LBF, 200 * LBF)):
+        path = tmp_path / name
+        path.write_text(json.dumps([mf_summary(L, scale, tire=gen.tire, radii=radii[L]) for L in loads]))
+        return path
+
+    same, scaled = write("same.json", 1.0), write("scaled.json", 1.1)
+    r = _json(capsys, ["ttc", "compare", str(corner), str(same), "--json"])
+    rows = r["table_6_4"]
+    assert [x["test"] for x in rows] == ["cornering"] * 2
+    assert [x["load_N"] for x in rows] == pytest.approx([150 * LBF, 200 * LBF], rel=0.01)
+    assert r["skipped"] == [f"drive-brake sweeps: {corner} is a cornering run"] and r["missing"] == []
+    assert r["reference_synthetic"] is True and r["mu"] == {"value": 2.5, "source": "command line (--mu)"}
+    assert all(abs(x["area_error_percent"]) < 1.5 and x["stiffness_ratio"] == pytest.approx(1, abs=0.03)
+               and abs(x["aligning"]["area_error_percent"]) < 5 for x in rows)
+    r = _json(capsys, ["ttc", "compare", str(corner), str(scaled), "--json"])
+    assert all(x["area_error_percent"] == pytest.approx(10, abs=1.5)
+               and x["stiffness_ratio"] == pytest.approx(1.1, abs=0.03) for x in r["table_6_4"])
+    r = _json(capsys, ["ttc", "compare", str(drive), str(same), "--json"])
+    assert [x["slip_quantity"] for x in r["table_6_4"]] == ["sr_loaded", "sx_sae"] * 2
+    assert [x["load_N"] for x in r["table_6_4"]] == pytest.approx([150 * LBF] * 2 + [200 * LBF] * 2, rel=0.01)
+    # the study's single drive/brake curve joins the up sweep (SR < 0) to the down sweep: the
+    # generator's hysteresis (0.004 in SR) takes 3 % of its area and, on SR, steepens it at the
+    # join; on S_X the join lies off zero (SR = 0 there is S_X = R_e / R_L - 1)
+    assert all(-5 < x["area_error_percent"] < -2 for x in r["table_6_4"])
+    assert all(x["stiffness_ratio"] == pytest.approx(1, abs=0.05) for x in r["table_6_4"][1::2])
+    assert main(["ttc", "compare", str(corner), str(same)]) == 0      # text: the table and mu
+    out = capsys.readouterr().out
+    assert "SYNTHETIC test data" in out and "mu 2.5 (command line (--mu))" in out and "error %" in out
+    # a load the run does not hold: one line, exit 2, nothing on stdout
+    off = tmp_path / "off.json"
+    off.write_text(json.dumps(mf_summary(300 * LBF, tire=gen.tire)))
+    assert main(["ttc", "compare", str(corner), str(off), "--json"]) == 2
+    err = capsys.readouterr()
+    assert err.out == "" and err.err.count("\n") == 1 and "no test curve for the FE cornering" in err.err
+    off.write_text(json.dumps({"comparisons": []}))
+    assert main(["ttc", "compare", str(corner), str(off)]) == 2
+    assert "not a rolling result" in capsys.readouterr().err

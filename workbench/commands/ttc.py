@@ -5,6 +5,7 @@
     workbench ttc fit RUN1.dat RUN2.mat [--tir OUT.tir] --json
     workbench ttc compare A.dat B.dat --json
     workbench ttc compare RUN.dat FILE.tir --json
+    workbench ttc compare RUN.dat ROLL.json --json      (the FE tire: `workbench tire roll --json`)
     workbench ttc plot RUN.dat --out DIR [--tir FIT.tir] --json
 """
 
@@ -70,8 +71,10 @@ def register(sub) -> None:
 
     a = s.add_parser("compare", help="table 6.4 metrics of FILE against REFERENCE, per condition")
     a.add_argument("file", metavar="FILE", help="TTC run file compared (.dat or .mat)")
-    a.add_argument("reference", metavar="REFERENCE", help="TTC run file it is compared with, or "
-                   "a .tir file: its Magic Formula compared with the run FILE (FILE is the reference)")
+    a.add_argument("reference", metavar="REFERENCE", help="TTC run file it is compared with; or "
+                   "a .tir file: its Magic Formula compared with the run FILE; or the JSON of "
+                   "`workbench tire roll --json` (or its roll.json, or a list of them): the FE "
+                   "model's sweeps compared with the run FILE (FILE is then the reference)")
     _run_options(a)
     a.add_argument("--direction", choices=("up", "down", "mean", "study"), default="study",
                    help="curve compared (default: the study's single curve)")
@@ -283,6 +286,8 @@ def _compare(args) -> int:
 
     if str(args.reference).lower().endswith(".tir"):
         return _compare_tir(args)
+    if str(args.reference).lower().endswith(".json"):
+        return _compare_rolling(args)
 
     def curves(path):
         run, seg = _read(path, args)
@@ -328,6 +333,46 @@ def _compare_tir(args) -> int:
          for x in r["comparisons"]],
         ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", "stiffness MF",
          "stiffness run"]))
+
+
+def _compare_rolling(args) -> int:
+    """Table 6.4 of the FE model's steady rolling sweeps (a rolling JSON, recognised by its keys)
+    against the run's curves of the same pressure, load and camber, the run being the reference
+    ("test"); FE sweeps of the other kind of test are listed as skipped, FE sweeps without a
+    condition of the run as missing (one line each)."""
+    from ..io.ttc import read_ttc
+    from ..validation.fe_validation import flat_track_curves, read_rolling_json, validate
+    from ..validation.flat_track import run_curves
+
+    fe = read_rolling_json(args.reference)
+    run = run_curves(read_ttc(args.file, file_axes=args.file_axes), **_segment_kw(args))
+    kind = run.segmentation.test
+    skipped = sorted({s.test for s in fe if s.test != kind})
+    fe = [s for s in fe if s.test == kind]
+    if not fe:
+        raise InputError(f"the rolling result has no {kind} sweep ({args.file} is a {kind} run)",
+                         path=args.reference)
+    v = validate(fe, flat_track_curves([run], args.direction))
+    if not v.comparisons:
+        raise InputError(f"{len(v.missing)} FE sweep(s) without a comparable {args.direction} curve in "
+                         f"{args.file}; first: {v.missing[0]}", path=args.reference)
+    result = {"rolling": str(args.reference), "run": str(args.file),
+              "skipped": [f"{t} sweeps: {args.file} is a {kind} run" for t in skipped], **v.summary()}
+
+    def text(r):
+        rows = [[x["test"], x["slip_quantity"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"],
+                 x["area_error_percent"], x["residual_mean_N"], x["residual_sd_N"], x["stiffness_other"],
+                 x["stiffness_reference"], x["stiffness_unit"], x["peak_mu_other"], x["peak_mu_reference"]]
+                for x in r["table_6_4"]]
+        tag = " (SYNTHETIC test data)" if r["reference_synthetic"] else ""
+        return "\n".join([f"{r['rolling']}: FE model against {r['run']}{tag}; mu {r['mu']['value']:g} "
+                          f"({r['mu']['source']})",
+                          table(rows, ["test", "slip", "P kPa", "Fz N", "IA deg", "error %", "resid mean N",
+                                       "resid SD N", "stiffness FE", "stiffness test", "unit", "peak mu FE",
+                                       "peak mu test"])]
+                         + [f"missing: {m}" for m in r["missing"]] + [f"skipped: {m}" for m in r["skipped"]])
+
+    return emit(args, result, text)
 
 
 def _plot(args) -> int:

@@ -295,14 +295,15 @@ def write_fe_tir(fit, fe: Sequence[SlipSweep], path: str | Path, model: str, dim
     return write_tir(fit.parameters, path, comments, dimensions=dimensions, ranges=validity_ranges(curves))
 
 
-def flat_track_curves(flat_track, direction: str = "study") -> tuple[SlipSweep, ...]:
-    """The test curves an FE validation takes from a
-    :class:`~workbench.validation.flat_track.FlatTrack`: each condition's ``direction`` curve on
-    the machine's slip, and for drive/brake runs with an SL channel also on S_X (sx_sae)."""
+def flat_track_curves(runs, direction: str = "study") -> tuple[SlipSweep, ...]:
+    """The test curves an FE validation takes from flat-track runs
+    (:class:`~workbench.validation.flat_track.RunCurves`, e.g. ``FlatTrack.runs``): each
+    condition's ``direction`` curve on the machine's slip, and for drive/brake runs with an SL
+    channel also on S_X (sx_sae)."""
     from .segment import all_curves
 
     out = []
-    for r in flat_track.runs:
+    for r in runs:
         out += [d[direction] for _, d in r.curves if direction in d]
         if r.segmentation.test == "drive-brake" and "sx_sae" in r.run.channels:
             out += [d[direction] for _, d in all_curves(r.run, r.segmentation, slip="sx_sae") if direction in d]
