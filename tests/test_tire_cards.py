@@ -160,3 +160,20 @@ def test_cli_rubber_card_by_dataset_id(capsys):
         assert tread["parameters"][k] == pytest.approx(v, rel=0.04)
     assert main(["tire", "mass", str(MODEL), "--rubber-card", "hoosier_lc0/no_such"]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+@pytest.mark.heavy
+def test_cli_cord_card_by_dataset_id(capsys):
+    """--cord-card DATASET: the coupon stage's inverse fit of that dataset (the synthetic coupons
+    were made with E = 3415 MPa) enters the tire's cord card with the model's cord geometry.
+    About a minute on 2 cores."""
+    from workbench.catalogue import dataset_digest, find_dataset
+
+    lab = MODEL.parents[1] / "lab_data"
+    assert main(["tire", "mass", str(MODEL), "--cord-card", "hoosier_lc0/coupons", "--json"]) == 0
+    cord = json.loads(capsys.readouterr().out)["cards"][CORD]
+    assert cord["parameters"]["E"] == pytest.approx(3415e6, rel=0.03)
+    assert (cord["parameters"]["area_m2"], cord["parameters"]["spacing_m"]) == (0.2826e-6, 0.838e-3)
+    o = cord["origin"]
+    assert (o["how"], o["source"]) == ("fitted", "hoosier_lc0/coupons")
+    assert o["sha256"] == dataset_digest(find_dataset("hoosier_lc0/coupons", lab))

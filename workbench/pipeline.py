@@ -195,13 +195,21 @@ def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
                "predictions": {k: {"displacement_m": r.displacement_m, "force_N": r.force_N,
                                    "sensor_strain": r.sensor_strain} for k, r in preds.items()},
                "prediction_fits": to_plain(stats)}
-    cord = MaterialCard(name=f"{ctx.study}_cord_inverse", model="rebar",
+    cord = cord_fe_card(fit, f"{ctx.study}_cord_inverse", ds.id, dataset_digest(ds))
+    return StageResult("coupon", section, to_plain(summary), (fit, cord))
+
+
+def cord_fe_card(fit, name: str, dataset_id: str, digest: str):
+    """The rebar card of an inverse fit (InverseResult) of coupon dataset ``dataset_id``
+    (``digest``: its dataset_digest): the fitted E with the coupons' cord area and spacing."""
+    from .materials.card import MaterialCard
+
+    return MaterialCard(name=name, model="rebar",
                         parameters={"E": fit.cord_modulus_Pa, "area_m2": fit.cord_area_m2,
                                     "spacing_m": fit.cord_spacing_m},
                         provenance=fit.provenance.merged(
-                            dataset=ds.id, dataset_sha256=dataset_digest(ds),
+                            dataset=dataset_id, dataset_sha256=digest,
                             rule="cord modulus E of the inverse FE fit of TC0D + TC90D (eqs. 4.30-4.31)"))
-    return StageResult("coupon", section, to_plain(summary), (fit, cord))
 
 
 def _stage_card(done: dict, stage: str, rebar: bool) -> "MaterialCard | None":

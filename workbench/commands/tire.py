@@ -60,7 +60,9 @@ def _add_model_args(a, engine: bool = False) -> None:
                         "dataset id (hoosier_lc0/tensile: its Yeoh card by the rubber stage's rule), "
                         "for every region whose model-file card is hyperelastic, unless pinned in tire.toml")
     a.add_argument("--cord-card", metavar="CARD",
-                   help="rebar card TOML whose cord modulus E replaces the carcass cord card's "
+                   help="rebar card TOML, or a coupon dataset id (hoosier_lc0/coupons: the inverse fit "
+                        "of TC0D + TC90D with the coupon models of fe_models/coupons and the rubber card "
+                        "given, about a minute), whose cord modulus E replaces the carcass cord card's "
                         "(cord area and spacing stay the model's), unless pinned")
     if engine:
         a.add_argument("--engine", choices=("kernel", "sfepy"), default="kernel",
@@ -80,10 +82,27 @@ def _model(args):
         path = getattr(args, f"{key}_card", None)
         if key == "rubber" and path and not Path(path).exists():
             given[key] = _fitted_rubber_card(path)
+        elif key == "cord" and path and not Path(path).exists():
+            given[key] = _fitted_cord_card(path, given.get("rubber"))
         elif path:
             card = read_card(path)
             given[key], given[f"{key}_origin"] = card, card_origin(path, card)
     return tire.with_cards(**given) if given else tire
+
+
+def _fitted_cord_card(dataset_id: str, rubber):
+    """The coupon stage's cord card of a coupon dataset (its inverse fit, with ``rubber``, the
+    rubber card given, or the coupon models' own)."""
+    from ..catalogue import dataset_digest, fe_models_root, find_dataset
+    from ..coupon.inverse import fit_cord_modulus, read_curves, read_models
+    from ..pipeline import cord_fe_card
+
+    ds = find_dataset(dataset_id)
+    models = read_models(fe_models_root() / "coupons")
+    if rubber is not None:
+        models = {k: m.with_changes(rubber=rubber) for k, m in models.items()}
+    fit = fit_cord_modulus(models, read_curves(ds.root), progress=True)
+    return cord_fe_card(fit, f"{ds.id.replace('/', '_')}_cord", ds.id, dataset_digest(ds))
 
 
 def _fitted_rubber_card(dataset_id: str):
