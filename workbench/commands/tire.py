@@ -41,7 +41,6 @@ def register(sub) -> None:
     a.add_argument("--out", help="folder for the VTU (contact pressure, strain) and PNG files")
     add_json_flag(a)
     a.set_defaults(func=_deflect)
-    __import__("workbench.commands.roll", fromlist=["register"]).register(s)   # `tire roll` (issue 12)
     from .sensitivity import add_parser as add_sensitivity   # issue 15: its own module
     add_sensitivity(s)
 
