@@ -166,9 +166,10 @@ def test_apparent_mu():
     fe = fe_sweeps(mf_summary(150 * LBF)) + fe_sweeps(mf_summary(200 * LBF))
     tests = [as_test(s) for s in fe] + [as_test(fe[0], scale=9.0, ia_deg=2.0)]
     mu, source = apparent_mu(tests, 10 * PSI)
-    peaks = [np.max(np.abs(s.force_N)) / s.load_N for s in fe]        # IA 2 deg left out
-    assert mu == pytest.approx(np.mean(peaks), rel=1e-12) and 2.2 < mu < 2.8
-    assert "6 cornering and drive-brake curves" in source and "667 N, 890 N" in source
+    # IA 2 deg left out; the drive/brake curves once (on SR; on S_X the same forces)
+    peaks = [np.max(np.abs(s.force_N)) / s.load_N for s in fe if s.slip_quantity != "sx_sae"]
+    assert len(peaks) == 4 and mu == pytest.approx(np.mean(peaks), rel=1e-12) and 2.2 < mu < 2.8
+    assert "4 cornering and drive-brake curves" in source and "667 N, 890 N" in source
     with pytest.raises(InputError, match="friction coefficient is unknown"):
         apparent_mu(tests, 14 * PSI)
 
@@ -195,24 +196,33 @@ def test_rolling_json_files(tmp_path):
         read_rolling_json(bad)
 
 
-def test_rolling_record_json_round_trip(tmp_path):
-    """The rolling record's own JSON (roll.json) gives the same sweeps as its summary."""
+def rolling_record(s: dict):
+    """The RollingResult whose summary is the document ``s`` (cornering points: at omega_0)."""
     from workbench.tire.roll import FreeRolling, RollingPoint, RollingResult
 
+    keys = ("slip_angle_deg", "sr_loaded", "sx_sae", "omega_rad_s", "fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm",
+            "mz_Nm", "sticking_fraction", "newton_iterations")
+    pts = [RollingPoint(**{k: p[k] for k in keys}, axle_torque_Nm=0.0) for p in s["sweep"]]
+    f = s["free_rolling"]
+    free = next(p for p in pts if p.slip_angle_deg == 0 and p.omega_rad_s == f["omega_rad_s"])
+    # the sweep lists the cornering points (at omega_0), then the drive/brake ones, free rolling in both
+    corner = tuple(pts[:sum(p.omega_rad_s == f["omega_rad_s"] for p in pts) - 1])
+    return RollingResult(pressure_Pa=s["pressure_Pa"], load_N=s["load_N"], speed_m_per_s=s["speed_m_per_s"],
+                         mu=s["mu"]["value"], mu_source=s["mu"]["source"], slip_tolerance=5e-4, inertia=True,
+                         free=FreeRolling(f["omega_rad_s"], f["effective_radius_m"], f["loaded_radius_m"], 0.0, free),
+                         cornering=corner, drive_brake=tuple(pts[len(corner):]), definition="loaded", n_dofs=10,
+                         time_s=1.0, time_split_s={})
+
+
+def test_rolling_record_json_round_trip(tmp_path):
+    """The rolling record's own JSON (roll.json) gives the same sweeps as its summary."""
     s = mf_summary(150 * LBF)
-    pts = [RollingPoint(**{k: p[k] for k in ("slip_angle_deg", "sr_loaded", "sx_sae", "omega_rad_s", "fx_N",
-                                             "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm", "sticking_fraction",
-                                             "newton_iterations")}, axle_torque_Nm=0.0) for p in s["sweep"]]
-    n = SA.size + 1
-    free = next(p for p in pts if p.slip_angle_deg == 0)
-    rec = RollingResult(pressure_Pa=10 * PSI, load_N=150 * LBF, speed_m_per_s=V, mu=2.5,
-                        mu_source="command line (--mu)", slip_tolerance=5e-4, inertia=True,
-                        free=FreeRolling(free.omega_rad_s, R_E, R_L, 0.0, free), cornering=tuple(pts[:n]),
-                        drive_brake=tuple(pts[n:]), definition="loaded", n_dofs=10, time_s=1.0, time_split_s={})
+    rec = rolling_record(s)
+    assert len(rec.cornering) == SA.size + 1 and len(rec.drive_brake) == SR.size + 1
     path = tmp_path / "roll.json"
     path.write_text(rec.to_json())
     from_file, direct = read_rolling_json(path), fe_sweeps(rec)
-    for a, b, c in zip(from_file, direct, fe_sweeps(s)):
+    for a, b, c in zip(from_file, direct, fe_sweeps(s), strict=True):
         assert np.array_equal(a.slip, c.slip) and np.array_equal(a.force_N, c.force_N)
         assert np.array_equal(b.slip, c.slip) and np.array_equal(b.force_N, c.force_N)
 

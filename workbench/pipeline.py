@@ -137,6 +137,7 @@ def flat_track_stage(ctx: Context, done: dict) -> StageResult | None:
     """TTC runs: conditions, study and direction-averaged curves, metrics, MF fit and .tir."""
     from .report.ttc import ttc_section
     from .validation.compare import summary_row
+    from .validation.fe_validation import flat_track_curves
     from .validation.flat_track import analyse_dataset
     from .validation.tir import read_dimensions, validity_ranges, write_tir
 
@@ -161,7 +162,8 @@ def flat_track_stage(ctx: Context, done: dict) -> StageResult | None:
                "mf_admissible": ft.fit.admissible,
                "mf_curve_errors": [to_plain(e) for e in ft.fit.curve_errors],
                "comparisons": [summary_row(c) for comps in ft.comparisons for c in comps]}
-    return StageResult("flat_track", section, summary)
+    # the study's single curve of every condition (and on S_X), for the rolling stage's validation
+    return StageResult("flat_track", section, summary, flat_track_curves(ft.runs))
 
 
 def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
@@ -369,10 +371,108 @@ def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
     return StageResult("static_tire", section, summary, tuple(rates) + tuple(comparisons))
 
 
+#: the rolling stage's sweeps (section 6.5's ranges). Coarse, as each point costs a steady FE
+#: solve: the slip angle in 12 steps, the SAE slip ratio S_X (eq. 6.3) in 16, 0.01 apart over
+#: |S_X| <= 0.06 so that both slip ratios (S_X and the flat-track SR, eq. 6.4, about R_e / R_L - 1
+#: = 0.02-0.04 lower) keep five points on both sides of zero within the stiffness's window
+ROLLING_SLIP_ANGLES_DEG = (-12.0, -8.0, -5.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0)
+ROLLING_SLIP_RATIOS = (-0.15, -0.1, -0.06, -0.05, -0.04, -0.03, -0.02, -0.01, 0.0, 0.01, 0.02, 0.03,
+                       0.04, 0.05, 0.06, 0.1, 0.15)
+ROLLING_DEFINITION = "sae"
+
+
+def rolling_conditions(tests, pressure_Pa: float, rtol: float = 0.05) -> list[tuple[float, float]]:
+    """(pressure, load) of every flat-track load at ``pressure_Pa`` and IA = 0 (one per load
+    within ``rtol``: the first curve's measured values)."""
+    out: list[tuple[float, float]] = []
+    for c in tests:
+        if abs(c.pressure_Pa - pressure_Pa) <= rtol * pressure_Pa and abs(c.ia_deg) < 0.5 \
+                and not any(abs(c.load_N - load) <= rtol * load for _, load in out):
+            out.append((c.pressure_Pa, c.load_N))
+    return sorted(out, key=lambda pl: pl[1])
+
+
+def roll_cases(tire, conditions, mu: float, mu_source: str) -> list:
+    """:func:`workbench.tire.roll.roll` at each (pressure, load) with the stage's sweeps, the
+    loads in parallel processes (two at most: the machine's cores)."""
+    from .parallel import executor
+
+    n = len(conditions)
+    with executor("serial" if n == 1 else "local", workers=min(2, n), threads_per_worker=1) as ex:
+        return ex.map(_roll_case, [tire] * n, [p for p, _ in conditions], [w for _, w in conditions],
+                      [mu] * n, [mu_source] * n)
+
+
+def _roll_case(tire, pressure_Pa: float, load_N: float, mu: float, mu_source: str):
+    """One condition of :func:`roll_cases` (module level: it is pickled to a worker)."""
+    from .tire.roll import ROAD_SPEED_M_S, roll
+
+    return roll(tire, pressure_Pa, load_N, mu, mu_source, speed_m_s=ROAD_SPEED_M_S,
+                slip_angles_deg=ROLLING_SLIP_ANGLES_DEG, slip_ratios=ROLLING_SLIP_RATIOS,
+                definition=ROLLING_DEFINITION)
+
+
+def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
+    """Steady-state rolling (chapter 6) of the FE tire built from the cards the rubber and coupon
+    stages handed on, at the flat-track loads of tire.toml's inflation pressure ([reproduce]),
+    IA = 0, with mu the flat-track tests' apparent peak |F|/Fz (the model file has none); then
+    the study's validation against the flat-track stage's curves (table 6.4, figs. 6.8-6.11)
+    and the Magic Formula fit of the FE sweeps as a ``.tir`` derived from specimens alone."""
+    from .report.rolling import rolling_section
+    from .tire.model import read_tire_model
+    from .validation.curves import SlipSweep
+    from .validation.fe_validation import (apparent_mu, fe_magic_formula, fe_sweeps, validate,
+                                           write_fe_tir)
+    from .validation.tir import read_dimensions
+
+    model_dir = ctx.fe_models / ctx.study
+    tests = [r for r in done["flat_track"].records if isinstance(r, SlipSweep)] if "flat_track" in done else []
+    if not (model_dir / "tire.toml").is_file() or not tests:
+        return None
+    published = read_tire_model(model_dir)
+    tire = published.with_cards(rubber=_stage_card(done, "rubber", rebar=False),
+                                cord=_stage_card(done, "coupon", rebar=True))
+    pressure = published.study_tests.inflation_pressure_Pa
+    conditions = rolling_conditions(tests, pressure)
+    if not conditions:
+        raise InputError(f"no flat-track curve at {pressure / 1e3:.1f} kPa ({model_dir}/tire.toml "
+                         "[reproduce] inflation_pressure), IA 0: nothing to roll against")
+    mu, mu_source = apparent_mu(tests, pressure)
+    results = roll_cases(tire, conditions, mu, mu_source)
+    fe = [s for r in results for s in fe_sweeps(r)]
+    validation = validate(fe, tests)
+    dims = read_dimensions(model_dir)
+    fit = fe_magic_formula(fe, dims)
+    tir = write_fe_tir(fit, fe, ctx.outdir / "rolling" / f"{ctx.study}_fe.tir", ctx.study, dims)
+    figdir = ctx.outdir / "figures"
+    rolling = [r.summary() for r in results]
+    steps = (f"Sweeps: slip angle {', '.join(f'{v:g}' for v in ROLLING_SLIP_ANGLES_DEG)} deg; SAE slip "
+             f"ratio S_X {', '.join(f'{v:g}' for v in ROLLING_SLIP_RATIOS)} (eq. 6.3; the flat-track SR of "
+             f"eq. 6.4 of every point is reported too); road speed {results[0].speed_m_per_s:.4g} m/s; "
+             f"cards: {TIRE_CARD_RULE}.")
+    section = rolling_section(validation, fe, tests, figdir, rolling=rolling, fit=fit,
+                              tir=str(tir.relative_to(ctx.outdir)), notes=steps, figure_prefix=f"{figdir.name}/")
+    rows = [{"stage": "rolling", "quantity": f"{x['test']} ({x['slip_quantity']}) at {x['load_N']:.0f} N: "
+                                             f"{what}", "unit": unit, "model": x[m], "test": x[t],
+             "difference_percent": None if x[t] in (None, 0) else 100.0 * (x[m] / x[t] - 1.0),
+             "basis": "FE tire from the specimen cards; mu from the flat-track peaks"}
+            for x in validation.summary()["table_6_4"]
+            for what, unit, m, t in (("slip stiffness", x["stiffness_unit"], "stiffness_other", "stiffness_reference"),
+                                     ("peak force", "N", "peak_force_other_N", "peak_force_reference_N"))]
+    summary = {"conditions": [{"pressure_Pa": p, "load_N": w} for p, w in conditions],
+               "slip_angles_deg": list(ROLLING_SLIP_ANGLES_DEG), "slip_ratios": list(ROLLING_SLIP_RATIOS),
+               "slip_ratio_definition": ROLLING_DEFINITION, "mu": {"value": mu, "source": mu_source},
+               "cards": tire.card_summary(), "card_rule": TIRE_CARD_RULE, "rolling": rolling,
+               "validation": validation.summary(), "tir": str(tir.relative_to(ctx.outdir)),
+               "mf_admissible": fit.admissible, "mf_curve_errors": [to_plain(e) for e in fit.curve_errors],
+               "synthetic_tests": validation.reference_synthetic, "predictions_vs_tests": rows}
+    return StageResult("rolling", section, to_plain(summary), (*results, validation, fit))
+
+
 #: the stages, in the order of the workflow; later issues add theirs here
 STAGES: list[Callable[[Context, dict], StageResult | None]] = [rubber_stage, coupon_stage, dic_stage,
                                                               tire_model_stage, static_tire_stage,
-                                                              flat_track_stage]
+                                                              flat_track_stage, rolling_stage]
 
 
 def stage_names() -> list[str]:

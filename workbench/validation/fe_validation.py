@@ -131,11 +131,12 @@ def fe_sweeps(result: Any, provenance: Provenance | None = None,
 def apparent_mu(tests: Sequence[SlipSweep], pressure_Pa: float, rtol: float = 0.05) -> tuple[float, str]:
     """mu = the mean of the apparent peak |F| / Fz (section 4.6: peak Fy/Fz of the cornering and
     peak Fx/Fz of the drive/brake curves) of the test curves at ``pressure_Pa``, IA = 0 and
-    SA = 0 for drive/brake, with a sentence saying so (its source)."""
+    SA = 0 for drive/brake, with a sentence saying so (its source). A drive/brake curve also
+    given on S_X counts once (on SR: the same forces)."""
     from .metrics import peak_mu
 
     chosen = [c for c in tests if abs(c.pressure_Pa - pressure_Pa) <= rtol * pressure_Pa
-              and abs(c.ia_deg) < 0.5 and abs(c.slip_angle_deg) < 0.5]
+              and abs(c.ia_deg) < 0.5 and abs(c.slip_angle_deg) < 0.5 and c.slip_quantity != "sx_sae"]
     if not chosen:
         raise InputError(f"no flat-track curve at {pressure_Pa / 1e3:.1f} kPa, IA 0: the friction "
                          "coefficient is unknown (give it)")

@@ -1,0 +1,91 @@
+"""The rolling stage's plumbing without the FE: the rolling function is replaced by one that
+returns, at each condition the stage asks for, the rolling record of the Magic Formula tire the
+bundled (synthetic) flat-track data were generated from. The stage must then take its loads and
+mu from the flat-track curves, find every FE sweep's test curve, and report table 6.4 with
+errors at the level of the data's noise and hysteresis."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from test_fe_validation import mf_summary, rolling_record
+from workbench import pipeline
+from workbench.catalogue import find_dataset
+from workbench.errors import InputError
+from workbench.report import Section
+from workbench.units import parse_quantity
+from workbench.validation.fe_validation import flat_track_curves
+from workbench.validation.flat_track import analyse_dataset
+from workbench.validation.tir import read_tir
+
+ROOT = Path(__file__).resolve().parents[1]
+LBF = parse_quantity("1 lbf", "force")
+PSI = parse_quantity("1 psi", "pressure")
+
+
+@pytest.fixture(scope="module")
+def tests_curves():
+    ds = find_dataset("hoosier_lc0/flat_track", ROOT / "lab_data")
+    return flat_track_curves(analyse_dataset(ds, fit=False).runs)
+
+
+def fake_roll_cases(calls):
+    def roll_cases(tire, conditions, mu, mu_source):
+        calls.append((tire, conditions, mu, mu_source))
+        # the generator's radii: R_L = R0 - Fz / kz, R_e = R0 - Fz / (3 kz) (R0 9 in, kz 1e5 N/m)
+        return [rolling_record(mf_summary(w, pressure_Pa=p, mu=mu, source=mu_source,
+                                          radii=(0.2286 - w / 1e5, 0.2286 - w / 3e5)))
+                for p, w in conditions]
+    return roll_cases
+
+
+def test_rolling_stage_plumbing(tests_curves, tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(pipeline, "roll_cases", fake_roll_cases(calls))
+    ctx = pipeline.Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
+    done = {"flat_track": pipeline.StageResult("flat_track", Section("flat track", ""), {}, tests_curves)}
+    r = pipeline.rolling_stage(ctx, done)
+    (tire, conditions, mu, source), = calls
+    # the flat-track loads at tire.toml's 10 psi, IA 0; mu their mean apparent peak |F|/Fz
+    assert [w for _, w in conditions] == pytest.approx([150 * LBF, 200 * LBF], rel=0.02)
+    assert all(p == pytest.approx(10 * PSI, rel=0.01) for p, _ in conditions)
+    assert 2.3 < mu < 2.7 and source.startswith("flat-track tests: mean apparent peak")
+    assert tire.name and tire.card_summary()
+    s = r.summary
+    assert s["mu"] == {"value": mu, "source": source} and s["validation"]["mu"]["value"] == mu
+    rows = s["validation"]["table_6_4"]
+    assert s["validation"]["missing"] == []
+    assert sorted((x["test"], x["slip_quantity"]) for x in rows) == sorted(
+        [("cornering", "slip_angle_deg")] * 2 + [("drive-brake", "sr_loaded")] * 2 + [("drive-brake", "sx_sae")] * 2)
+    for x in rows:   # the FE is the generator's tire: the errors are the data's noise and hysteresis
+        assert abs(x["area_error_percent"]) < 5, x
+        assert abs(x["peak_mu_other"] - x["peak_mu_reference"]) < 0.1
+    corner = [x for x in rows if x["test"] == "cornering"]
+    assert all(x["stiffness_ratio"] == pytest.approx(1, abs=0.05) for x in corner)
+    assert s["synthetic_tests"] is True and r.section.synthetic and "SYNTHETIC" in r.section.title
+    assert "FE model vs flat-track tests" in r.section.title and f"mu = {mu:.4g}" in r.section.body_html
+    assert "Table 6.4" in r.section.body_html and "SYNTHETIC" in r.section.body_html
+    for f in r.section.figures:
+        assert (tmp_path / f.path).stat().st_size > 10_000 and f.path.startswith("figures/")
+    assert sum("lbf.png" in f.path for f in r.section.figures) == 2       # figs. 6.8-6.11, per load
+    assert any(f.path.endswith("_stick.png") for f in r.section.figures)
+    # the FE-derived .tir: labelled, and its MF reproduces the FE's cornering stiffness
+    text = (tmp_path / s["tir"]).read_text()
+    assert "NOT FITTED TO TIRE TESTS" in text and f"mu = {mu}" in text
+    assert s["mf_admissible"] and max(e["rms_relative"] for e in s["mf_curve_errors"]) < 0.01
+    assert read_tir(tmp_path / s["tir"]).sections["DIMENSION"]["WIDTH"] == pytest.approx(8.5 * 0.0254)
+    pred = [p for p in s["predictions_vs_tests"] if "slip stiffness" in p["quantity"]]
+    assert len(pred) == 6 and all(np.isfinite(p["difference_percent"]) for p in pred)
+    assert pipeline.stage_names()[-2:] == ["flat_track", "rolling"]
+
+
+def test_rolling_stage_needs_flat_track(tests_curves, tmp_path, monkeypatch):
+    monkeypatch.setattr(pipeline, "roll_cases", lambda *a: pytest.fail("must not roll"))
+    ctx = pipeline.Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
+    assert pipeline.rolling_stage(ctx, {}) is None
+    at_14 = tuple(dataclasses.replace(c, pressure_Pa=14 * PSI) for c in tests_curves)
+    done = {"flat_track": pipeline.StageResult("flat_track", Section("flat track", ""), {}, at_14)}
+    with pytest.raises(InputError, match="no flat-track curve at 68.9 kPa"):
+        pipeline.rolling_stage(ctx, done)
