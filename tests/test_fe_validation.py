@@ -246,3 +246,10 @@ def test_fe_tir_from_magic_formula_sweeps(tmp_path):
     for load in (150 * LBF, 200 * LBF):   # the file's cornering stiffness is the MF's
         k = lambda v: -(sae_fy(v, 61, load, 1e-4, 0, 10 * PSI) - sae_fy(v, 61, load, -1e-4, 0, 10 * PSI)) / 2e-4  # noqa: E731
         assert k(p.values()) == pytest.approx(k(truth), rel=0.01)
+
+
+def test_fe_fit_of_a_coarse_sweep_is_refused_in_one_line():
+    fe = fe_sweeps(mf_summary(150 * LBF))[:1]
+    coarse = dataclasses.replace(fe[0], slip=fe[0].slip[::4], force_N=fe[0].force_N[::4], mz_Nm=fe[0].mz_Nm[::4])
+    with pytest.raises(InputError, match="too coarse for a Magic Formula fit: fewer than 5 points"):
+        fe_magic_formula([coarse])

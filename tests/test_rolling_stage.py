@@ -75,7 +75,11 @@ def test_rolling_stage_plumbing(tests_curves, tmp_path, monkeypatch):
     text = (tmp_path / s["tir"]).read_text()
     assert "NOT FITTED TO TIRE TESTS" in text and f"mu = {mu}" in text
     assert s["mf_admissible"] and max(e["rms_relative"] for e in s["mf_curve_errors"]) < 0.01
-    assert read_tir(tmp_path / s["tir"]).sections["DIMENSION"]["WIDTH"] == pytest.approx(8.5 * 0.0254)
+    tir = read_tir(tmp_path / s["tir"])
+    assert tir.sections["DIMENSION"]["WIDTH"] == pytest.approx(8.5 * 0.0254)
+    # k_z from the free-rolling R_L of the two loads (the fake's R_L = R0 - Fz / 1e5 N/m)
+    assert s["vertical_stiffness_N_per_m"] == pytest.approx(1e5, rel=1e-9)
+    assert tir.sections["VERTICAL"]["VERTICAL_STIFFNESS"] == pytest.approx(1e5, rel=1e-9)
     pred = [p for p in s["predictions_vs_tests"] if "slip stiffness" in p["quantity"]]
     assert len(pred) == 6 and all(np.isfinite(p["difference_percent"]) for p in pred)
     assert pipeline.stage_names()[-2:] == ["flat_track", "rolling"]
@@ -89,3 +93,20 @@ def test_rolling_stage_needs_flat_track(tests_curves, tmp_path, monkeypatch):
     done = {"flat_track": pipeline.StageResult("flat_track", Section("flat track", ""), {}, at_14)}
     with pytest.raises(InputError, match="no flat-track curve at 68.9 kPa"):
         pipeline.rolling_stage(ctx, done)
+
+
+def test_rolling_stage_keeps_the_validation_when_the_fit_refuses(tests_curves, tmp_path, monkeypatch):
+    """One load and a cornering sweep of three points: too coarse for the stiffness and the MF
+    fit; the stage says so (table 6.4's 'not comparable', no .tir) instead of failing after the FE."""
+    def coarse(tire, conditions, mu, mu_source):
+        rec = fake_roll_cases([])(tire, conditions[:1], mu, mu_source)[0]
+        keep = [p for p in rec.cornering if abs(p.slip_angle_deg) in (0.0, 4.0)]
+        return [dataclasses.replace(rec, cornering=tuple(keep), drive_brake=())]
+
+    monkeypatch.setattr(pipeline, "roll_cases", coarse)
+    ctx = pipeline.Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
+    done = {"flat_track": pipeline.StageResult("flat_track", Section("flat track", ""), {}, tests_curves)}
+    s = pipeline.rolling_stage(ctx, done).summary
+    assert s["tir"] is None and "too coarse for a Magic Formula fit" in s["tir_refused"]
+    assert s["validation"]["table_6_4"] == [] and len(s["validation"]["missing"]) == 1
+    assert "not comparable" in s["validation"]["missing"][0] and s["vertical_stiffness_N_per_m"] is None

@@ -218,6 +218,9 @@ def test_compare_run_with_fe_rolling_json(files, capsys, tmp_path):
     # join; on S_X the join lies off zero (SR = 0 there is S_X = R_e / R_L - 1)
     assert all(-5 < x["area_error_percent"] < -2 for x in r["table_6_4"])
     assert all(x["stiffness_ratio"] == pytest.approx(1, abs=0.05) for x in r["table_6_4"][1::2])
+    renamed = tmp_path / "same.out"                                   # recognised by its content
+    renamed.write_text(same.read_text())
+    assert _json(capsys, ["ttc", "compare", str(corner), str(renamed), "--json"])["table_6_4"] == rows
     assert main(["ttc", "compare", str(corner), str(same)]) == 0      # text: the table and mu
     out = capsys.readouterr().out
     assert "SYNTHETIC test data" in out and "mu 2.5 (command line (--mu))" in out and "error %" in out

@@ -422,7 +422,7 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
     from .tire.model import read_tire_model
     from .validation.curves import SlipSweep
     from .validation.fe_validation import (apparent_mu, fe_magic_formula, fe_sweeps, validate,
-                                           write_fe_tir)
+                                           vertical_stiffness_N_per_m, write_fe_tir)
     from .validation.tir import read_dimensions
 
     model_dir = ctx.fe_models / ctx.study
@@ -442,16 +442,21 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
     fe = [s for r in results for s in fe_sweeps(r)]
     validation = validate(fe, tests)
     dims = read_dimensions(model_dir)
-    fit = fe_magic_formula(fe, dims)
-    tir = write_fe_tir(fit, fe, ctx.outdir / "rolling" / f"{ctx.study}_fe.tir", ctx.study, dims)
+    kz = vertical_stiffness_N_per_m([r.load_N for r in results], [r.free.loaded_radius_m for r in results])
+    try:      # after minutes of FE, a fit the sweeps cannot carry leaves the validation standing
+        fit, no_fit = fe_magic_formula(fe, dims), None
+        tir = write_fe_tir(fit, fe, ctx.outdir / "rolling" / f"{ctx.study}_fe.tir", ctx.study, dims, kz)
+    except InputError as exc:
+        fit, tir, no_fit = None, None, exc.message
+    tir_rel = None if tir is None else str(tir.relative_to(ctx.outdir))
     figdir = ctx.outdir / "figures"
     rolling = [r.summary() for r in results]
     steps = (f"Sweeps: slip angle {', '.join(f'{v:g}' for v in ROLLING_SLIP_ANGLES_DEG)} deg; SAE slip "
              f"ratio S_X {', '.join(f'{v:g}' for v in ROLLING_SLIP_RATIOS)} (eq. 6.3; the flat-track SR of "
              f"eq. 6.4 of every point is reported too); road speed {results[0].speed_m_per_s:.4g} m/s; "
-             f"cards: {TIRE_CARD_RULE}.")
-    section = rolling_section(validation, fe, tests, figdir, rolling=rolling, fit=fit,
-                              tir=str(tir.relative_to(ctx.outdir)), notes=steps, figure_prefix=f"{figdir.name}/")
+             f"cards: {TIRE_CARD_RULE}." + (f" No FE-derived .tir: {no_fit}." if no_fit else ""))
+    section = rolling_section(validation, fe, tests, figdir, rolling=rolling, fit=fit, tir=tir_rel,
+                              notes=steps, figure_prefix=f"{figdir.name}/")
     rows = [{"stage": "rolling", "quantity": f"{x['test']} ({x['slip_quantity']}) at {x['load_N']:.0f} N: "
                                              f"{what}", "unit": unit, "model": x[m], "test": x[t],
              "difference_percent": None if x[t] in (None, 0) else 100.0 * (x[m] / x[t] - 1.0),
@@ -463,10 +468,12 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
                "slip_angles_deg": list(ROLLING_SLIP_ANGLES_DEG), "slip_ratios": list(ROLLING_SLIP_RATIOS),
                "slip_ratio_definition": ROLLING_DEFINITION, "mu": {"value": mu, "source": mu_source},
                "cards": tire.card_summary(), "card_rule": TIRE_CARD_RULE, "rolling": rolling,
-               "validation": validation.summary(), "tir": str(tir.relative_to(ctx.outdir)),
-               "mf_admissible": fit.admissible, "mf_curve_errors": [to_plain(e) for e in fit.curve_errors],
+               "validation": validation.summary(), "tir": tir_rel, "tir_refused": no_fit,
+               "vertical_stiffness_N_per_m": kz,
+               "mf_admissible": None if fit is None else fit.admissible,
+               "mf_curve_errors": [] if fit is None else [to_plain(e) for e in fit.curve_errors],
                "synthetic_tests": validation.reference_synthetic, "predictions_vs_tests": rows}
-    return StageResult("rolling", section, to_plain(summary), (*results, validation, fit))
+    return StageResult("rolling", section, to_plain(summary), (*results, validation) + ((fit,) if fit else ()))
 
 
 #: the stages, in the order of the workflow; later issues add theirs here

@@ -286,7 +286,7 @@ def _compare(args) -> int:
 
     if str(args.reference).lower().endswith(".tir"):
         return _compare_tir(args)
-    if str(args.reference).lower().endswith(".json"):
+    if _is_json(args.reference):
         return _compare_rolling(args)
 
     def curves(path):
@@ -333,6 +333,18 @@ def _compare_tir(args) -> int:
          for x in r["comparisons"]],
         ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", "stiffness MF",
          "stiffness run"]))
+
+
+def _is_json(path: str) -> bool:
+    """A .json name, or a file whose first non-blank byte opens a JSON object or array (TTC
+    run files start with a header line or a MATLAB header)."""
+    if str(path).lower().endswith(".json"):
+        return True
+    try:
+        with open(path, "rb") as f:
+            return f.read(256).lstrip()[:1] in (b"{", b"[")
+    except OSError:       # the TTC reader names the file and the fault
+        return False
 
 
 def _compare_rolling(args) -> int:

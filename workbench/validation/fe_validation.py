@@ -275,15 +275,33 @@ def fe_magic_formula(fe: Sequence[SlipSweep], dimensions=None, fittyp: int = 61,
         raise InputError("no FE sweep to fit")
     kw = {} if dimensions is None else {
         "unloaded_radius_m": dimensions.rim_radius_m + dimensions.aspect_ratio * dimensions.width_m}
-    return fit_magic_formula(curves, fittyp=fittyp, progress=progress, **kw)
+    try:
+        return fit_magic_formula(curves, fittyp=fittyp, progress=progress, **kw)
+    except ValueError as exc:     # the start values' slopes at zero slip
+        raise InputError(f"the FE sweeps are too coarse for a Magic Formula fit: {exc}") from None
 
 
-def write_fe_tir(fit, fe: Sequence[SlipSweep], path: str | Path, model: str, dimensions=None) -> Path:
+def vertical_stiffness_N_per_m(loads_N: Sequence[float], loaded_radii_m: Sequence[float]) -> float:
+    """k_z = -dFz/dR_L of the line R_L = R0 - Fz / k_z through the free-rolling loaded radii
+    (least squares; as :func:`~workbench.validation.flat_track.vertical_line` does for the
+    flat-track RL channel); NaN with fewer than two loads."""
+    if len(set(loads_N)) < 2:
+        return float("nan")
+    return float(-1.0 / np.polyfit(np.asarray(loads_N, float), np.asarray(loaded_radii_m, float), 1)[0])
+
+
+def write_fe_tir(fit, fe: Sequence[SlipSweep], path: str | Path, model: str, dimensions=None,
+                 vertical_stiffness: float = float("nan")) -> Path:
     """The ``.tir`` of an MF fit of FE sweeps, labelled in its comments as derived from the FE
-    model (not test-fitted), with mu and its source, and the FE sweeps' ranges."""
+    model (not test-fitted), with mu and its source, the FE sweeps' ranges and, when finite,
+    the FE's ``vertical_stiffness`` [N/m] as [VERTICAL] VERTICAL_STIFFNESS."""
     from .magic_formula import violations
     from .tir import validity_ranges, write_tir
 
+    params = fit.parameters
+    if np.isfinite(vertical_stiffness):
+        params = dataclasses.replace(params, sections={**params.sections, "VERTICAL": {
+            **params.sections.get("VERTICAL", {}), "VERTICAL_STIFFNESS": float(vertical_stiffness)}})
     curves = fe_fit_curves(fe)
     mus = {(c.provenance.parameters.get("mu"), c.provenance.parameters.get("mu_source")) for c in curves}
     comments = (FE_TIR_LABEL, f"Magic Formula fitted by workbench to the steady rolling sweeps of the FE tire {model}",
@@ -293,7 +311,9 @@ def write_fe_tir(fit, fe: Sequence[SlipSweep], path: str | Path, model: str, dim
         comments += ("NOT PHYSICALLY ADMISSIBLE: " + ", ".join(f"{k} = {v:.3g}" for k, v in bad.items()),)
     if dimensions is None:
         comments += ("WIDTH, ASPECT_RATIO, RIM_RADIUS, RIM_WIDTH unknown: no tire dimensions given",)
-    return write_tir(fit.parameters, path, comments, dimensions=dimensions, ranges=validity_ranges(curves))
+    if not np.isfinite(vertical_stiffness):
+        comments += ("VERTICAL_STIFFNESS not derived (one load)",)
+    return write_tir(params, path, comments, dimensions=dimensions, ranges=validity_ranges(curves))
 
 
 def flat_track_curves(runs, direction: str = "study") -> tuple[SlipSweep, ...]:
