@@ -1,0 +1,109 @@
+"""Steady-state rolling of the FE tire (workbench.tire.roll, ``workbench tire roll``).
+
+Fast: the sweep parsing, the stiffnesses of a result from its points (central differences of
+known linear curves), the SlipSweep records of a result, the CLI's one-line errors. Heavy: the
+Hoosier at 10 psi, 150 lbf, 25 mph on the coarse rolling ring - free rolling, the cornering
+stiffness inside hoosier_lc0.md's band, Fy odd about its ply-steer offset.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from workbench.cli import main
+from workbench.errors import InputError
+from workbench.tire.roll import FreeRolling, RollingPoint, RollingResult, slip_values
+
+MODEL = str(Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0")
+
+
+def test_slip_values_parse_ranges_and_lists():
+    np.testing.assert_allclose(slip_values("-12:12:2", "slip-angle"), np.arange(-12, 13, 2))
+    np.testing.assert_allclose(slip_values("-0.15:0.15:0.025", "slip-ratio"),
+                               np.linspace(-0.15, 0.15, 13), atol=1e-15)
+    np.testing.assert_allclose(slip_values("1,-2.5", "slip-angle"), [1, -2.5])
+    for bad in ("1:0:1", "0:1:0", "a:b:c", "x"):
+        with pytest.raises(InputError, match="--slip-angle"):
+            slip_values(bad, "slip-angle")
+
+
+def _point(sa=0.0, sr=0.0, fx=0.0, fy=0.0, mz=0.0):
+    return RollingPoint(slip_angle_deg=sa, sr_loaded=sr, sx_sae=sr * 0.99, omega_rad_s=-50.0, fx_N=fx,
+                        fy_N=fy, fz_N=-667.0, mx_Nm=0.0, my_Nm=0.0, mz_Nm=mz, axle_torque_Nm=0.0,
+                        sticking_fraction=0.5, newton_iterations=3)
+
+
+def _result():
+    """Linear curves: Fy = -300 N/deg SA, Mz = 6 N m/deg SA, Fx = 9000 N SR (plus curvature
+    that a central difference over +/- the first step cancels)."""
+    free = _point()
+    sa = np.array([-2.0, -1.0, 1.0, 2.0])
+    cornering = tuple(_point(sa=a, fy=-300 * a + 5 * a ** 2, mz=6 * a - 0.1 * a ** 2) for a in sa) + (free,)
+    sr = np.array([-0.05, -0.025, 0.025, 0.05])
+    drive = tuple(_point(sr=s, fx=9000 * s - 2e4 * s ** 2) for s in sr)
+    return RollingResult(pressure_Pa=68947.6, load_N=667.2, speed_m_per_s=11.176, mu=2.5, mu_source="test",
+                         slip_tolerance=5e-4, inertia=True,
+                         free=FreeRolling(omega_rad_s=-50.0, effective_radius_m=0.2235,
+                                          loaded_radius_m=0.215, torque_Nm=1e-3, point=free),
+                         cornering=tuple(sorted(cornering, key=lambda p: p.slip_angle_deg)),
+                         drive_brake=drive, definition="loaded", n_dofs=100, time_s=1.0, time_split_s={})
+
+
+def test_stiffnesses_are_central_differences_over_the_first_steps():
+    r = _result()
+    assert r.cornering_stiffness_N_per_deg() == pytest.approx(300.0, rel=1e-12)
+    assert r.aligning_stiffness_Nm_per_deg() == pytest.approx(6.0, rel=1e-12)
+    assert r.pneumatic_trail_m() == pytest.approx(6.0 / 300.0, rel=1e-12)
+    assert r.longitudinal_stiffness_N() == pytest.approx(9000.0, rel=1e-12)
+    s = r.summary()
+    assert {"free_rolling", "sweep", "cornering_stiffness_N_per_deg", "longitudinal_stiffness_N", "mu"} <= set(s)
+    assert s["mu"] == {"value": 2.5, "source": "test"}
+    assert set(s["free_rolling"]) >= {"omega_rad_s", "effective_radius_m", "loaded_radius_m", "torque_Nm"}
+    assert all("newton_iterations" in p and "slip_ratio" in p for p in s["sweep"])
+    assert len(s["sweep"]) == 9
+
+
+def test_result_as_simulated_steady_slip_sweeps():
+    from workbench.commands.roll import slip_sweeps
+
+    corner, drive = slip_sweeps(_result())
+    assert (corner.test, corner.direction, corner.source, corner.slip_quantity) == \
+        ("cornering", "steady", "simulated", "slip_angle_deg")
+    np.testing.assert_allclose(corner.slip, [-2, -1, 0, 1, 2])
+    assert corner.force_N[0] > 0 > corner.force_N[-1]         # SAE: Fy opposes the slip angle
+    assert drive.slip_quantity == "sr_loaded" and drive.force_N[-1] > 0
+
+
+@pytest.mark.parametrize("argv, message", [
+    ([], "friction coefficient is needed"),
+    (["--mu", "2.5"], "nothing to do"),
+    (["--mu", "-1", "--free"], "--mu must be positive"),
+    (["--mu", "2.5", "--mu-from", "x", "--free"], "not both"),
+    (["--mu", "2.5", "--slip-angle", "3:1:1"], "--slip-angle"),
+])
+def test_cli_refuses_bad_options_in_one_line(argv, message, capsys):
+    assert main(["tire", "roll", MODEL, *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+@pytest.mark.heavy
+def test_hoosier_free_rolling_and_cornering(capsys):
+    """10 psi, 150 lbf, 25 mph, mu 2.5, the coarse rolling ring (measured 2026-12-18: omega_0
+    -49.55 rad/s, R_e 225.6 mm = 8.88 in, R_L 219.7 mm, cornering stiffness 557 N/deg = 125
+    lbf/deg, trail 24.5 mm, ply steer Fy(0) = -24 N; 12 min on the loaded machine): zero axle
+    torque, R_L < R_e < R, the cornering stiffness inside hoosier_lc0.md's 60-200 lbf/deg, Fy
+    opposing the slip angle and its part odd about the ply-steer offset within 3 %."""
+    assert main(["tire", "roll", MODEL, "--mu", "2.5", "--slip-angle", "-1,0,1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    f = out["free_rolling"]
+    assert f["loaded_radius_m"] < f["effective_radius_m"] < 9.2 * 0.0254
+    assert abs(f["torque_Nm"]) < 1e-4 * 667.2 * 0.23
+    assert 60 * 4.448 < out["cornering_stiffness_N_per_deg"] < 200 * 4.448
+    by_sa = {p["slip_angle_deg"]: p for p in out["sweep"]}
+    fy0 = by_sa[0.0]["fy_N"]
+    assert by_sa[1.0]["fy_N"] < 0 < by_sa[-1.0]["fy_N"]
+    assert by_sa[1.0]["fy_N"] - fy0 == pytest.approx(-(by_sa[-1.0]["fy_N"] - fy0), rel=0.03)
+    assert out["mu"]["source"] == "command line (--mu)"

@@ -1,0 +1,113 @@
+"""``workbench tire roll MODEL_DIR``: steady-state rolling of the FE tire (free rolling,
+cornering, drive/brake), and the conversion of its sweeps to SlipSweep records."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError, NotBuiltError
+from ..units import parse_quantity
+from . import add_json_flag, emit, table
+
+
+def register(tire_actions) -> None:
+    """Add ``roll`` to the ``workbench tire`` actions."""
+    from .tire import _add_model_args
+
+    a = tire_actions.add_parser("roll", help="steady-state rolling: free rolling, cornering and drive/brake sweeps")
+    _add_model_args(a, engine=True)
+    a.add_argument("--pressure", default="10psi", help="inflation pressure with unit")
+    a.add_argument("--load", default="150lbf", help="wheel load with unit")
+    a.add_argument("--speed", default="25mph", help="road speed with unit")
+    a.add_argument("--free", action="store_true", help="free rolling only (also done before every sweep)")
+    a.add_argument("--slip-angle", metavar="A:B:STEP", help="cornering sweep in deg, e.g. -12:12:2")
+    a.add_argument("--slip-ratio", metavar="A:B:STEP", help="drive/brake sweep, e.g. -0.15:0.15:0.025")
+    a.add_argument("--definition", choices=("loaded", "sae"), default="loaded",
+                   help="slip ratio: loaded (flat-track SR with R_L, eq. 6.4) or sae (S_X with R_e, eq. 6.3)")
+    a.add_argument("--mu", help="tire-road friction coefficient (hoosier_lc0.md: 2.4 to 2.6 from the flat-track data)")
+    a.add_argument("--mu-from", metavar="DATASET", help="take mu from a flat-track dataset's apparent peak Fy/Fz")
+    a.add_argument("--no-inertia", action="store_true", help="leave out the centrifugal and omega^2 streamline terms")
+    a.add_argument("--out", help="folder for the VTU of each point and the result JSON")
+    add_json_flag(a)
+    a.set_defaults(func=_roll)
+
+
+def _mu(args) -> tuple[float, str]:
+    if args.mu and args.mu_from:
+        raise InputError("give --mu or --mu-from, not both")
+    if args.mu_from:
+        raise NotBuiltError("--mu-from is not built yet: run `workbench ttc curves FILE --json`, read its "
+                            "peak_mu, and pass it with --mu")
+    if not args.mu:
+        raise InputError("the friction coefficient is needed: --mu VALUE (the model file has none)")
+    try:
+        mu = float(args.mu)
+    except ValueError:
+        raise InputError(f"--mu: expected a number, got '{args.mu}'") from None
+    if not mu > 0:
+        raise InputError(f"--mu must be positive, got {mu}")
+    return mu, "command line (--mu)"
+
+
+def _roll(args) -> int:
+    from pathlib import Path
+
+    from ..records import write_atomic
+    from ..tire.roll import roll, slip_values
+    from .tire import _cards_text, _model
+
+    mu, source = _mu(args)
+    sa = slip_values(args.slip_angle, "slip-angle") if args.slip_angle else np.zeros(0)
+    sr = slip_values(args.slip_ratio, "slip-ratio") if args.slip_ratio else np.zeros(0)
+    if not (args.free or sa.size or sr.size):
+        raise InputError("nothing to do: give --free, --slip-angle or --slip-ratio")
+    tire = _model(args)
+    r = roll(tire, parse_quantity(args.pressure, "pressure"), parse_quantity(args.load, "force"), mu, source,
+             speed_m_s=parse_quantity(args.speed, "velocity"), slip_angles_deg=sa, slip_ratios=sr,
+             definition=args.definition, inertia=not args.no_inertia, engine=args.engine, out_dir=args.out)
+    summary = dict(r.summary(), cards=tire.card_summary(), files=list(r.files))
+    if args.out:
+        path = Path(args.out) / "roll.json"
+        write_atomic(path, r.to_json())
+        summary["files"].append(str(path))
+
+    def text(s):
+        f = s["free_rolling"]
+        lines = [f"free rolling: omega_0 {f['omega_rad_s']:.3f} rad/s, R_e {f['effective_radius_m'] * 1e3:.2f} mm, "
+                 f"R_L {f['loaded_radius_m'] * 1e3:.2f} mm, torque {f['torque_Nm']:.3g} N m "
+                 f"({s['n_dofs']} DOFs, {s['time_s']:.0f} s; mu {s['mu']['value']:g} from {s['mu']['source']})"]
+        if s["sweep"]:
+            rows = [[p["slip_angle_deg"], p["slip_ratio"], p["fx_N"], p["fy_N"], p["fz_N"], p["mz_Nm"],
+                     p["newton_iterations"]] for p in s["sweep"]]
+            lines.append(table(rows, ["SA deg", "SR", "Fx N", "Fy N", "Fz N", "Mz N m", "Newton"]))
+        for key, unit in (("cornering_stiffness_N_per_deg", "N/deg"), ("longitudinal_stiffness_N", "N")):
+            if s[key] is not None:
+                lines.append(f"{key.replace('_', ' ').rsplit(' ', 1 + (unit == 'N/deg') * 2)[0]}: {s[key]:.4g} {unit}")
+        return "\n".join(lines + ["cards:", _cards_text(s["cards"])] + [f"wrote {f}" for f in s["files"]])
+
+    return emit(args, summary, text)
+
+
+def slip_sweeps(result, test: str = "TTC-like"):
+    """The sweeps of a :class:`~workbench.tire.roll.RollingResult` as ``SlipSweep`` records
+    (direction "steady", source "simulated"): the cornering curve (Fy, Mz vs slip angle) and the
+    drive/brake curve (Fx vs the sweep's slip ratio). Here, not in ``tire/``: the record lives
+    in ``validation``, above ``tire`` in the import layering."""
+    from ..validation.curves import SlipSweep
+
+    out = []
+    common = dict(pressure_Pa=result.pressure_Pa, load_N=result.load_N, ia_deg=0.0, direction="steady",
+                  speed_m_per_s=result.speed_m_per_s, source="simulated", provenance=result.provenance)
+    if result.cornering:
+        pts = result.cornering
+        out.append(SlipSweep(test="cornering", slip_quantity="slip_angle_deg",
+                             slip=np.array([p.slip_angle_deg for p in pts]),
+                             force_N=np.array([p.fy_N for p in pts]), mz_Nm=np.array([p.mz_Nm for p in pts]),
+                             label=f"FE, mu {result.mu:g} ({result.mu_source})", **common))
+    if result.drive_brake:
+        key = "sr_loaded" if result.definition == "loaded" else "sx_sae"
+        pts = result.drive_brake
+        out.append(SlipSweep(test="drive-brake", slip_quantity=key, slip=np.array([getattr(p, key) for p in pts]),
+                             force_N=np.array([p.fx_N for p in pts]),
+                             label=f"FE, mu {result.mu:g} ({result.mu_source})", **common))
+    return out
