@@ -41,6 +41,8 @@ def register(sub) -> None:
     a.add_argument("--out", help="folder for the VTU (contact pressure, strain) and PNG files")
     add_json_flag(a)
     a.set_defaults(func=_deflect)
+    from .roll import register as add_roll   # issue 12: its own module
+    add_roll(s)
     from .sensitivity import add_parser as add_sensitivity   # issue 15: its own module
     add_sensitivity(s)
 
