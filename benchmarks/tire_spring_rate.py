@@ -24,6 +24,7 @@ import time
 
 import numpy as np
 
+from workbench.commands import add_sweep_flags, sweep_options
 from workbench.tire.deflect import SWEEP_MESH, deflect
 from workbench.tire.model import LBF_N, PSI_PA, read_tire_model
 
@@ -35,13 +36,13 @@ def main(argv=None) -> int:
     ap.add_argument("--pressures", default="8,10,12,14", help="psi")
     ap.add_argument("--load", type=float, default=250.0, help="lbf")
     ap.add_argument("--mode", default="load", choices=("load", "displacement"))
-    ap.add_argument("--workers", type=int, default=2)
+    add_sweep_flags(ap)
     ap.add_argument("--engine", default="kernel", choices=("kernel", "sfepy"))
     args = ap.parse_args(argv)
     pressures = [float(p) * PSI_PA for p in args.pressures.split(",")]
     t0 = time.perf_counter()
     result = deflect(read_tire_model(MODEL), pressures, args.load * LBF_N, mode=args.mode,
-                     mesh_overrides=SWEEP_MESH, workers=args.workers, engine=args.engine)
+                     mesh_overrides=SWEEP_MESH, sweep=sweep_options(args), engine=args.engine)
     total = time.perf_counter() - t0
     print(f"sweep mesh: {SWEEP_MESH}; engine {result.engine}")
     for c in result.cases:

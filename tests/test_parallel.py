@@ -90,3 +90,21 @@ def test_bad_executor_arguments(monkeypatch):
         executor("serial", threads_per_worker=0)
     with pytest.raises(InputError, match="no Dask scheduler answers"):
         executor(scheduler="tcp://127.0.0.1:9")
+
+
+def test_sweep_options_choose_the_executor():
+    """--serial, a single case or one worker run here; otherwise a Dask cluster (issue 14)."""
+    from workbench.parallel import SerialExecutor, SweepOptions
+
+    for options, n in ((SweepOptions(serial=True), 4), (SweepOptions(), 1), (SweepOptions(workers=1), 3)):
+        with options.executor(n) as ex:
+            assert isinstance(ex, SerialExecutor) and ex.map(pow, [2, 3], [3, 2]) == [8, 9]
+    with SweepOptions(workers=2).executor(2) as ex:
+        assert ex.kind == "dask" and ex.map(pow, [2, 3], [3, 2]) == [8, 9]
+
+
+def test_sweep_flags_refuse_bad_workers(capsys):
+    from workbench.cli import main
+
+    assert main(["tire", "deflect", "fe_models/hoosier_lc0", "--workers", "0"]) == 2
+    assert "--workers must be >= 1" in capsys.readouterr().err

@@ -161,7 +161,7 @@ def test_displacement_control_traces_the_load_control_curve(case_10psi, tire):
 @pytest.mark.heavy
 def test_pressure_sweep_stiffens_and_gives_the_issue_json(tmp_path, tire):
     result = deflect(tire, np.array([8, 10, 12, 14]) * PSI_PA, 250 * LBF_N,
-                     mesh_overrides=SWEEP_MESH, workers=2, out_dir=tmp_path)
+                     mesh_overrides=SWEEP_MESH, out_dir=tmp_path)
     rates = [c.spring_rate_N_per_m for c in result.cases]
     assert np.all(np.diff(rates) > 0)
     assert all(c.r2 > 0.99 for c in result.cases)
@@ -218,3 +218,20 @@ def test_table_5_3_compares_like_for_like():
     assert s["fixed_range"]["error_percent"] == pytest.approx(100 * (x.model_fixed_N_per_m / x.test_fixed_N_per_m - 1))
     html = table_5_3([rate], [x])
     assert "own linear regions" in html and "50-250 lbf" in html and "error % (fixed range)" in html
+
+
+@pytest.mark.heavy
+def test_dask_sweep_equals_serial(tire):
+    """Issue 14: the pressures of the static sweep on a 2-worker Dask LocalCluster give the
+    spring rates of --serial (to round-off: the workers and this process may load different
+    OpenMP runtimes); a coarse ring keeps it to a few minutes."""
+    from workbench.parallel import SweepOptions
+
+    coarse = {"contact_half_angle_rad": np.radians(20.0), "contact_element_angle_rad": np.radians(10.0),
+              "coarse_element_angle_rad": np.radians(45.0)}
+    pressures, load = np.array([10, 12]) * PSI_PA, 150 * LBF_N
+    dask = deflect(tire, pressures, load, mesh_overrides=coarse, sweep=SweepOptions(workers=2))
+    serial = deflect(tire, pressures, load, mesh_overrides=coarse, sweep=SweepOptions(serial=True))
+    np.testing.assert_allclose([c.spring_rate_N_per_m for c in dask.cases],
+                               [c.spring_rate_N_per_m for c in serial.cases], rtol=1e-10)
+    assert dask.cases[1].spring_rate_N_per_m > dask.cases[0].spring_rate_N_per_m

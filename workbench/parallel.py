@@ -28,6 +28,7 @@ InputError stays one line).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import sys
 from typing import Any, Callable, Iterable
@@ -221,3 +222,24 @@ def executor(kind: str = "local", workers: int | None = None, threads_per_worker
     if kind == "local":
         return ProcessExecutor(n, threads_per_worker)
     return DaskExecutor(n, threads_per_worker, scheduler=scheduler, processes=processes)
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepOptions:
+    """How the independent cases of a sweep run (the CLI's ``--serial``, ``--scheduler``,
+    ``--workers``): on a Dask LocalCluster of ``workers`` processes by default, on the cluster at
+    ``scheduler`` when given, in this process with ``serial`` (or for a single case). Never part
+    of a result's identity or cache key: the results are equal to round-off."""
+
+    workers: int = 2
+    scheduler: str | None = None
+    serial: bool = False
+
+    def executor(self, n_cases: int, threads_per_worker: int = 1) -> Executor:
+        if not self.serial and self.scheduler is not None:
+            return executor("dask", workers=self.workers, threads_per_worker=threads_per_worker,
+                            scheduler=self.scheduler)
+        if self.serial or n_cases <= 1 or self.workers <= 1:
+            return executor("serial", threads_per_worker=threads_per_worker)
+        return executor("dask", workers=min(self.workers, n_cases),
+                        threads_per_worker=threads_per_worker)

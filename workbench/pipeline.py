@@ -29,6 +29,7 @@ import numpy as np
 
 from .catalogue import Dataset, find_dataset, lab_data_root
 from .errors import InputError
+from .parallel import SweepOptions
 from .records import Record, to_plain, write_atomic
 from .report import Section
 
@@ -39,6 +40,7 @@ class Context:
     lab_data: Path
     outdir: Path
     fe_models: Path
+    sweep: SweepOptions = SweepOptions()     # how independent FE runs are spread (not a cache key)
 
     def dataset(self, name: str) -> Dataset | None:
         """``lab_data/<study>/<name>`` if it holds a dataset.toml, else None."""
@@ -295,10 +297,12 @@ def tire_model_stage(ctx: Context, done: dict) -> StageResult | None:
     figdir = ctx.outdir / "figures"
     inflation = inflate(tire, plan.inflation_pressure_Pa, kind="wedge", out_dir=figdir)
     inflation_png = inflation_figure(inflation, figdir)
-    result = deflect(tire, plan.pressures_Pa, plan.max_load_N, out_dir=figdir, mesh_overrides=mesh)
+    result = deflect(tire, plan.pressures_Pa, plan.max_load_N, out_dir=figdir, mesh_overrides=mesh,
+                     sweep=ctx.sweep)
     figures_png = deflection_figures(result, figdir)
     fitted = any(o.how == "fitted" for o in tire.origins.values())
-    reference = deflect(published, plan.published_pressures_Pa, plan.max_load_N, mesh_overrides=mesh) \
+    reference = deflect(published, plan.published_pressures_Pa, plan.max_load_N, mesh_overrides=mesh,
+                        sweep=ctx.sweep) \
         if fitted and plan.published_pressures_Pa else None
     figures = [Figure(str(Path(f).relative_to(ctx.outdir)), cap) for f, cap in (
         (inflation_png, f"Inflated carcass mid-surface at {plan.inflation_pressure_Pa / 6894.757:.3g} psi "
@@ -571,7 +575,7 @@ def prediction_rows(summaries: dict[str, dict]) -> list[dict]:
 def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path | None = None,
               fe_models: str | Path | None = None, progress: bool = True,
               stages: list[str] | None = None, force: list[str] | None = None,
-              cache: bool = True) -> dict:
+              cache: bool = True, sweep: SweepOptions = SweepOptions()) -> dict:
     """Run the stages of ``study`` (all, or those named); write the report and ``results.json``.
 
     Each declared stage (:data:`STAGE_INPUTS`) whose inputs are unchanged is taken from the cache
@@ -591,7 +595,7 @@ def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path
     if not (root / study).is_dir():
         raise InputError(f"no study '{study}' in {root}")
     ctx = Context(study, root, Path(outdir or Path("reports") / study).resolve(),
-                  Path(fe_models or root.parent / "fe_models").resolve())
+                  Path(fe_models or root.parent / "fe_models").resolve(), sweep)
     ctx.outdir.mkdir(parents=True, exist_ok=True)
     for what, names in (("stage", stages), ("--force stage", force)):
         unknown = sorted(set(names or ()) - set(stage_names()))

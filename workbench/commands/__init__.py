@@ -14,6 +14,27 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
 
 
+def add_sweep_flags(parser: argparse.ArgumentParser) -> None:
+    """--workers / --scheduler / --serial: how a command's independent FE runs are spread."""
+    parser.add_argument("--workers", type=int, default=2,
+                        help="worker processes of the local Dask cluster (default 2: the cores)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="an existing Dask scheduler to submit the runs to (default: a "
+                             "LocalCluster started for the command)")
+    parser.add_argument("--serial", action="store_true",
+                        help="run the cases one after the other in this process (same results)")
+
+
+def sweep_options(args: argparse.Namespace):
+    """The SweepOptions of :func:`add_sweep_flags`'s flags."""
+    from ..errors import InputError
+    from ..parallel import SweepOptions
+
+    if args.workers < 1:
+        raise InputError(f"--workers must be >= 1, got {args.workers}")
+    return SweepOptions(workers=args.workers, scheduler=args.scheduler, serial=args.serial)
+
+
 def emit(args: argparse.Namespace, result: Any, text: Callable[[Any], str] | str) -> int:
     """Print ``result`` as JSON (``--json``) or as the text ``text(result)``; return 0."""
     if getattr(args, "json", False):

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from ..errors import InputError
 from ..pipeline import stage_names
-from . import add_json_flag, emit
+from . import add_json_flag, add_sweep_flags, emit, sweep_options
 
 
 def register(sub) -> None:
@@ -24,6 +24,7 @@ def register(sub) -> None:
                    help="comma-separated stages to re-run even when their inputs are unchanged")
     p.add_argument("--no-cache", action="store_true",
                    help="run every stage and store nothing in the report folder's .cache/")
+    add_sweep_flags(p)
     add_json_flag(p)
     p.set_defaults(func=_run)
 
@@ -49,5 +50,5 @@ def _run(args) -> int:
     _check_stages("--force", args.force)
     stages = args.stages
     summary = reproduce(args.study, args.out, args.lab_data, args.fe_models, stages=stages, force=args.force,
-                        cache=not args.no_cache)
+                        cache=not args.no_cache, sweep=sweep_options(args))
     return emit(args, summary, lambda s: f"report: {s['report']}\nstages: {', '.join(s['stages'])}")

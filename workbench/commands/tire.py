@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..units import parse_quantity, parse_quantity_list
-from . import add_json_flag, emit, table
+from . import add_json_flag, add_sweep_flags, emit, sweep_options, table
 
 
 def register(sub) -> None:
@@ -36,7 +36,7 @@ def register(sub) -> None:
     a.add_argument("--pressure", default="8,10,12,14psi", help="pressures, e.g. 8,10,12,14psi")
     a.add_argument("--load", default="250lbf", help="maximum wheel load with unit")
     a.add_argument("--mode", choices=("load", "displacement"), default="load", help="load or displacement control")
-    a.add_argument("--workers", type=int, default=2, help="pressures run in parallel processes")
+    add_sweep_flags(a)
     _add_ring_arg(a)
     a.add_argument("--out", help="folder for the VTU (contact pressure, strain) and PNG files")
     add_json_flag(a)
@@ -223,7 +223,7 @@ def _deflect(args) -> int:
     from ..tire.deflect import SWEEP_MESH, deflect
 
     r = deflect(_model(args), parse_quantity_list(args.pressure, "pressure"), parse_quantity(args.load, "force"),
-                mode=args.mode, workers=args.workers, out_dir=args.out,
+                mode=args.mode, sweep=sweep_options(args), out_dir=args.out,
                 mesh_overrides=SWEEP_MESH if args.mesh == "sweep" else None, engine=args.engine)
     files = [*r.files, *map(str, deflection_figures(r, args.out))] if args.out else []
     summary = dict(r.summary(), files=files)

@@ -63,7 +63,6 @@ the load and the residual; result files are written only after every case conver
 from __future__ import annotations
 
 import dataclasses
-import os
 import sys
 import time
 from pathlib import Path
@@ -71,6 +70,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, SolverError
+from ..parallel import SweepOptions
 from ..records import Provenance, Record, to_plain
 from .model import (CONTACT_PENALTY_PA_PER_M, LBF_N, PSI_PA, TireFE, TireModel, advance, build_tire,
                     inflated_path, iterations_per_step, pressure_load, rim_bcs, road_contact, tire_mesh)
@@ -410,22 +410,14 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
                   "cell_data": {"max_principal_green_strain": e1}}
 
 
-def _worker_init():
-    """One thread per worker process: the pressures already run in parallel."""
-    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMBA_NUM_THREADS"):
-        os.environ[var] = "1"
-    if "numba" in sys.modules:          # imported before the fork: its pool is already sized
-        sys.modules["numba"].set_num_threads(1)
-
-
 def deflect(tire: TireModel, pressures_Pa, max_load_N: float, mode: str = "load",
-            mesh_overrides: dict | None = None, workers: int = 2,
+            mesh_overrides: dict | None = None, sweep: SweepOptions = SweepOptions(),
             out_dir: str | Path | None = None, engine: str = "kernel") -> LoadDeflectionResult:
-    """Virtual load-deflection test of the record ``tire`` at each pressure (in parallel
-    processes); spring rates. With ``out_dir``, the deformed tire at the maximum load as VTU
-    per pressure (the figures: ``workbench.report.tire``)."""
-    from concurrent.futures import ProcessPoolExecutor
-
+    """Virtual load-deflection test of the record ``tire`` at each pressure, the pressures run
+    as ``sweep`` says (a Dask LocalCluster of two workers, one numerical thread each, by
+    default; :class:`~workbench.parallel.SweepOptions`); spring rates. With ``out_dir``, the
+    deformed tire at the maximum load as VTU per pressure (the figures:
+    ``workbench.report.tire``)."""
     from .mass import tire_mass
 
     pressures = [float(p) for p in np.atleast_1d(pressures_Pa)]
@@ -433,11 +425,8 @@ def deflect(tire: TireModel, pressures_Pa, max_load_N: float, mode: str = "load"
         raise InputError("no inflation pressure given")
     args = [(tire, p, max_load_N, mode, mesh_overrides, 3, out_dir is not None, True, engine)
             for p in pressures]
-    if workers > 1 and len(pressures) > 1:
-        with ProcessPoolExecutor(max_workers=min(workers, len(pressures)), initializer=_worker_init) as ex:
-            outcomes = list(ex.map(deflect_case, *zip(*args)))
-    else:
-        outcomes = [deflect_case(*a) for a in args]
+    with sweep.executor(len(pressures)) as ex:
+        outcomes = ex.map(deflect_case, *zip(*args))
     cases = tuple(o[0] if isinstance(o, tuple) else o for o in outcomes)
     result = LoadDeflectionResult(
         cases=cases, mass_kg=tire_mass(tire).mass_kg, engine=engine, cards=tire.card_summary(),
