@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from workbench.errors import InputError
-from workbench.uncertainty.sensitivity import (UncertainInput, combined, lhs_band, morris,
-                                               process_executor, sobol)
+from workbench.parallel import executor
+from workbench.uncertainty.sensitivity import UncertainInput, combined, lhs_band, morris, sobol
 
 A, B = 7.0, 0.1
 PI = math.pi
@@ -68,7 +68,7 @@ def test_band_process_executor_and_merge():
     rest held fixed: with x3 = 0, f = sin x1 + a sin^2 x2, so ST = (1/2, a^2/8) / V') merges
     into the Morris screen by name."""
     serial = lhs_band(ishigami, INPUTS, n=64, seed=3)
-    with process_executor(2) as ex:
+    with executor("local", workers=2) as ex:
         parallel = lhs_band(ishigami, INPUTS, n=64, seed=3, executor=ex)
     assert np.array_equal(serial.values, parallel.values)
     assert serial.p05 < serial.p50 < serial.p95

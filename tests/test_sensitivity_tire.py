@@ -94,9 +94,9 @@ class CheapSpringRate:
         self.k0 = 80e3 * pressure_Pa / 68947.57
 
     def __call__(self, v):
-        return (self.k0 * (v["thickness.crown"] / 4.7e-3) ** 2
+        return (self.k0 * (v.get("thickness.crown", 4.7e-3) / 4.7e-3) ** 2
                 * (v.get("cord_modulus", 3.415e9) / 3.415e9) ** 0.2
-                * (1 + 0.01 * (v["carcass.turnup_end_fraction"] - 0.4)))
+                * (1 + 0.01 * (v.get("carcass.turnup_end_fraction", 0.4) - 0.4)))
 
 
 def test_tire_sensitivity_json_with_a_cheap_evaluator(monkeypatch, capsys):
@@ -105,7 +105,7 @@ def test_tire_sensitivity_json_with_a_cheap_evaluator(monkeypatch, capsys):
     monkeypatch.setitem(ut.OUTPUTS, "spring_rate", ("N/m", CheapSpringRate))
     monkeypatch.setattr(ut, "measured_inputs", lambda model, progress=False: ([cord], None, {}))
     assert main(["tire", "sensitivity", MODEL, "--output", "spring_rate", "--pressure", "10psi",
-                 "--trajectories", "3", "--band-runs", "16", "--json"]) == 0
+                 "--trajectories", "3", "--band-runs", "16", "--serial", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     k = 14
     assert out["output"] == "spring_rate" and out["unit"] == "N/m"
@@ -114,7 +114,7 @@ def test_tire_sensitivity_json_with_a_cheap_evaluator(monkeypatch, capsys):
     assert b["p05"] < b["p50"] < b["p95"]
     # the band lies inside the stand-in's range over the declared crown range
     assert 80e3 * (4.4 / 4.7) ** 2 * 0.99 < b["p05"] and b["p95"] < 80e3 * (5.0 / 4.7) ** 2 * 1.01
-    assert out["nominal"] == pytest.approx(80e3 * (3.445 / 3.415) ** 0.2, rel=1e-6)   # medians
+    assert out["nominal"] == pytest.approx(80e3, rel=1e-6)      # the model as defined
     ranking = out["ranking"]
     assert len(ranking) == k and ranking[0]["input"] == "thickness.crown"
     assert {r["input"] for r in ranking if r["mu_star"] == 0} == {
@@ -133,3 +133,16 @@ def test_fe_spring_rate_of_a_perturbed_model(tire):
     print(f"coarse FE spring rate: {nominal / 1e3:.2f} N/mm, cord 3.0 GPa {soft / 1e3:.2f} N/mm")
     assert 60e3 < nominal < 100e3
     assert 0.005 < 1 - soft / nominal < 0.05
+
+
+def test_corners_of_the_declared_ranges_build_a_section(tire):
+    """Morris' grid reaches every range's ends: random corners of the declared box must give
+    a valid section (blend radius above ~159 mm or a turn-up ending inside the filler do not)."""
+    inputs = ut.read_estimates(MODEL)
+    names = [i.name for i in inputs]
+    rng = np.random.default_rng(15)
+    for _ in range(6):       # 150 random corners built a section when the ranges were set
+        u = rng.integers(0, 2, len(inputs))
+        p = ut.perturbed(tire, {i.name: float(i.value(x)) for i, x in zip(inputs, u)})
+        crown = inputs[names.index("thickness.crown")]
+        assert p.estimates.crown_thickness_m == pytest.approx(crown.value(u[names.index("thickness.crown")]))

@@ -8,7 +8,7 @@ r (k + 1) + 1 + n runs, k inputs, r trajectories, n band runs."""
 from __future__ import annotations
 
 from ..units import parse_quantity
-from . import add_json_flag, emit, table
+from . import add_json_flag, add_sweep_flags, emit, sweep_options, table
 
 
 def add_parser(s) -> None:
@@ -27,26 +27,26 @@ def add_parser(s) -> None:
                    help="Sobol indices of this many top inputs (0: none; base x (m + 2) runs)")
     a.add_argument("--sobol-base", type=int, default=8, help="Sobol base samples (power of 2)")
     a.add_argument("--seed", type=int, default=0, help="seed of the designs")
-    a.add_argument("--workers", type=int, default=2, help="FE runs in parallel processes")
     a.add_argument("--mesh", choices=("sweep", "full", "coarse"), default="sweep",
                    help="sweep: the tire deflect sweep mesh (default); full: tire.toml [mesh]; "
                         "coarse: to check the plumbing with real FE runs, not for results")
     a.add_argument("--estimates-only", action="store_true",
                    help="leave out the measured inputs (no coupon and rubber fits)")
+    add_sweep_flags(a)
     add_json_flag(a)
     a.set_defaults(func=_sensitivity)
 
 
 def _sensitivity(args) -> int:
     from ..errors import InputError
-    from ..tire.deflect import SWEEP_MESH, _worker_init
+    from ..tire.deflect import SWEEP_MESH
     from ..tire.model import read_tire_model
-    from ..uncertainty.sensitivity import process_executor
     from ..uncertainty.tire import (COARSE_MESH, OUTPUTS, measured_inputs, read_estimates,
                                     tire_sensitivity)
 
-    if min(args.trajectories, args.band_runs, args.workers) < 1:
-        raise InputError("--trajectories, --band-runs and --workers must be at least 1")
+    if min(args.trajectories, args.band_runs) < 1:
+        raise InputError("--trajectories and --band-runs must be at least 1")
+    options = sweep_options(args)
     tire = read_tire_model(args.model)
     inputs = read_estimates(args.model)
     factor = None
@@ -58,7 +58,7 @@ def _sensitivity(args) -> int:
                    parse_quantity(args.load, "force"),
                    mesh_overrides={"sweep": SWEEP_MESH, "coarse": COARSE_MESH}.get(args.mesh),
                    rubber_factor=factor)
-    with process_executor(args.workers, initializer=_worker_init) as ex:
+    with options.executor(n_cases=args.band_runs) as ex:
         result = tire_sensitivity(fn, inputs, args.output, unit, trajectories=args.trajectories,
                                   band_runs=args.band_runs, sobol_top=args.sobol_top,
                                   sobol_base=args.sobol_base, seed=args.seed, executor=ex)

@@ -18,16 +18,14 @@ are cut at their 0.5 % and 99.5 % quantiles (Morris' grid reaches u = 0 and 1).
 * Latin-hypercube band: n stratified runs, the output's 5 / 50 / 95 % quantiles (``band``).
 
 Runs go through an ``executor``: anything with ``map(fn, iterable)`` returning the results in
-order (the builtin ``map``, :class:`concurrent.futures.ProcessPoolExecutor`, or the Dask
-executor of ``workbench.parallel`` when it lands); :func:`process_executor` gives local
-processes.
+order (the builtin ``map``, a :class:`concurrent.futures.ProcessPoolExecutor`, or any executor of
+:func:`workbench.parallel.executor`: serial, local processes, Dask).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import time
-from contextlib import contextmanager
 from typing import Callable
 
 import numpy as np
@@ -159,15 +157,6 @@ def evaluate(fn: Callable[[dict], float], inputs: list[UncertainInput], X: np.nd
         bad = int(np.sum(~np.isfinite(Y)))
         raise InputError(f"{bad} of {len(Y)} model runs returned a non-finite output")
     return Y
-
-
-@contextmanager
-def process_executor(workers: int = 2, initializer=None):
-    """Local worker processes (``map`` keeps the order)."""
-    from concurrent.futures import ProcessPoolExecutor
-
-    with ProcessPoolExecutor(max_workers=workers, initializer=initializer) as ex:
-        yield ex
 
 
 def _nan(k: int) -> np.ndarray:

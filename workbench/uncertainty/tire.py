@@ -239,7 +239,7 @@ class TireSensitivity(Record):
     inputs: tuple[UncertainInput, ...]
     screen: Sensitivity       # Morris, with Sobol columns where computed
     band: Band
-    nominal: float            # the output at every input's median
+    nominal: float            # the output of the model as defined (no input perturbed)
     wall_s: float
 
     def summary(self) -> dict:
@@ -260,18 +260,19 @@ class TireSensitivity(Record):
 def tire_sensitivity(fn, inputs: list[UncertainInput], output: str, unit: str,
                      trajectories: int = 4, band_runs: int = 32, sobol_top: int = 0,
                      sobol_base: int = 8, seed: int = 0, executor=None) -> TireSensitivity:
-    """Morris over all ``inputs`` (r (k + 1) runs), the nominal run, an LHS band over all
+    """Morris over all ``inputs`` (r (k + 1) runs), the nominal run (the model as it is
+    defined: ``fn({})``), an LHS band over all
     inputs (``band_runs``), and with ``sobol_top`` > 0 Sobol indices of the top inputs by mu*
     (the rest at their medians; ``sobol_base`` (m + 2) runs)."""
     import time
 
-    from .sensitivity import combined, evaluate, lhs_band, morris, ranked_names, sobol
+    from .sensitivity import combined, lhs_band, morris, ranked_names, sobol
 
     t0 = time.perf_counter()
     screen = morris(fn, inputs, trajectories=trajectories, seed=seed, executor=executor,
                     output=output, unit=unit)
     medians = {i.name: float(i.value(0.5)) for i in inputs}
-    nominal = float(evaluate(fn, inputs, np.array([[medians[i.name] for i in inputs]]))[0])
+    nominal = float(fn({}))
     band = lhs_band(fn, inputs, n=band_runs, seed=seed, executor=executor, output=output,
                     unit=unit)
     if sobol_top > 0:
