@@ -15,12 +15,21 @@ from workbench.fe.rolling import (RollingState, SteadyRolling, lumped_masses_kg,
                                   revolved_ring, road_velocity, streamline_operator)
 
 
-def _graded_ring(fine_half_deg=20.0, fine_deg=1.0, coarse_deg=15.0):
-    """Fine steps round theta = 0, coarse elsewhere (a 15 x jump in step, like the tire's)."""
-    fine = np.radians(np.arange(-fine_half_deg, fine_half_deg + 1e-9, fine_deg))
-    n = int(np.ceil((360 - 2 * fine_half_deg) / coarse_deg))
-    coarse = np.radians(fine_half_deg) + np.arange(1, n) * (np.radians(360 - 2 * fine_half_deg) / n)
-    return np.concatenate([fine, coarse])
+def _graded_ring(fine_half_deg=20.0, fine_deg=1.0, coarse_deg=15.0, growth=None):
+    """Node angles: fine steps round theta = 0, coarse elsewhere; without ``growth`` the step
+    jumps 15 x at the sector's edge (the tire's worst case), with it the steps grow
+    geometrically by ``growth`` up to the coarse one."""
+    h, df, dc = np.radians([fine_half_deg, fine_deg, coarse_deg])
+    n = int(round(2 * h / df))
+    fine = np.linspace(-h, h, n + 1)
+    grow, st = [], 2 * h / n
+    while growth is not None and st * growth < dc:
+        st *= growth
+        grow.append(st)
+    rest = 2 * np.pi - 2 * h - 2 * sum(grow)
+    n_mid = int(np.ceil(rest / dc))
+    steps = grow + [rest / n_mid] * n_mid + grow[::-1]
+    return np.concatenate([fine, h + np.cumsum(steps)[:-1]])
 
 
 def _ring(theta, **kw):
@@ -195,7 +204,7 @@ class _BrushRing:
         from workbench.materials.card import MaterialCard
 
         self.mu = mu
-        theta = _graded_ring_q(1.2, fine_step_deg, 20.0, 1.5)
+        theta = _graded_ring(1.2, fine_step_deg, 20.0, growth=1.5)
         ring = revolved_ring(self.R - self.T, self.R, self.W, theta, 2, 4)
         mesh = self.mesh = ring.mesh
         card = MaterialCard(name="tread", model="linear_elastic", parameters={"E": 3e6, "nu": 0.3},
@@ -278,20 +287,6 @@ class _BrushRing:
         depth = self.DELTA * (1 - x ** 2 / self.a ** 2)
         return tuple(np.trapezoid(np.polyval(np.polyfit(levels, cp[:, j], 2), depth) * (self.a - x), x)
                      for j in range(2)), cp
-
-
-def _graded_ring_q(half_deg, step_deg, coarse_deg, q):
-    h, df, dc = np.radians([half_deg, step_deg, coarse_deg])
-    n = int(np.ceil(2 * h / df))
-    fine = np.linspace(-h, h, n + 1)
-    grow, st = [], 2 * h / n
-    while st * q < dc:
-        st *= q
-        grow.append(st)
-    rest = 2 * np.pi - 2 * h - 2 * sum(grow)
-    n_mid = int(np.ceil(rest / dc))
-    steps = grow + [rest / n_mid] * n_mid + grow[::-1]
-    return np.concatenate([fine, h + np.cumsum(steps)[:-1]])
 
 
 @pytest.fixture(scope="module")

@@ -363,7 +363,9 @@ class RollingPath:
                                  "factor runs over the schedule of states)")
         self.rolling = rolling
         self.states: list[RollingState] = [start]
-        self.options = options or NewtonOptions(min_increment=1.0 / 64)
+        # a step that does not converge in 8 iterations stalls on the stick/slip pattern (measured
+        # on the tire: converging rolling steps take 2-6): cut it back early
+        self.options = options or NewtonOptions(min_increment=1.0 / 64, max_iterations=8)
         self.path = LoadPath(system, bcs, extra=combined(other, rolling.extra(self.state_at)),
                              options=self.options, volume_m3=volume_m3, n_u=n_u, ties=ties)
         self.path.x = np.asarray(x0, float).copy()

@@ -11,10 +11,13 @@ arrays: each node's ring ``node_ring`` and angle ``theta_rad[node_position]``):
    (forward rolling about the SAE Y axle: the material in the footprint moves to -X; the rule
    of thumb for R_e, R the unloaded radius), friction ramped from 0 to
    mu inside the first rolling step at a wide slip tolerance F_f = 0.05, then F_f continued
-   down to SLIP_TOLERANCE (5e-4, ROLLING.md: about 2 % low in cornering stiffness);
+   down (to SLIP_TOLERANCE = 5e-4 after the free-rolling search; ROLLING.md: about 2 % low in
+   cornering stiffness);
 4. free rolling: omega_0 of zero axle torque by the secant method
-   (:func:`~workbench.fe.rolling.free_rolling`); R_e = V / |omega_0| (eq. 6.2); R_L the axle
-   height over the road plane;
+   (:func:`~workbench.fe.rolling.free_rolling`), first at F_f = 5e-3 (SEARCH_SLIP_TOLERANCE:
+   its secant steps stay inside the law's width, measured 99 Newton iterations for the search at
+   5e-4 alone), then F_f continued down at that spin and the secant refined with small steps;
+   R_e = V / |omega_0| (eq. 6.2); R_L the axle height over the road plane;
 5. cornering: continuation in slip angle from the free-rolling state at omega_0 (the road
    velocity -V (cos alpha, sin alpha, 0)), outward on each side of zero (warm starts);
 6. drive/brake: continuation in slip ratio at alpha = 0, omega from the slip ratio: flat-track
@@ -53,6 +56,7 @@ SLIP_TOLERANCE = 5e-4                        # F_f of g = 2 F_f omega R (ROLLING
 WIDE_SLIP_TOLERANCE = 0.05                   # F_f of the friction ramp, continued down from it
 LOAD_STEPS = 4                               # static load control: equal steps to W
 FREE_ROLLING_STEP = 2e-3                     # the secant's second spin: omega (1 + this)
+SEARCH_SLIP_TOLERANCE = 5e-3                 # F_f of the free-rolling search, then continued down
 #: the rolling ring: 2.5 deg elements over +/-15 deg round the contact (the footprint at 150 lbf,
 #: 10 psi spans about +/-10 deg), 30 deg elsewhere - a coarse first ring (ROLLING.md asks for
 #: 40-60 nodes along the contact: refine contact_element_angle_rad for converged figures)
@@ -205,7 +209,8 @@ class _Roller:
         touch = LoadPath(system, rim + [Dirichlet([system.plane_node], 0, INITIAL_CONTACT_M)],
                          extra=pressure.extra(lambda lam: pressure_Pa), n_u=system.n_u + 1, volume_m3=volume)
         touch.x = system.state_of(inflated.x, 0.0)
-        advance(touch, 1.0, f"{psi}, initial contact", lambda lam: f"plane advance {lam * INITIAL_CONTACT_M * 1e3:.3g} mm")
+        advance(touch, 1.0, f"{psi}, initial contact",
+                lambda lam: f"plane advance {lam * INITIAL_CONTACT_M * 1e3:.3g} mm")
         W0 = system.contact.force_N(self.u(touch.x), float(touch.x[system.plane_dof]))
         static = LoadPath(system, rim, extra=pressure.extra(lambda lam: pressure_Pa, then=system.load_extra(
             lambda lam: W0 + lam * (load_N - W0))), n_u=system.n_u + 1, volume_m3=volume)
@@ -237,7 +242,8 @@ class _Roller:
                                     lambda lam: load_N)), n_u=system.n_u + 1, volume_m3=volume)
         n = self.path.solve(self._state(omega, f=WIDE_SLIP_TOLERANCE))         # friction ramp
         note(f"friction ramped to mu {mu:g}: {n} Newton iterations")
-        for f in np.geomspace(WIDE_SLIP_TOLERANCE, slip_tolerance, 5)[1:]:
+        self.search_tolerance = max(SEARCH_SLIP_TOLERANCE, slip_tolerance)
+        for f in np.geomspace(WIDE_SLIP_TOLERANCE, self.search_tolerance, 3)[1:]:
             n += self.path.solve(self._state(omega, f=float(f)))
             note(f"F_f {f:.3g}: {n} Newton iterations")
         self.ramp_iterations = n
@@ -291,8 +297,15 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
     t_ramp = time.perf_counter()
     omega = r.path.state.omega_rad_s
     n0 = len(r.path.path.log)
-    omega0, torque0, _ = free_rolling(r.path, lambda w: r._state(w), omega, omega * (1 + FREE_ROLLING_STEP),
-                                      torque_tolerance_Nm=1e-4 * load_N * r.radius_m)
+    tolerance_Nm = 1e-4 * load_N * r.radius_m
+    # the search at the wider F_f (its secant steps stay inside the friction law's width), then
+    # F_f continued down at that spin and the secant refined from there with small steps
+    omega0, _, _ = free_rolling(r.path, lambda w: r._state(w, f=r.search_tolerance), omega,
+                                omega * (1 + FREE_ROLLING_STEP), torque_tolerance_Nm=tolerance_Nm)
+    for f in np.geomspace(r.search_tolerance, slip_tolerance, 3)[1:]:
+        r.path.solve(r._state(omega0, f=float(f)))
+    omega0, torque0, _ = free_rolling(r.path, lambda w: r._state(w), omega0, omega0 * (1 + 0.05 * FREE_ROLLING_STEP),
+                                      torque_tolerance_Nm=tolerance_Nm)
     R_e = speed_m_s / abs(omega0)
     free_point = r.point(0.0, omega0, R_e, len(r.path.path.log) - n0)
     free_index = r.path.last
