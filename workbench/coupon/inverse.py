@@ -15,17 +15,17 @@ That residual standard error treats the specimens as repeated measurements of on
 ignores specimen-to-specimen scatter (thickness, cord angle), the larger error. The reported
 95 % interval (:meth:`InverseResult.interval95_Pa`) is built from each specimen's own fit instead:
 
-    E_i = E - sum(J_i r_i) / sum(J_i^2)      one Gauss-Newton step of specimen i alone, with
-                                             its own measured thickness, J = dL/dE, r = L^model - L^test
+    E_i = E - sum(J_i r_i) / sum(J_i^2)      one Gauss-Newton step of specimen i alone, with its
+                                             own measured thickness (J = dL/dE, r = L^mod - L^test)
     E~_i = E_i - b_c,   b_c = mean over d ~ U(-a, a) of dE(d) = dE(a) / 3,
                         SD over specimens sigma_c = dE(a) sqrt(1/5 - 1/9) = dE(a) sqrt(4/45)
 
 b_c is the bias of coupon type c from cord angles cut within +/- a (the dataset's declared
 tolerance): rotating both plies of the +/-theta laminate by d changes its stiffness evenly in d
 (the laminate rotated by -d is its mirror image), so to second order dE(d) = dE(a) (d/a)^2,
-one-signed. Measured on TC0D (default mesh, 4.7 mm, last step): d = 1 / 2 deg stiffen it like +19 / +74 MPa
-of cord modulus, TC90D like +64 / +237 MPa, so a fit with nominal angles is biased up by about
-+25 MPa on TC0D for a = 2 deg. The specimens are combined with the information weights of the
+one-signed. Measured on TC0D (default mesh, 4.7 mm, last step): d = 1 / 2 deg stiffen it like
++19 / +74 MPa of cord modulus, TC90D like +64 / +237 MPa, so a fit with nominal angles is biased
+up by about +25 MPa on TC0D for a = 2 deg (over the whole curve at the fitted E: +31 MPa). The specimens are combined with the information weights of the
 joint fit, w_i = sum J_i^2, and the variance of the weighted mean comes from the scatter within
 each coupon type (types differ in how specimen scatter maps to E):
 

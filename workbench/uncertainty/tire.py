@@ -116,8 +116,9 @@ def rubber_inputs(fit) -> tuple[list[UncertainInput], np.ndarray]:
             if i != j:
                 rho[i, j] = fit.correlations.get(f"{a}:{b}", fit.correlations.get(f"{b}:{a}", 0.0))
     L = np.linalg.cholesky(rho * np.outer(se, se))
+    spread = ", ".join(f"{p} {s:.3g} Pa" for p, s in zip(RUBBER_PARAMETERS, se))
     inputs = [UncertainInput(f"rubber_pc{k + 1}", "normal", (0.0, 1.0), "1",
-                             f"{fit.model} fit covariance (se {', '.join(f'{p} {s:.3g} Pa' for p, s in zip(RUBBER_PARAMETERS, se))})",
+                             f"{fit.model} fit covariance (se {spread})",
                              key="rubber." + ",".join(RUBBER_PARAMETERS))
               for k in range(len(se))]
     return inputs, L
@@ -136,7 +137,8 @@ def perturbed(tire, values: dict, rubber_factor: np.ndarray | None = None):
         if not dot:
             continue
         if key not in data.get(table, {}):
-            raise InputError(f"'{name}' is not in tire.toml", path=Path(tire.model_dir) / "tire.toml")
+            raise InputError(f"'{name}' is not in tire.toml",
+                             path=Path(tire.model_dir) / "tire.toml")
         dim = _dimension(table, key)
         data[table][key] = float(v) if dim == "dimensionless" else \
             f"{float(v)!r} {'m' if dim == 'length' else 'rad'}"
@@ -147,8 +149,8 @@ def perturbed(tire, values: dict, rubber_factor: np.ndarray | None = None):
         out = dataclasses.replace(tire, section=section_from_toml(data, tire.model_dir),
                                   mesh_spec=mesh_spec_from_toml(data, where))
     if CORD_E in values:
-        card = dataclasses.replace(tire.cord_card,
-                                   parameters=dict(tire.cord_card.parameters, E=float(values[CORD_E])))
+        params = dict(tire.cord_card.parameters, E=float(values[CORD_E]))
+        card = dataclasses.replace(tire.cord_card, parameters=params)
         out = out.with_cards(cord=card)
     z = [values[k] for k in sorted(v for v in values if v.startswith("rubber_pc"))]
     if z:
