@@ -106,6 +106,7 @@ def test_linear_curves_hand_computed():
     assert row["residual_sd_N"] == pytest.approx(10.0 * np.std(test.slip, ddof=1), rel=1e-9)
     assert row["peak_force_other_N"] == pytest.approx(1320.0) and row["peak_force_reference_N"] == pytest.approx(1200.0)
     assert row["peak_mu_other"] == pytest.approx(1320.0 / (150 * LBF))
+    assert row["slip_range_other"] == row["slip_range_reference"] == [-12.0, 12.0]
     a = row["aligning"]      # Mz = 2 SA (FE) against 2 SA / 1.1 (test)
     assert a["area_error_percent"] == pytest.approx(10.0, abs=1e-9)
     assert a["aligning_stiffness_other_Nm_per_deg"] == pytest.approx(2.0, rel=1e-9)

@@ -32,8 +32,8 @@ def tests_curves():
 
 
 def fake_roll_cases(calls):
-    def roll_cases(tire, conditions, mu, mu_source):
-        calls.append((tire, conditions, mu, mu_source))
+    def roll_cases(tire, conditions, mu, mu_source, sweep):
+        calls.append((tire, conditions, mu, mu_source, sweep))
         # the generator's radii: R_L = R0 - Fz / kz, R_e = R0 - Fz / (3 kz) (R0 9 in, kz 1e5 N/m)
         return [rolling_record(mf_summary(w, pressure_Pa=p, mu=mu, source=mu_source,
                                           radii=(0.2286 - w / 1e5, 0.2286 - w / 3e5)))
@@ -47,7 +47,8 @@ def test_rolling_stage_plumbing(tests_curves, tmp_path, monkeypatch):
     ctx = pipeline.Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
     done = {"flat_track": pipeline.StageResult("flat_track", Section("flat track", ""), {}, tests_curves)}
     r = pipeline.rolling_stage(ctx, done)
-    (tire, conditions, mu, source), = calls
+    (tire, conditions, mu, source, sweep), = calls
+    assert sweep is ctx.sweep
     # the flat-track loads at tire.toml's 10 psi, IA 0; mu their mean apparent peak |F|/Fz
     assert [w for _, w in conditions] == pytest.approx([150 * LBF, 200 * LBF], rel=0.02)
     assert all(p == pytest.approx(10 * PSI, rel=0.01) for p, _ in conditions)
@@ -98,8 +99,8 @@ def test_rolling_stage_needs_flat_track(tests_curves, tmp_path, monkeypatch):
 def test_rolling_stage_keeps_the_validation_when_the_fit_refuses(tests_curves, tmp_path, monkeypatch):
     """One load and a cornering sweep of three points: too coarse for the stiffness and the MF
     fit; the stage says so (table 6.4's 'not comparable', no .tir) instead of failing after the FE."""
-    def coarse(tire, conditions, mu, mu_source):
-        rec = fake_roll_cases([])(tire, conditions[:1], mu, mu_source)[0]
+    def coarse(tire, conditions, mu, mu_source, sweep):
+        rec = fake_roll_cases([])(tire, conditions[:1], mu, mu_source, sweep)[0]
         keep = [p for p in rec.cornering if abs(p.slip_angle_deg) in (0.0, 4.0)]
         return [dataclasses.replace(rec, cornering=tuple(keep), drive_brake=())]
 

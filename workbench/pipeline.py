@@ -375,13 +375,15 @@ def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
     return StageResult("static_tire", section, summary, tuple(rates) + tuple(comparisons))
 
 
-#: the rolling stage's sweeps (section 6.5's ranges). Coarse, as each point costs a steady FE
-#: solve: the slip angle in 12 steps, the SAE slip ratio S_X (eq. 6.3) in 16, 0.01 apart over
-#: |S_X| <= 0.06 so that both slip ratios (S_X and the flat-track SR, eq. 6.4, about R_e / R_L - 1
-#: = 0.02-0.04 lower) keep five points on both sides of zero within the stiffness's window
-ROLLING_SLIP_ANGLES_DEG = (-12.0, -8.0, -5.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0)
-ROLLING_SLIP_RATIOS = (-0.15, -0.1, -0.06, -0.05, -0.04, -0.03, -0.02, -0.01, 0.0, 0.01, 0.02, 0.03,
-                       0.04, 0.05, 0.06, 0.1, 0.15)
+#: the rolling stage's sweeps (section 6.5's ranges). Coarse, as each point is a steady FE solve
+#: (measured: 300 s per point at 52.6 k DOFs on this 2-core machine under a load average of 10-13;
+#: the free-rolling search 99 Newton iterations): the slip angle in 10 steps, the SAE slip ratio
+#: S_X (eq. 6.3) in 14, 0.01 apart over -0.03..0.06 so that both slip ratios (S_X, and the
+#: flat-track SR of eq. 6.4, R_e / R_L - 1 = 0.027 lower at 150 lbf, 10 psi, measured) keep five
+#: points on both sides of zero within the stiffness's window (|slip| <= 0.03)
+ROLLING_SLIP_ANGLES_DEG = (-12.0, -8.0, -4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0, 8.0, 12.0)
+ROLLING_SLIP_RATIOS = (-0.15, -0.1, -0.05, -0.03, -0.02, -0.01, 0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06,
+                       0.1, 0.15)
 ROLLING_DEFINITION = "sae"
 
 
@@ -396,13 +398,11 @@ def rolling_conditions(tests, pressure_Pa: float, rtol: float = 0.05) -> list[tu
     return sorted(out, key=lambda pl: pl[1])
 
 
-def roll_cases(tire, conditions, mu: float, mu_source: str) -> list:
+def roll_cases(tire, conditions, mu: float, mu_source: str, sweep: SweepOptions = SweepOptions()) -> list:
     """:func:`workbench.tire.roll.roll` at each (pressure, load) with the stage's sweeps, the
-    loads in parallel processes (two at most: the machine's cores)."""
-    from .parallel import executor
-
+    loads spread as ``sweep`` says (``reproduce --workers/--scheduler/--serial``)."""
     n = len(conditions)
-    with executor("serial" if n == 1 else "local", workers=min(2, n), threads_per_worker=1) as ex:
+    with sweep.executor(n) as ex:
         return ex.map(_roll_case, [tire] * n, [p for p, _ in conditions], [w for _, w in conditions],
                       [mu] * n, [mu_source] * n)
 
@@ -442,7 +442,7 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
         raise InputError(f"no flat-track curve at {pressure / 1e3:.1f} kPa ({model_dir}/tire.toml "
                          "[reproduce] inflation_pressure), IA 0: nothing to roll against")
     mu, mu_source = apparent_mu(tests, pressure)
-    results = roll_cases(tire, conditions, mu, mu_source)
+    results = roll_cases(tire, conditions, mu, mu_source, ctx.sweep)
     fe = [s for r in results for s in fe_sweeps(r)]
     validation = validate(fe, tests)
     dims = read_dimensions(model_dir)

@@ -40,6 +40,8 @@ def table_6_4(validation) -> str:
             ["stiffness FE / test"] + [r["stiffness_ratio"] for r in cols],
             ["peak |F| FE / test [N]"] + [f"{r['peak_force_other_N']:.4g} / {r['peak_force_reference_N']:.4g}" for r in cols],
             ["apparent mu FE / test"] + [f"{r['peak_mu_other']:.3f} / {r['peak_mu_reference']:.3f}" for r in cols],
+            ["slip range FE / test (peaks over these)"] + [
+                "{:.3g}..{:.3g} / {:.3g}..{:.3g}".format(*r["slip_range_other"], *r["slip_range_reference"]) for r in cols],
             ["pull force at zero slip, test [N]"] + [r["pull_force_reference_N"] for r in cols]]
     if any("aligning" in r for r in cols):
         def mz(key, fmt="{:.4g}"):

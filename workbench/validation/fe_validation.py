@@ -179,7 +179,11 @@ class FEComparison(Record):
                    stiffness_ratio=c.stiffness_other / c.stiffness_reference,
                    peak_force_other_N=float(np.max(np.abs(c.other.force_N))),
                    peak_force_reference_N=float(np.max(np.abs(c.reference.force_N))),
-                   reference_source=c.reference.source, reference_direction=c.reference.direction)
+                   reference_source=c.reference.source, reference_direction=c.reference.direction,
+                   # the peaks are over each curve's own range: an FE sweep short of the test's
+                   # range has not reached its peak
+                   slip_range_other=[float(c.other.slip.min()), float(c.other.slip.max())],
+                   slip_range_reference=[float(c.reference.slip.min()), float(c.reference.slip.max())])
         if self.aligning is not None:
             a = self.aligning
             row["aligning"] = {k: getattr(a, k) for k in (
