@@ -15,7 +15,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-import numpy as np
 
 from ..units import from_si
 from . import Figure, Section, escape, html_table
