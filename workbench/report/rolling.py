@@ -15,7 +15,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-
 from ..units import from_si
 from . import Figure, Section, escape, html_table
 from .ttc import _LABEL, _plt, _save, _tag, comparison_figures, fit_table
