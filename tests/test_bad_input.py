@@ -371,3 +371,15 @@ def test_defaults_resolve_through_the_catalogue(tmp_path, monkeypatch):
     shutil.copytree(REPO / "fe_models" / "coupons", tmp_path / "fe_models" / "coupons")
     own.mkdir()
     assert fe_models_root(lab_data=own) == (tmp_path / "fe_models").resolve()
+
+
+def test_values_starting_with_a_minus_are_values(capsys):
+    """'--slip-angle -12:12:2' (the issue's own form) parses as a value on every command, not as
+    an unknown option (argparse alone accepts only plain negative numbers)."""
+    from workbench.cli import build_parser
+
+    args = build_parser().parse_args(["tire", "roll", "fe_models/hoosier_lc0", "--slip-angle",
+                                      "-12:12:2", "--slip-ratio", "-0.15:0.15:0.025"])
+    assert (args.slip_angle, args.slip_ratio) == ("-12:12:2", "-0.15:0.15:0.025")
+    args = build_parser().parse_args(["ttc", "curves", "run.dat", "--ia", "-1deg"])
+    assert args.ia == "-1deg"

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from . import __version__
@@ -28,6 +29,12 @@ EXIT_CODES = {0: "done", 1: "a solve or fit that failed (or a result written but
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # values that start with a minus and a digit are values ('--slip-angle -12:12:2',
+        # '--sa -4deg'), not options: argparse alone takes only plain negative numbers
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
+
     def error(self, message):  # one line and exit 2, as for every other bad input
         self.exit(2, f"{self.prog}: error: {message}\n")
 

@@ -15,7 +15,6 @@ A point outside the file's validity ranges is evaluated and reported as a warnin
 from __future__ import annotations
 
 import math
-import re
 import sys
 
 import numpy as np
@@ -52,9 +51,6 @@ def register(sub) -> None:
     a.add_argument("--pure", action="store_true", help="pure-slip formulas Fx0(kappa), "
                    "Fy0(alpha), Mz0(alpha) even for a combined-slip file")
     add_json_flag(a)
-    # so that '--slip-angle -8:8:4' reads as a value, not as an option: argparse takes only
-    # plain negative numbers for values unless told otherwise
-    a._negative_number_matcher = re.compile(r"^-\.?\d")
     a.set_defaults(func=_eval)
 
 
