@@ -8,6 +8,16 @@ under 5 minutes on 2 cores (aim: 2 minutes).
 
     .venv/bin/python benchmarks/tire_cornering.py [--slip-angle -12:12:2] [--load 150] [--mu 2.5]
     .venv/bin/python benchmarks/tire_cornering.py --free        # free rolling alone
+
+Measured (2026-12-18, ROLL_MESH: 2.5 deg over +/-15 deg, 30 deg elsewhere, 52.6 k DOFs; mu 2.5,
+F_f 5e-4, inertia on; 2 cores shared with two other tire runs, load average 9-13), with
+``--slip-angle=-4:4:2``: static footprint 428 s, friction ramp 123 s, free rolling 306 s
+(39 Newton iterations: omega_0 -49.546 rad/s, R_e 225.57 mm = 8.88 in, R_L 219.66 mm), the four
+slip points 775 s (32-49 Newton iterations each: every 2 deg step detours through a wider F_f),
+0.79 s assembly and 4.24 s factorisation + solve per Newton iteration; Fy -1008 / +975 N at
++/-2 deg, -1458 / +1457 N at +/-4 deg (ply steer Fy(0) = -31 N), cornering stiffness 496 N/deg
+(111 lbf/deg), trail 20 mm; total 1637 s. The 13-point target is NOT met: about 40 Newton
+iterations per point (the F_f detour) at 2-5 s each.
 """
 
 import argparse
