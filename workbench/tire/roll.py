@@ -57,9 +57,10 @@ WIDE_SLIP_TOLERANCE = 0.05                   # F_f of the friction ramp, continu
 LOAD_STEPS = 4                               # static load control: equal steps to W
 FREE_ROLLING_STEP = 2e-3                     # the secant's second spin: omega (1 + this)
 SEARCH_SLIP_TOLERANCE = 5e-3                 # F_f of the free-rolling search, then continued down
-#: the rolling ring: 2.5 deg elements over +/-15 deg round the contact (the footprint at 150 lbf,
-#: 10 psi spans about +/-10 deg), 30 deg elsewhere - a coarse first ring (ROLLING.md asks for
-#: 40-60 nodes along the contact: refine contact_element_angle_rad for converged figures)
+#: the rolling ring: 2.5 deg elements over +/-15 deg round the contact, 30 deg elsewhere - a
+#: coarse first ring (ROLLING.md asks for 40-60 nodes along the contact: refine
+#: contact_element_angle_rad for converged figures; the footprint's extent is not checked here,
+#: see the contact pressure in the VTU of --out)
 ROLL_MESH = {"contact_half_angle_rad": math.radians(15.0),
              "contact_element_angle_rad": math.radians(2.5),
              "coarse_element_angle_rad": math.radians(30.0)}
