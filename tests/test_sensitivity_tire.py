@@ -137,11 +137,14 @@ def test_fe_spring_rate_of_a_perturbed_model(tire):
 
 def test_corners_of_the_declared_ranges_build_a_section(tire):
     """Morris' grid reaches every range's ends: random corners of the declared box must give
-    a valid section (blend radius above ~159 mm or a turn-up ending inside the filler do not)."""
+    a section profile (blend radius above ~159 mm or a turn-up ending inside the filler do not).
+    Not yet checked: the mesh's band check (TireSection.band_distances) still rejects about one
+    corner in three near the bead (fixed bands thicker than the generated wall), which stopped
+    a real-FE Morris run; the ranges need joint constraints or the section builder must adapt."""
     inputs = ut.read_estimates(MODEL)
     names = [i.name for i in inputs]
     rng = np.random.default_rng(15)
-    for _ in range(6):       # 150 random corners built a section when the ranges were set
+    for _ in range(6):       # 150 random corners built a profile when the ranges were set
         u = rng.integers(0, 2, len(inputs))
         p = ut.perturbed(tire, {i.name: float(i.value(x)) for i, x in zip(inputs, u)})
         crown = inputs[names.index("thickness.crown")]
