@@ -30,7 +30,7 @@ def test_slip_values_parse_ranges_and_lists():
 
 
 def _point(sa=0.0, sr=0.0, fx=0.0, fy=0.0, mz=0.0):
-    return RollingPoint(slip_angle_deg=sa, sr_loaded=sr, sx_sae=sr * 0.99, omega_rad_s=-50.0, fx_N=fx,
+    return RollingPoint(slip_angle_deg=sa, sr_loaded=sr, sx_sae=sr * 0.99, omega_rad_s=-50.0 * (1 + sr), fx_N=fx,
                         fy_N=fy, fz_N=-667.0, mx_Nm=0.0, my_Nm=0.0, mz_Nm=mz, axle_torque_Nm=0.0,
                         sticking_fraction=0.5, newton_iterations=3)
 
@@ -66,9 +66,9 @@ def test_stiffnesses_are_central_differences_over_the_first_steps():
 
 
 def test_result_as_simulated_steady_slip_sweeps():
-    from workbench.commands.roll import slip_sweeps
+    from workbench.validation.fe_validation import fe_sweeps
 
-    corner, drive = slip_sweeps(_result())
+    corner, drive, _ = fe_sweeps(_result())
     assert (corner.test, corner.direction, corner.source, corner.slip_quantity) == \
         ("cornering", "steady", "simulated", "slip_angle_deg")
     np.testing.assert_allclose(corner.slip, [-2, -1, 0, 1, 2])

@@ -1,5 +1,5 @@
 """``workbench tire roll MODEL_DIR``: steady-state rolling of the FE tire (free rolling,
-cornering, drive/brake), and the conversion of its sweeps to SlipSweep records."""
+cornering, drive/brake). Its sweeps as SlipSweep records: ``validation.fe_validation.fe_sweeps``."""
 
 from __future__ import annotations
 
@@ -87,27 +87,3 @@ def _roll(args) -> int:
 
     return emit(args, summary, text)
 
-
-def slip_sweeps(result, test: str = "TTC-like"):
-    """The sweeps of a :class:`~workbench.tire.roll.RollingResult` as ``SlipSweep`` records
-    (direction "steady", source "simulated"): the cornering curve (Fy, Mz vs slip angle) and the
-    drive/brake curve (Fx vs the sweep's slip ratio). Here, not in ``tire/``: the record lives
-    in ``validation``, above ``tire`` in the import layering."""
-    from ..validation.curves import SlipSweep
-
-    out = []
-    common = dict(pressure_Pa=result.pressure_Pa, load_N=result.load_N, ia_deg=0.0, direction="steady",
-                  speed_m_per_s=result.speed_m_per_s, source="simulated", provenance=result.provenance)
-    if result.cornering:
-        pts = result.cornering
-        out.append(SlipSweep(test="cornering", slip_quantity="slip_angle_deg",
-                             slip=np.array([p.slip_angle_deg for p in pts]),
-                             force_N=np.array([p.fy_N for p in pts]), mz_Nm=np.array([p.mz_Nm for p in pts]),
-                             label=f"FE, mu {result.mu:g} ({result.mu_source})", **common))
-    if result.drive_brake:
-        key = "sr_loaded" if result.definition == "loaded" else "sx_sae"
-        pts = result.drive_brake
-        out.append(SlipSweep(test="drive-brake", slip_quantity=key, slip=np.array([getattr(p, key) for p in pts]),
-                             force_N=np.array([p.fx_N for p in pts]),
-                             label=f"FE, mu {result.mu:g} ({result.mu_source})", **common))
-    return out
