@@ -149,3 +149,12 @@ def test_corners_of_the_declared_ranges_build_a_section(tire):
         p = ut.perturbed(tire, {i.name: float(i.value(x)) for i, x in zip(inputs, u)})
         crown = inputs[names.index("thickness.crown")]
         assert p.estimates.crown_thickness_m == pytest.approx(crown.value(u[names.index("thickness.crown")]))
+
+
+def test_stray_keys_in_uncertainty_toml_are_refused(tmp_path):
+    import shutil
+
+    shutil.copy(f"{MODEL}/tire.toml", tmp_path / "tire.toml")
+    (tmp_path / "uncertainty.toml").write_text('key = "thickness.crown"\nlow = "4.4 mm"\n')
+    with pytest.raises(Exception, match="unknown key"):
+        ut.read_estimates(tmp_path)

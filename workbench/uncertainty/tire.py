@@ -56,6 +56,10 @@ def read_estimates(model_dir: str | Path) -> list[UncertainInput]:
     where = Path(model_dir) / FILE
     data = read_toml(where, f"no {FILE} in the model folder")
     tire = read_toml(Path(model_dir) / "tire.toml", "no tire.toml in the model folder")
+    unknown = sorted(set(data) - {"estimate", "measured"})
+    if unknown:
+        raise InputError(f"unknown key(s) {', '.join(unknown)}: expected [[estimate]] entries "
+                         "and [measured.*] tables", path=where)
     out = []
     for i, e in enumerate(data.get("estimate", [])):
         what = f"[[estimate]] entry {i + 1}"
