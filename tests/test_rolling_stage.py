@@ -111,3 +111,73 @@ def test_rolling_stage_keeps_the_validation_when_the_fit_refuses(tests_curves, t
     assert s["tir"] is None and "too coarse for a Magic Formula fit" in s["tir_refused"]
     assert s["validation"]["table_6_4"] == [] and len(s["validation"]["missing"]) == 1
     assert "not comparable" in s["validation"]["missing"][0] and s["vertical_stiffness_N_per_m"] is None
+
+
+@pytest.mark.heavy
+def test_rolling_stage_runs_the_real_fe_on_a_coarse_plan(tmp_path, monkeypatch):
+    """The stage end to end with the FE (no stand-in): the flat-track and rolling stages of
+    `workbench reproduce` on a copy of the model whose [reproduce] plan rolls SA -2..2 deg and
+    S_X -0.02..0.02 (five points each: what the stiffness fits need) on a coarse ring (10 deg over
+    the contact), in this process. Checks what
+    the report and results.json carry, and that the numbers are physical: free rolling between
+    the loaded and unloaded radii, Fy opposing the slip angle, Fx with the slip ratio."""
+    import json
+    import shutil
+
+    from workbench.parallel import SweepOptions
+    from workbench.tire import roll
+
+    models = tmp_path / "fe_models"
+    shutil.copytree(ROOT / "fe_models", models)
+    toml = models / "hoosier_lc0" / "tire.toml"
+    toml.write_text(toml.read_text().replace(
+        '[reproduce]                        # the virtual tests of `workbench reproduce` (the study\'s)',
+        '[reproduce]\nrolling_slip_angles = "-2, -1, 0, 1, 2 deg"\n'
+        'rolling_slip_ratios = [-0.02, -0.01, 0.0, 0.01, 0.02]'))
+    monkeypatch.setattr(roll, "ROLL_MESH", {"contact_half_angle_rad": np.radians(20.0),
+                                            "contact_element_angle_rad": np.radians(10.0),
+                                            "coarse_element_angle_rad": np.radians(45.0)})
+    out = tmp_path / "report"
+    summary = pipeline.reproduce("hoosier_lc0", outdir=out, lab_data=ROOT / "lab_data", fe_models=models,
+                                 progress=False, stages=["flat_track", "rolling"], cache=False,
+                                 sweep=SweepOptions(serial=True))
+    r = summary["stages"]["rolling"]
+    assert r["slip_angles_deg"] == [-2.0, -1.0, 0.0, 1.0, 2.0]
+    assert r["slip_ratios"] == [-0.02, -0.01, 0.0, 0.01, 0.02]
+    assert len(r["rolling"]) == 2 and 2.0 < r["mu"]["value"] < 3.0
+    for case in r["rolling"]:
+        free = case["free_rolling"]
+        assert free["loaded_radius_m"] < free["effective_radius_m"] < 0.2286 * 1.05
+        # cornering points roll at the free-rolling spin (drive/brake points at SA 0 do not)
+        fy = {p["slip_angle_deg"]: p["fy_N"] for p in case["sweep"]
+              if p["omega_rad_s"] == free["omega_rad_s"]}
+        assert fy[2.0] < 0 < fy[-2.0]                             # SAE: Fy opposes the slip angle
+        assert case["cornering_stiffness_N_per_deg"] > 0 and case["longitudinal_stiffness_N"] > 0
+    assert {x["test"] for x in r["validation"]["table_6_4"]} == {"cornering", "drive-brake"}
+    html = (out / "index.html").read_text()
+    assert "FE model vs flat-track tests" in html
+    assert json.loads((out / "results.json").read_text())["stages"]["rolling"]["mu"] == r["mu"]
+
+
+def test_reproduce_plan_carries_the_rolling_sweeps(tmp_path):
+    """tire.toml [reproduce] rolling_slip_angles (with unit) and rolling_slip_ratios set the
+    stage's sweeps; a ratio outside (-1, 1) is one line naming tire.toml."""
+    import shutil
+
+    from workbench.tire.model import read_tire_model
+
+    model = tmp_path / "hoosier_lc0"
+    shutil.copytree(ROOT / "fe_models" / "hoosier_lc0", model)
+    toml = model / "tire.toml"
+    text = toml.read_text()
+    head = "[reproduce]                        # the virtual tests of `workbench reproduce` (the study's)"
+    assert head in text
+    toml.write_text(text.replace(head, '[reproduce]\nrolling_slip_angles = "-0.1, 0.1 rad"\n'
+                                       'rolling_slip_ratios = [-0.05, 0.05]'))
+    plan = read_tire_model(model).study_tests
+    assert plan.rolling_slip_angles_deg == pytest.approx((-5.729578, 5.729578))
+    assert plan.rolling_slip_ratios == (-0.05, 0.05)
+    toml.write_text(text.replace(head, "[reproduce]\nrolling_slip_ratios = [0.5, 1.5]"))
+    with pytest.raises(InputError, match="tire.toml.*rolling_slip_ratios") as exc:
+        read_tire_model(model)
+    assert "\n" not in str(exc.value)

@@ -375,15 +375,10 @@ def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
     return StageResult("static_tire", section, summary, tuple(rates) + tuple(comparisons))
 
 
-#: the rolling stage's sweeps (section 6.5's ranges). Coarse, as each point is a steady FE solve
-#: (measured: 300 s per point at 52.6 k DOFs on this 2-core machine under a load average of 10-13;
-#: the free-rolling search 99 Newton iterations): the slip angle in 10 steps, the SAE slip ratio
-#: S_X (eq. 6.3) in 14, 0.01 apart over -0.03..0.06 so that both slip ratios (S_X, and the
-#: flat-track SR of eq. 6.4, R_e / R_L - 1 = 0.027 lower at 150 lbf, 10 psi, measured) keep five
-#: points on both sides of zero within the stiffness's window (|slip| <= 0.03)
-ROLLING_SLIP_ANGLES_DEG = (-12.0, -8.0, -4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0, 8.0, 12.0)
-ROLLING_SLIP_RATIOS = (-0.15, -0.1, -0.05, -0.03, -0.02, -0.01, 0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06,
-                       0.1, 0.15)
+#: the rolling stage's slip ratio: SAE S_X (eq. 6.3); the flat-track SR of eq. 6.4 of every point
+#: is reported too. The sweeps are tire.toml's [reproduce] rolling_slip_angles / _ratios
+#: (workbench.tire.model.StudyTests): each point is a steady FE solve (measured: 300 s per point
+#: at 52.6 k DOFs on this 2-core machine under a load average of 10-13)
 ROLLING_DEFINITION = "sae"
 
 
@@ -399,8 +394,8 @@ def rolling_conditions(tests, pressure_Pa: float, rtol: float = 0.05) -> list[tu
 
 
 def roll_cases(tire, conditions, mu: float, mu_source: str, sweep: SweepOptions = SweepOptions()) -> list:
-    """:func:`workbench.tire.roll.roll` at each (pressure, load) with the stage's sweeps, the
-    loads spread as ``sweep`` says (``reproduce --workers/--scheduler/--serial``)."""
+    """:func:`workbench.tire.roll.roll` at each (pressure, load) with the sweeps of the tire's
+    [reproduce] plan, the loads spread as ``sweep`` says (``reproduce --workers/--scheduler/--serial``)."""
     n = len(conditions)
     with sweep.executor(n) as ex:
         return ex.map(_roll_case, [tire] * n, [p for p, _ in conditions], [w for _, w in conditions],
@@ -411,8 +406,9 @@ def _roll_case(tire, pressure_Pa: float, load_N: float, mu: float, mu_source: st
     """One condition of :func:`roll_cases` (module level: it is pickled to a worker)."""
     from .tire.roll import ROAD_SPEED_M_S, roll
 
+    plan = tire.study_tests
     return roll(tire, pressure_Pa, load_N, mu, mu_source, speed_m_s=ROAD_SPEED_M_S,
-                slip_angles_deg=ROLLING_SLIP_ANGLES_DEG, slip_ratios=ROLLING_SLIP_RATIOS,
+                slip_angles_deg=plan.rolling_slip_angles_deg, slip_ratios=plan.rolling_slip_ratios,
                 definition=ROLLING_DEFINITION)
 
 
@@ -455,8 +451,9 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
     tir_rel = None if tir is None else str(tir.relative_to(ctx.outdir))
     figdir = ctx.outdir / "figures"
     rolling = [r.summary() for r in results]
-    steps = (f"Sweeps: slip angle {', '.join(f'{v:g}' for v in ROLLING_SLIP_ANGLES_DEG)} deg; SAE slip "
-             f"ratio S_X {', '.join(f'{v:g}' for v in ROLLING_SLIP_RATIOS)} (eq. 6.3; the flat-track SR of "
+    plan = tire.study_tests
+    steps = (f"Sweeps: slip angle {', '.join(f'{v:g}' for v in plan.rolling_slip_angles_deg)} deg; SAE "
+             f"slip ratio S_X {', '.join(f'{v:g}' for v in plan.rolling_slip_ratios)} (eq. 6.3; the flat-track SR of "
              f"eq. 6.4 of every point is reported too); road speed {results[0].speed_m_per_s:.4g} m/s; "
              f"cards: {TIRE_CARD_RULE}." + (f" No FE-derived .tir: {no_fit}." if no_fit else ""))
     section = rolling_section(validation, fe, tests, figdir, rolling=rolling, fit=fit, tir=tir_rel,
@@ -469,7 +466,7 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
             for what, unit, m, t in (("slip stiffness", x["stiffness_unit"], "stiffness_other", "stiffness_reference"),
                                      ("peak force", "N", "peak_force_other_N", "peak_force_reference_N"))]
     summary = {"conditions": [{"pressure_Pa": p, "load_N": w} for p, w in conditions],
-               "slip_angles_deg": list(ROLLING_SLIP_ANGLES_DEG), "slip_ratios": list(ROLLING_SLIP_RATIOS),
+               "slip_angles_deg": list(plan.rolling_slip_angles_deg), "slip_ratios": list(plan.rolling_slip_ratios),
                "slip_ratio_definition": ROLLING_DEFINITION, "mu": {"value": mu, "source": mu_source},
                "cards": tire.card_summary(), "card_rule": TIRE_CARD_RULE, "rolling": rolling,
                "validation": validation.summary(), "tir": tir_rel, "tir_refused": no_fit,

@@ -36,6 +36,7 @@ state is :func:`inflated_path` (step 1 of every virtual test). ``engine`` select
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -81,19 +82,27 @@ class StudyTests(Record):
     the model (defaults: the study's, sections 5.1-5.2). ``published_pressures_Pa``: the
     pressures of the second sweep with the model file's (published) cards, run beside the
     fitted-card sweep when fitted cards replaced any (``[]``: none); ``ring``: "sweep" (``SWEEP_MESH`` of
-    ``workbench.tire.deflect``) or "model" (the [mesh] table as it is)."""
+    ``workbench.tire.deflect``) or "model" (the [mesh] table as it is); ``rolling_slip_angles_deg``
+    and ``rolling_slip_ratios`` (SAE S_X, eq. 6.3): the sweeps of the rolling stage at each
+    flat-track load (defaults: the study's ranges, -12..12 deg and -0.15..0.15, with five points
+    each side of zero within the stiffness's window)."""
 
     inflation_pressure_Pa: float = 10.0 * PSI_PA
     pressures_Pa: tuple[float, ...] = tuple(p * PSI_PA for p in (8.0, 10.0, 12.0, 14.0))
     max_load_N: float = 250.0 * LBF_N
     published_pressures_Pa: tuple[float, ...] = (10.0 * PSI_PA,)
     ring: str = "sweep"
+    rolling_slip_angles_deg: tuple[float, ...] = (-12.0, -8.0, -4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0,
+                                                  8.0, 12.0)
+    rolling_slip_ratios: tuple[float, ...] = (-0.15, -0.1, -0.05, -0.03, -0.02, -0.01, 0.0, 0.01,
+                                              0.02, 0.03, 0.04, 0.05, 0.06, 0.1, 0.15)
 
 
 def _study_tests(table: dict, where: Path) -> StudyTests:
     from ..units import parse_quantity, parse_quantity_list
 
-    known = {"inflation_pressure", "pressures", "max_load", "published_pressures", "ring"}
+    known = {"inflation_pressure", "pressures", "max_load", "published_pressures", "ring",
+             "rolling_slip_angles", "rolling_slip_ratios"}
     unknown = sorted(set(table) - known)
     if unknown:
         raise InputError(f"[reproduce] unknown key(s) {', '.join(unknown)} (known: {', '.join(sorted(known))})",
@@ -109,6 +118,17 @@ def _study_tests(table: dict, where: Path) -> StudyTests:
                 values[f"{key}_Pa"] = ()
         if "max_load" in table:
             values["max_load_N"] = parse_quantity(table["max_load"], "force")
+        if "rolling_slip_angles" in table:
+            values["rolling_slip_angles_deg"] = tuple(
+                math.degrees(a) for a in parse_quantity_list(table["rolling_slip_angles"], "angle"))
+        if "rolling_slip_ratios" in table:
+            ratios = table["rolling_slip_ratios"]
+            if not (isinstance(ratios, list) and ratios and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                    and abs(v) < 1 for v in ratios)):
+                raise InputError(f"rolling_slip_ratios must be a list of numbers in (-1, 1), got "
+                                 f"{ratios!r}")
+            values["rolling_slip_ratios"] = tuple(float(v) for v in ratios)
     except InputError as exc:
         raise InputError(f"[reproduce] {exc.message}", path=where) from None
     if table.get("ring", "sweep") not in ("sweep", "model"):
