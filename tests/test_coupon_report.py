@@ -26,13 +26,16 @@ def test_coupon_section_has_table_42_and_statistics(tmp_path):
                                     CurveFit("TC90D", "TC90D-1", -0.01, 0.08, 100)),
                         fitted=fitted, n_simulations=8, wall_s=60.0, synthetic=True,
                         cord_area_m2=2.826e-7, cord_spacing_m=8.38e-4,
-                        between_curve_stderr_Pa=0.04e9)
+                        between_curve_stderr_Pa=0.04e9, specimen_modulus_Pa=3.38e9,
+                        specimen_stderr_Pa=0.06e9, specimen_dof=4.0)
     curves = [CouponCurve("TC0D", "TC0D-1", np.linspace(0, 8e-3, 5), np.linspace(0, 160, 5), True)]
     preds = {"TC45D": _result("TC45D", "uniaxial", 15.0), "planar": _result("planar", "planar", 700.0)}
     section = coupon_section(fit, preds, curves, tmp_path,
                              prediction_fits=(CurveFit("TC45D", "TC45D-1", -12.5, 10.3, 161),))
     assert section.synthetic
-    assert "3415" in section.body_html and "3400.0 +/- 50.0" in section.body_html
+    assert "3415" in section.body_html and "3400.0 (joint fit)" in section.body_html
+    assert "specimens combined 3380.0 +/- 60.0" in section.body_html
+    assert "residual-only SE 50.0" in section.body_html
     assert "between curves +/- 40.0" in section.body_html
     assert "0.2826" in section.body_html and "0.838" in section.body_html
     assert "TC90D-1" in section.body_html and "0.08" in section.body_html

@@ -348,11 +348,9 @@ def read_curves(folder: str | Path) -> list[CouponCurve]:
     if not toml_path.is_file():
         raise InputError("no dataset.toml in the coupon data folder", path=folder)
     ds = load_dataset(toml_path)
-    # the cutting tolerance of the cord angles: [specimen] angle_tolerance_deg of a lab's
-    # dataset, else the angle spread a synthetic dataset declares it drew from
-    tolerance = ds.specimen.get("angle_tolerance_deg",
-                                ds.extra.get("truth", {}).get("angle_spread_deg", 0.0)
-                                if ds.synthetic else 0.0)
+    # the cutting tolerance of the cord angles, as the lab declares it (never read from a
+    # synthetic dataset's [truth]: the fit sees what a lab's dataset would give it)
+    tolerance = ds.specimen.get("angle_tolerance_deg", 0.0)
     if not isinstance(tolerance, (int, float)) or tolerance < 0:
         raise InputError(f"[specimen] angle_tolerance_deg must be a number >= 0, found "
                          f"{tolerance!r}", path=toml_path)

@@ -55,9 +55,11 @@ def coupon_section(fit, predictions: dict, curves, outdir: str | Path,
         [["cross-section area (mm^2)", STUDY_CORD["area_m2"] * 1e6, fit.cord_area_m2 * 1e6],
          ["spacing (mm)", STUDY_CORD["spacing_m"] * 1e3, fit.cord_spacing_m * 1e3],
          ["elastic modulus (MPa)", STUDY_CORD["E_Pa"] / 1e6,
-          f"{fit.cord_modulus_Pa / 1e6:.1f} +/- {fit.cord_modulus_stderr_Pa / 1e6:.1f} "
-          f"(95 %: {lo / 1e6:.1f} - {hi / 1e6:.1f}; between curves +/- "
-          f"{fit.between_curve_stderr_Pa / 1e6:.1f})"],
+          f"{fit.cord_modulus_Pa / 1e6:.1f} (joint fit); specimens combined "
+          f"{fit.specimen_modulus_Pa / 1e6:.1f} +/- {fit.specimen_stderr_Pa / 1e6:.1f}, 95 % "
+          f"{lo / 1e6:.1f} - {hi / 1e6:.1f} with the specimens' scatter (residual-only SE "
+          f"{fit.cord_modulus_stderr_Pa / 1e6:.1f}: measurement noise only, far too narrow; "
+          f"between curves +/- {fit.between_curve_stderr_Pa / 1e6:.1f})"],
          ["ply thickness (mm)", "-", fit.ply_thickness_m * 1e3]],
         ["parameter", "study (table 4.2)", "this fit"],
         caption="Table 4.2: parameters of the reinforcement cords")

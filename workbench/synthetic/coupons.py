@@ -116,6 +116,7 @@ def generate(outdir: str | Path, seed: int = 20261213, noise: float = 0.01,
                                   "noise; not a measurement",
                         "date": "2026-12-13", "format": "tensile"},
             "specimen": {"material": "tread rubber over two carcass plies (crown of Hoosier LC0)",
+                         "angle_tolerance_deg": ANGLE_SPREAD_DEG,   # cords cut within +/- this
                          "die": "ASTM D412 die C (estimate); planar 168 x 33 x 4.7 mm"},
             "test": {"note": "extension is crosshead displacement between clamped grips"},
             "truth": {"cord_modulus_Pa": cord["E"], "cord_area_m2": cord["area_m2"],
