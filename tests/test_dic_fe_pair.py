@@ -90,6 +90,7 @@ def test_reproduce_runs_the_dic_stage(tmp_path):
     assert abs(dic["sensors"][0]["difference"]) < 2e-3
     html = (tmp_path / "report" / "index.html").read_text()
     assert "DIC of the planar coupon" in html and "synthetic" in html.lower()
+    assert "FE engine" in html and "--engine sfepy" in html and "engine kernel" in html
     assert (tmp_path / "report" / "figures" / "dic_planar_along_pull.png").is_file()
 
 

@@ -193,6 +193,7 @@ def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
     section = dataclasses.replace(section, figures=tuple(
         dataclasses.replace(f, path=f"figures/{Path(f.path).name}") for f in section.figures), synthetic=section.synthetic or ds.synthetic)
     summary = {"dataset": ds.id, "synthetic": ds.synthetic,
+               "engine": sorted({r.engine for r in (*fit.fitted.values(), *preds.values())}),
                "rubber_card": "rubber stage fit" if rubber is not None else "coupon models' own card",
                "cord_modulus_Pa": fit.modulus_summary(),
                "objective": fit.objective_N2, "curve_fits": to_plain(fit.curve_fits),

@@ -26,6 +26,12 @@ details { font-size: 0.8em; color: #555; }
 <h1>{{ title }}</h1>
 <p>workbench {{ version }}, generated {{ date }}. Every figure and table below is rendered from a
 result record; the JSON of each section's provenance is under its heading.</p>
+<p>FE engine: every FE result here names its engine in its provenance (<code>engine</code>).
+The default is the workbench's compiled kernel (numba), which assembles the tangent 12-25 x
+faster than SfePy's generic terms (0.008 s against 0.097 s per Newton iteration on the 8 k-DOF
+TC90D coupon, forces equal to 6e-14); SfePy is the reference engine it is checked against, and
+<code>--engine sfepy</code> on <code>coupon simulate</code>, <code>tire inflate</code> and
+<code>tire deflect</code> re-solves any static result through SfePy's own terms.</p>
 {% if any_synthetic %}<p class="synthetic"><b>Synthetic data.</b> Sections marked SYNTHETIC are
 computed from generated data sets (labelled <code>synthetic = true</code> in their
 dataset.toml), not from measurements.</p>{% endif %}
