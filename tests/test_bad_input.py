@@ -383,3 +383,26 @@ def test_values_starting_with_a_minus_are_values(capsys):
     assert (args.slip_angle, args.slip_ratio) == ("-12:12:2", "-0.15:0.15:0.025")
     args = build_parser().parse_args(["ttc", "curves", "run.dat", "--ia", "-1deg"])
     assert args.ia == "-1deg"
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("pieces_outer = 8 ", 'pieces_outer = "eight" ', "[profile] pieces_outer must be an integer"),
+    ('tread = "materials/rubber.toml"', "tread = 3", "[regions] tread must be a string"),
+    ('cord_card = "materials/carcass_cord.toml"', "cord_card = 1", "[carcass] cord_card must be a string"),
+])
+def test_tire_toml_wrong_types_are_one_line(tmp_path, capsys, old, new, message):
+    """Wrong-typed tire.toml values found as tracebacks (issue 13): one line naming the file and
+    key, exit 2."""
+    import shutil
+
+    from workbench.cli import main
+
+    model = tmp_path / "tire"
+    shutil.copytree("fe_models/hoosier_lc0", model)
+    toml = model / "tire.toml"
+    text = toml.read_text()
+    assert old in text
+    toml.write_text(text.replace(old, new, 1))
+    assert main(["tire", "mass", str(model)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "tire.toml" in err and "\n" not in err

@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..tomlfile import read_toml
+from ..tomlfile import read_toml, table, value
 from ..records import Provenance, Record, sha256_file
 from ..units import parse_quantity
 from .profile import (Profile, SectionEstimates, fit_profile, generate_profile_samples,
@@ -253,39 +253,34 @@ def section_from_toml(data: dict, model_dir: str | Path) -> TireSection:
     model_dir = Path(model_dir).resolve()
     where = model_dir / "tire.toml"
     est = read_estimates(data, where)
-    prof = data.get("profile", {})
+    prof = table(data, "profile", where)
     inputs = {str(where): sha256_file(where)}
+    pieces = [value(prof, k, int, where, "profile", default=d, positive=True)
+              for k, d in (("pieces_outer", 8), ("pieces_inner", 5))]
     if "csv" in prof:
-        csv = model_dir / prof["csv"]
+        csv = model_dir / value(prof, "csv", str, where, "profile")
         samples = read_profile_csv(csv)
         inputs[str(csv)] = sha256_file(csv)
     elif "photo" in prof:
-        photo = model_dir / prof["photo"]
-        for key in ("mm_per_px", "centre_x_px"):
-            if not isinstance(prof.get(key), (int, float)):
-                raise InputError(f"[profile] photo needs a number '{key}'", path=where)
-        samples = samples_from_photo(photo, float(prof["mm_per_px"]), float(prof["centre_x_px"]),
-                                     est.overall_diameter_m / 2, int(prof.get("pieces_outer", 8)),
-                                     int(prof.get("pieces_inner", 5)))
+        photo = model_dir / value(prof, "photo", str, where, "profile")
+        scale, centre = (value(prof, k, float, where, "profile") for k in ("mm_per_px", "centre_x_px"))
+        samples = samples_from_photo(photo, scale, centre, est.overall_diameter_m / 2, *pieces)
         inputs[str(photo)] = sha256_file(photo)
     else:
-        samples = generate_profile_samples(est, int(prof.get("pieces_outer", 8)),
-                                           int(prof.get("pieces_inner", 5)))
+        samples = generate_profile_samples(est, *pieces)
     profile = fit_profile(samples)
     bounds = segment_bounds(profile, est)
-    regions = data.get("regions", {})
+    regions = table(data, "regions", where)
     missing = [r for r in REGIONS if r not in regions]
     if missing:
         raise InputError(f"[regions] lacks a card for {', '.join(missing)}", path=where)
-    cards = {r: str(model_dir / regions[r]) for r in REGIONS}
+    cards = {r: str(model_dir / value(regions, r, str, where, "regions")) for r in REGIONS}
     for r, p in cards.items():
         if not Path(p).is_file():
             raise InputError(f"[regions] {r}: card '{regions[r]}' not found", path=where)
         inputs[p] = sha256_file(p)
-    car = data["carcass"]
-    if "cord_card" not in car:
-        raise InputError("[carcass] lacks 'cord_card'", path=where)
-    cord = str(model_dir / car["cord_card"])
+    car = table(data, "carcass", where, required=True)
+    cord = str(model_dir / value(car, "cord_card", str, where, "carcass"))
     if not Path(cord).is_file():
         raise InputError(f"[carcass] cord_card '{car['cord_card']}' not found", path=where)
     inputs[cord] = sha256_file(cord)
