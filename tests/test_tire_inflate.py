@@ -38,7 +38,7 @@ def test_wedge_midsurface_matches_phb(wedge_10psi):
 
 def test_inflate_summary_is_the_issue_json(wedge_10psi):
     s = json.loads(json.dumps(wedge_10psi.summary()))
-    assert set(s) == {"pressure_Pa", "midsurface", "phb_max_rel_diff", "engine", "cards"}
+    assert set(s) == {"pressure_Pa", "midsurface", "phb_max_rel_diff", "engine", "cards", "loose_steps"}
     assert s["engine"] == "kernel" and s["cards"]["tread"]["origin"]["how"] == "model file"
     assert set(s["midsurface"]) == {"r_m", "z_m"}
     assert s["pressure_Pa"] == pytest.approx(68947.57, rel=1e-6)

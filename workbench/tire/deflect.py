@@ -73,7 +73,7 @@ from ..errors import InputError, SolverError
 from ..parallel import SweepOptions
 from ..records import Provenance, Record, to_plain
 from .model import (CONTACT_PENALTY_PA_PER_M, LBF_N, PSI_PA, TireFE, TireModel, advance, build_tire,
-                    inflated_path, iterations_per_step, pressure_load, rim_bcs, road_contact, tire_mesh)
+                    inflated_path, iterations_per_step, loose_steps, pressure_load, rim_bcs, road_contact, tire_mesh)
 
 PRELOAD_N = 3.0 * LBF_N                   # table 5.2, step 3
 FIRST_LOAD_N = 50.0 * LBF_N               # table 5.2, step 4
@@ -115,6 +115,7 @@ class LoadDeflectionCase(Record):
     n_dofs: int
     iterations_per_step: tuple[int, ...]
     time_s: float
+    loose_steps: tuple[dict, ...] = ()    # steps accepted above the Newton tolerance, by phase
 
     def loading_test(self):
         """The loading path as a LoadDeflectionTest (for ``deflect_spring_rate``)."""
@@ -139,7 +140,8 @@ class LoadDeflectionResult(Record):
                            "deflection_m": [float(v) for v in c.deflection_m],
                            "spring_rate_N_per_m": float(c.spring_rate_N_per_m),
                            "r2": float(c.r2), "regression": c.regression,
-                           "regression_range_N": [float(v) for v in c.linear_range_N]} for c in self.cases],
+                           "regression_range_N": [float(v) for v in c.linear_range_N],
+                           "loose_steps": list(c.loose_steps)} for c in self.cases],
                 "mass_kg": float(self.mass_kg), "engine": self.engine, "cards": self.cards}
 
 
@@ -325,6 +327,7 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
     inflated = inflated_path(fe, pressure_Pa, inflation_steps)
     bar.set_postfix_str("inflated")
     iterations = iterations_per_step(inflated)
+    loose = loose_steps(inflated, "step 1 (inflation)")
     system = PlaneSystem(fe.model, road_contact(fe, inflated.x))
     probe = _Probe(fe, system)
     pressure = pressure_load(fe, system.n_dofs).extra(lambda lam: pressure_Pa)
@@ -341,6 +344,7 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
     advance(contact, 1.0, f"{psi}, step 2 (initial contact)",
              lambda lam: f"plane advance {lam * INITIAL_CONTACT_M * 1e3:.3g} mm")
     iterations += iterations_per_step(contact)
+    loose += loose_steps(contact, "step 2 (initial contact)")
     loads, defl = [0.0], [0.0]
     states = [probe.contact_state(contact.x)]
     x = contact.x
@@ -359,6 +363,7 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
     pre.x = x.copy()
     advance(pre, 1.0, f"{psi}, step 3 (preload)", lambda lam: f"load {W0 + lam * (PRELOAD_N - W0):.4g} N")
     iterations += iterations_per_step(pre)
+    loose += loose_steps(pre, "step 3 (preload)")
     x = pre.x
     record(x)
     levels = _load_levels(max_load_N)
@@ -382,6 +387,7 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
             record(path.x)
         x = path.x
     iterations += iterations_per_step(path)
+    loose += loose_steps(path, f"steps 4-5 ({mode} control)")
     bar.close()
     loads, defl = np.asarray(loads), np.asarray(defl)
     rate = deflect_spring_rate(_loading_test(pressure_Pa, mode, loads, defl), max_load_N)
@@ -397,7 +403,8 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
         contact_x_m=pos[:, 0], contact_y_m=pos[:, 1], contact_pressure_Pa=p,
         sidewall_max_principal_strain=float(np.nanmax(by_pos)), sidewall_strain_by_angle=by_pos,
         ring_theta_rad=fe.mesh.theta_rad, n_dofs=system.n_dofs,
-        iterations_per_step=tuple(iterations), time_s=time.perf_counter() - t0)
+        iterations_per_step=tuple(iterations), time_s=time.perf_counter() - t0,
+        loose_steps=tuple(loose))
     if not fields:
         return case
     c = system.contact

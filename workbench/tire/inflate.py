@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record, to_plain
-from .model import PSI_PA, TireFE, TireModel, build_tire, inflated_path
+from .model import PSI_PA, TireFE, TireModel, build_tire, inflated_path, loose_steps
 
 PHB_SEGMENTS = ("tread", "sidewall_top", "sidewall_middle")
 
@@ -47,6 +47,7 @@ class InflationResult(Record):
     time_s: float
     engine: str = "kernel"           # the FE engine that solved it (FEModel's)
     cards: dict = dataclasses.field(default_factory=dict)    # TireModel.card_summary()
+    loose_steps: tuple[dict, ...] = ()   # steps accepted above the Newton tolerance (model.loose_steps)
     files: tuple[str, ...] = ()      # VTU (the figure: workbench.report.tire.plot_inflation)
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
@@ -55,7 +56,7 @@ class InflationResult(Record):
         return {"pressure_Pa": float(self.pressure_Pa),
                 "midsurface": {"r_m": [float(v) for v in self.r_m], "z_m": [float(v) for v in self.z_m]},
                 "phb_max_rel_diff": float(self.phb_max_rel_diff), "engine": self.engine,
-                "cards": self.cards}
+                "cards": self.cards, "loose_steps": list(self.loose_steps)}
 
 
 def _section_grid(section_mesh):
@@ -129,6 +130,7 @@ def inflate(tire: TireModel, pressure_Pa: float, kind: str = "wedge", steps: int
         pressure_Pa=float(pressure_Pa), mesh_kind=kind, r_m=r, z_m=z, r0_m=r0, z0_m=z0, compared=compared,
         phb_r_m=contour.r_m, phb_z_m=contour.z_m, r_c_m=r_c, r_w_m=r_w, phb_max_rel_diff=diff,
         n_dofs=fe.model.n_dofs, newton_iterations=path.solve_log().n_iterations,
+        loose_steps=tuple(loose_steps(path, "inflate")),
         time_s=time.perf_counter() - t0, engine=fe.engine, cards=tire.card_summary(),
         provenance=tire.provenance.merged(Provenance(parameters={
             "pressure_Pa": float(pressure_Pa), "kind": kind, "steps": steps, "engine": fe.engine,

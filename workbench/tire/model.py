@@ -407,6 +407,12 @@ def road_contact(fe: TireFE, x_inflated: np.ndarray):
                         np.array([0.0, 0.0, -1.0]), CONTACT_PENALTY_PA_PER_M, CONTACT_SMOOTHING_M)
 
 
+def loose_steps(path, phase: str) -> list[dict]:
+    """The steps of ``path`` Newton accepted above its tolerance (SolveLog.loose_steps), each
+    with its residual, its ratio to rtol and the phase of the virtual test it belongs to."""
+    return [dict(s.to_dict(), ratio=s.ratio, phase=phase) for s in path.solve_log().loose_steps]
+
+
 def iterations_per_step(path) -> list[int]:
     """Newton iterations of the converged attempt of each load step of a LoadPath."""
     counts = {}
