@@ -27,6 +27,7 @@ InputError stays one line).
 
 from __future__ import annotations
 
+import abc
 import contextlib
 import dataclasses
 import os
@@ -81,7 +82,7 @@ def _budget_here(threads: int):
         numba.set_num_threads(numba_threads)
 
 
-class Executor:
+class Executor(abc.ABC):
     """``map(fn, *iterables) -> list`` of ``fn(*args)`` in input order; a context manager that
     releases its workers on exit."""
 
@@ -91,8 +92,9 @@ class Executor:
         self.workers = workers
         self.threads_per_worker = threads_per_worker
 
+    @abc.abstractmethod
     def map(self, fn: Callable, *iterables: Iterable) -> list:
-        raise NotImplementedError
+        """``[fn(*args) for args in zip(*iterables)]``, run where this executor runs cases."""
 
     def close(self) -> None:
         pass
