@@ -75,31 +75,29 @@ def lab_data_root(explicit: str | Path | None = None) -> Path:
     A folder the user named (``explicit`` or the variable) must exist: falling back to another
     lab-data folder would run the workflow on data the user did not ask for.
     """
-    for given, what in ((explicit, "--lab-data"), (os.environ.get("WORKBENCH_LAB_DATA"),
-                                                   "WORKBENCH_LAB_DATA")):
-        if given:
-            if not Path(given).is_dir():
-                raise InputError(f"{what}: no such lab-data folder", path=given)
-            return Path(given).resolve()
-    for candidate in (Path.cwd() / "lab_data", _REPOSITORY / "lab_data"):
-        if candidate.is_dir():
-            return candidate.resolve()
-    raise InputError("no lab_data folder found (give --lab-data DIR or set WORKBENCH_LAB_DATA)")
+    return _root(explicit, "--lab-data", "WORKBENCH_LAB_DATA", "lab-data", "lab_data",
+                 (Path.cwd() / "lab_data", _REPOSITORY / "lab_data"))
 
 
 def fe_models_root(explicit: str | Path | None = None, lab_data: str | Path | None = None) -> Path:
     """``explicit``, else ``$WORKBENCH_FE_MODELS``, else ``fe_models`` beside the lab-data root,
     else the repository's; a folder the user named must exist."""
-    for given, what in ((explicit, "--fe-models"), (os.environ.get("WORKBENCH_FE_MODELS"),
-                                                    "WORKBENCH_FE_MODELS")):
+    return _root(explicit, "--fe-models", "WORKBENCH_FE_MODELS", "model", "fe_models",
+                 (lab_data_root(lab_data).parent / "fe_models", _REPOSITORY / "fe_models"))
+
+
+def _root(explicit, option: str, variable: str, kind: str, folder: str, candidates) -> Path:
+    """The folder the user named (``option``, else ``$variable``), which must exist, else the
+    first of ``candidates`` that does."""
+    for given, what in ((explicit, option), (os.environ.get(variable), variable)):
         if given:
             if not Path(given).is_dir():
-                raise InputError(f"{what}: no such model folder", path=given)
+                raise InputError(f"{what}: no such {kind} folder", path=given)
             return Path(given).resolve()
-    for candidate in (lab_data_root(lab_data).parent / "fe_models", _REPOSITORY / "fe_models"):
+    for candidate in candidates:
         if candidate.is_dir():
             return candidate.resolve()
-    raise InputError("no fe_models folder found (give --fe-models DIR or set WORKBENCH_FE_MODELS)")
+    raise InputError(f"no {folder} folder found (give {option} DIR or set {variable})")
 
 
 def load_dataset(toml_path: str | Path, root: Path | None = None) -> Dataset:
