@@ -77,3 +77,100 @@ def test_modified_newton_iterations_are_logged_and_converge():
     assert log.iterations[-1].residual_rel <= 1e-6
     r = model.residual(path.x)
     assert np.linalg.norm(r[path.free]) <= 1e-6 * np.linalg.norm(r[path.fixed])
+
+
+def test_growing_pattern_keeps_one_pattern_with_the_values_and_grows_only_when_needed():
+    from workbench.fe.solver import GrowingPattern
+
+    rng = np.random.default_rng(0)
+    n = 40
+    base = sp.random(n, n, density=0.2, format="csr", random_state=1) + sp.identity(n)
+    grow = GrowingPattern()
+    first = grow(base)
+    arrays = (first.indptr, first.indices)
+    for _ in range(5):          # subsets of the pattern (entries dropped as cancelling sums do)
+        A = base.copy()
+        A.data[rng.random(A.nnz) < 0.3] = 0.0
+        A.eliminate_zeros()
+        out = grow(A)
+        # the same pattern, no copies of it
+        assert np.shares_memory(out.indptr, arrays[0]) and np.shares_memory(out.indices, arrays[1])
+        assert np.array_equal(out.toarray(), A.toarray())
+    i, j = np.argwhere(base.toarray() == 0)[0]
+    extra = sp.csr_matrix(([5.0], ([i], [j])), shape=(n, n))
+    out = grow(base + extra)                       # an entry outside: the union grows once
+    assert out.nnz == first.nnz + 1 and np.array_equal(out.toarray(), (base + extra).toarray())
+    again = grow(base)
+    assert np.shares_memory(again.indices, out.indices) and again[i, j] == 0 and again.nnz == out.nnz
+
+
+def test_csr_positions_finds_each_entry_or_minus_one():
+    from workbench.fe.kernel import csr_positions
+
+    A = sp.csr_matrix(np.array([[1, 0, 2], [0, 0, 3], [4, 5, 0]], float))
+    B = sp.csr_matrix(np.array([[0, 0, 7], [1, 0, 3], [4, 0, 0]], float))
+    pos = csr_positions(A.indptr, A.indices, B.indptr, B.indices)
+    # B's entries: (0,2) -> A's 2nd entry, (1,0) missing, (1,2) -> 3rd, (2,0) -> 4th
+    assert pos.tolist() == [1, -1, 2, 3]
+
+
+class _QuadraticLoad:
+    """r(x) = k x + c x^3 - f(lambda) on one DOF: the load enters through the rate only."""
+
+    n_dofs = 1
+
+    def residual(self, x):
+        return np.array([10.0 * x[0] + 4.0 * x[0] ** 3])
+
+    def tangent(self, x):
+        return sp.csr_matrix([[10.0 + 12.0 * x[0] ** 2]])
+
+
+def test_rate_predictor_starts_newton_on_the_linearised_response():
+    """With the rate dr/dlambda the first residual of a step is second order in the
+    increment; without it, first order."""
+    from workbench.fe.solver import Extra
+
+    def start_residual(rate):
+        load = Extra(lambda x, lam: (np.array([-2.0 * lam]), None), symmetric=True)
+        path = LoadPath(_QuadraticLoad(), [], extra=load, rate=rate)
+        path.advance(1.0)
+        first = {}
+        for dl in (0.1, 0.05):
+            path_dl = LoadPath(_QuadraticLoad(), [], extra=load, rate=rate)
+            path_dl.x, path_dl.load_factor = path.x.copy(), 1.0
+            x0 = path_dl.x.copy()
+            path_dl.advance(1.0 + dl)
+            # the residual of the predicted state, recomputed
+            K = 10.0 + 12.0 * x0[0] ** 2
+            pred = x0[0] + (2.0 * dl / K if rate is not None else 0.0)
+            first[dl] = abs(10 * pred + 4 * pred ** 3 - 2.0 * (1.0 + dl))
+            assert abs(10 * path_dl.x[0] + 4 * path_dl.x[0] ** 3 - 2.0 * (1 + dl)) < 1e-5
+        return first[0.1] / first[0.05]
+
+    assert start_residual(lambda x, lam: np.array([-2.0])) == pytest.approx(4.0, rel=0.1)
+    assert start_residual(None) == pytest.approx(2.0, rel=0.1)
+
+
+def test_give_up_after_fails_a_step_that_stops_making_progress():
+    from workbench.errors import SolverError
+    from workbench.fe.solver import Extra, NewtonOptions
+
+    class NoRoot:                      # r = x^2 + 1 has no root: Newton wanders
+        n_dofs = 1
+
+        def residual(self, x):
+            return np.array([x[0] ** 2 + 1.0])
+
+        def tangent(self, x):
+            return sp.csr_matrix([[2.0 * x[0] if x[0] != 0 else 1.0]])
+
+    for give_up, most in ((None, 12), (3, 3)):
+        path = LoadPath(NoRoot(), [], extra=Extra(lambda x, lam: (np.zeros(1), None), True),
+                        options=NewtonOptions(max_iterations=12, give_up_after=give_up,
+                                              min_increment=1.0, line_search_steps=1))
+        path.x[0] = 0.3
+        with pytest.raises(SolverError):
+            path.advance(1.0)
+        fresh = [i for i in path.log if i.tangent]
+        assert len(fresh) <= most + 1 and (give_up is None or len(fresh) < 12)

@@ -89,6 +89,25 @@ def test_cli_refuses_bad_options_in_one_line(argv, message, capsys):
     assert message in err and "Traceback" not in err
 
 
+def test_mu_from_a_flat_track_dataset_is_its_apparent_peak_with_the_source():
+    """--mu-from takes the rolling stage's mu: the mean apparent peak |F|/Fz at the pressure,
+    by folder or by catalogue id, named with its dataset and the synthetic label."""
+    from workbench.catalogue import find_dataset
+    from workbench.commands.roll import _mu_from
+    from workbench.validation.fe_validation import apparent_mu, flat_track_curves
+    from workbench.validation.flat_track import analyse_dataset
+
+    p = 10 * 6894.757
+    ds = find_dataset("hoosier_lc0/flat_track")
+    expected, _ = apparent_mu(flat_track_curves(analyse_dataset(ds, fit=False).runs), p)
+    by_id = _mu_from("hoosier_lc0/flat_track", p)
+    by_folder = _mu_from(str(ds.root), p)
+    assert by_id[0] == by_folder[0] == pytest.approx(expected) and 1.5 < expected < 3.5
+    assert "hoosier_lc0/flat_track (synthetic)" in by_id[1] and "apparent peak" in by_id[1]
+    with pytest.raises(InputError, match="no flat-track curve"):
+        _mu_from("hoosier_lc0/flat_track", 30 * 6894.757)
+
+
 @pytest.mark.heavy
 def test_hoosier_free_rolling_and_cornering(capsys):
     """10 psi, 150 lbf, 25 mph, mu 2.5, the coarse rolling ring (measured 2026-12-18: omega_0

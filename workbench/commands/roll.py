@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InputError, NotBuiltError
+from ..errors import InputError
 from ..units import parse_quantity
 from . import add_json_flag, emit, table
 
@@ -32,14 +32,14 @@ def register(tire_actions) -> None:
     a.set_defaults(func=_roll)
 
 
-def _mu(args) -> tuple[float, str]:
+def _mu(args, pressure_Pa: float) -> tuple[float, str]:
     if args.mu and args.mu_from:
         raise InputError("give --mu or --mu-from, not both")
     if args.mu_from:
-        raise NotBuiltError("--mu-from is not built yet: run `workbench ttc curves FILE --json`, read its "
-                            "peak_mu, and pass it with --mu")
+        return _mu_from(args.mu_from, pressure_Pa)
     if not args.mu:
-        raise InputError("the friction coefficient is needed: --mu VALUE (the model file has none)")
+        raise InputError("the friction coefficient is needed: --mu VALUE or --mu-from DATASET "
+                         "(the model file has none)")
     try:
         mu = float(args.mu)
     except ValueError:
@@ -49,6 +49,22 @@ def _mu(args) -> tuple[float, str]:
     return mu, "command line (--mu)"
 
 
+def _mu_from(given: str, pressure_Pa: float) -> tuple[float, str]:
+    """mu of a flat-track dataset (a folder with dataset.toml, or a catalogue id): the mean
+    apparent peak |F|/Fz of its curves at the inflation pressure, IA 0 (section 4.6), as the
+    rolling stage takes it."""
+    from pathlib import Path
+
+    from ..catalogue import find_dataset, load_dataset
+    from ..validation.fe_validation import apparent_mu, flat_track_curves
+    from ..validation.flat_track import analyse_dataset
+
+    ds = load_dataset(Path(given) / "dataset.toml") if (Path(given) / "dataset.toml").is_file() \
+        else find_dataset(given)
+    mu, source = apparent_mu(flat_track_curves(analyse_dataset(ds, fit=False).runs), pressure_Pa)
+    return mu, f"dataset {ds.id}{' (synthetic)' if ds.synthetic else ''}: {source}"
+
+
 def _roll(args) -> int:
     from pathlib import Path
 
@@ -56,13 +72,14 @@ def _roll(args) -> int:
     from ..tire.roll import roll, slip_values
     from .tire import _cards_text, _model
 
-    mu, source = _mu(args)
+    pressure = parse_quantity(args.pressure, "pressure")
+    mu, source = _mu(args, pressure)
     sa = slip_values(args.slip_angle, "slip-angle") if args.slip_angle else np.zeros(0)
     sr = slip_values(args.slip_ratio, "slip-ratio") if args.slip_ratio else np.zeros(0)
     if not (args.free or sa.size or sr.size):
         raise InputError("nothing to do: give --free, --slip-angle or --slip-ratio")
     tire = _model(args)
-    r = roll(tire, parse_quantity(args.pressure, "pressure"), parse_quantity(args.load, "force"), mu, source,
+    r = roll(tire, pressure, parse_quantity(args.load, "force"), mu, source,
              speed_m_s=parse_quantity(args.speed, "velocity"), slip_angles_deg=sa, slip_ratios=sr,
              definition=args.definition, inertia=not args.no_inertia, engine=args.engine, out_dir=args.out)
     summary = dict(r.summary(), cards=tire.card_summary(), files=list(r.files))

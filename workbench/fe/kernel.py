@@ -395,3 +395,21 @@ class HexKernel:
         K = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n_dofs,) * 2)
         K.has_sorted_indices = True
         return K
+
+
+@njit(cache=True)
+def csr_positions(indptr, indices, sub_indptr, sub_indices):
+    """Position in the CSR pattern (indptr, indices) of every entry of the pattern (sub_indptr,
+    sub_indices), both with sorted column indices per row; -1 where an entry is not in the
+    pattern. One merge per row: O(nnz)."""
+    out = np.empty(len(sub_indices), np.int64)
+    for i in range(len(sub_indptr) - 1):
+        k = indptr[i]
+        end = indptr[i + 1]
+        for m in range(sub_indptr[i], sub_indptr[i + 1]):
+            c = sub_indices[m]
+            while k < end and indices[k] < c:
+                k += 1
+            out[m] = k if k < end and indices[k] == c else -1
+    return out
+

@@ -366,8 +366,11 @@ class RollingPath:
         # a step that does not converge in 8 iterations stalls on the stick/slip pattern (measured
         # on the tire: converging rolling steps take 2-6): cut it back early
         self.options = options or NewtonOptions(min_increment=1.0 / 64, max_iterations=8)
+        # the direct attempt of solve(): no cut-back, given up once it stops making progress
+        self.direct_options = dataclasses.replace(self.options, min_increment=1.0, give_up_after=3)
         self.path = LoadPath(system, bcs, extra=combined(other, rolling.extra(self.state_at)),
-                             options=self.options, volume_m3=volume_m3, n_u=n_u, ties=ties)
+                             options=self.options, volume_m3=volume_m3, n_u=n_u, ties=ties,
+                             rate=self.rate)
         self.path.x = np.asarray(x0, float).copy()
         self.converged = {0: self.path.x.copy()}
         self.last = 0                       # the index of the last converged state
@@ -377,6 +380,13 @@ class RollingPath:
         if k >= len(self.states) - 1:
             return self.states[-1]
         return self.states[k].blend(self.states[k + 1], lam - k)
+
+    def rate(self, x, lam: float, step: float = 1e-4) -> np.ndarray:
+        """dr/dlambda at fixed x (the Euler predictor of the LoadPath): the rolling terms'
+        change along the schedule, by a one-sided difference toward the next state (``step``
+        small enough that the slip velocity moves by far less than g)."""
+        r0 = self.rolling.residual(x, self.state_at(lam))
+        return (self.rolling.residual(x, self.state_at(lam + step)) - r0) / step
 
     @property
     def state(self) -> RollingState:
@@ -391,39 +401,41 @@ class RollingPath:
         """Converge at ``state``; returns the Newton iterations it took. ``restart_from``: the
         index of an earlier converged state to start from instead of the last.
 
-        The regularised friction is sharp at F_f <= 5e-4: its width in slip velocity,
-        g = 2 F_f |omega| R, is far below the change of the rigid slip velocity
-        dv = |d omega| R + |d v_road| of a sweep step, and Newton does not find the new
-        stick/slip pattern. Such a step (dv > ``detour_ratio`` g), or one where Newton fails,
-        takes the detour: at the start state F_f is raised to F_w = min(dv / (2 |omega| R),
-        ``detour_slip_tolerance``) (the law as wide as the step), the step is made there, and
-        F_f is continued down to its value in steps of at most ``detour_ratio``. None: no
-        detour (a failure raises SolverError)."""
+        The step is first made directly, on the Euler predictor (:meth:`rate`) and a small
+        budget (:attr:`direct_options`: no cut-back, given up after 3 iterations without
+        progress): measured on the tire, steps between
+        neighbouring slip angles converge so in 5-9 iterations. The regularised friction is
+        sharp at F_f <= 5e-4, though: its width in slip velocity, g = 2 F_f |omega| R, is far
+        below the change of the rigid slip velocity dv = |d omega| R + |d v_road| of a sweep
+        step, and where the stick/slip pattern changes much (the first step away from free
+        rolling: 79 iterations with cut-backs, still wandering) Newton does not find it. A step that fails
+        its budget takes the detour: at the start state F_f is raised to
+        F_w = min(max(dv / (2 |omega| R), ``detour_ratio`` F_f), ``detour_slip_tolerance``)
+        (the law as wide as the step), the step is made there, and F_f is continued down to
+        its value in steps of at most ``detour_ratio`` (24 iterations for that first step).
+        None: no detour (a failure raises SolverError)."""
         from ..errors import SolverError
 
         n0 = len(self.path.log)
         start = self.last if restart_from is None else restart_from
+        try:
+            self._advance_to(state, restart_from, self.direct_options)
+            return len(self.path.log) - n0
+        except SolverError:
+            if detour_slip_tolerance is None or state.slip_tolerance * detour_ratio > detour_slip_tolerance:
+                raise
         a = self.states[start]
         dv = (abs(state.omega_rad_s - a.omega_rad_s) * self.rolling.radius_m
               + float(np.linalg.norm(np.subtract(state.road_velocity_m_s, a.road_velocity_m_s))))
         scale = 2 * max(abs(state.omega_rad_s), 1e-12) * self.rolling.radius_m
-        wide = None if detour_slip_tolerance is None else \
-            min(max(dv / scale, state.slip_tolerance), detour_slip_tolerance)
-        if wide is None or wide <= detour_ratio * state.slip_tolerance:
-            try:
-                self._advance_to(state, restart_from)
-                return len(self.path.log) - n0
-            except SolverError:
-                if detour_slip_tolerance is None or state.slip_tolerance >= detour_slip_tolerance:
-                    raise
-                wide = detour_slip_tolerance
+        wide = min(max(dv / scale, detour_ratio * state.slip_tolerance), detour_slip_tolerance)
         self._advance_to(dataclasses.replace(a, slip_tolerance=max(wide, a.slip_tolerance)), restart_from=start)
         n = max(int(np.ceil(np.log(wide / state.slip_tolerance) / np.log(detour_ratio))), 1)
         for f in np.geomspace(wide, state.slip_tolerance, n + 1):
             self._advance_to(dataclasses.replace(state, slip_tolerance=float(f)))
         return len(self.path.log) - n0
 
-    def _advance_to(self, state: RollingState, restart_from: int | None = None) -> None:
+    def _advance_to(self, state: RollingState, restart_from: int | None = None, options=None) -> None:
         if restart_from is not None or self.path.load_factor != self.last:
             base = self.last if restart_from is None else restart_from
             self.path.x = self.converged[base].copy()
@@ -434,8 +446,8 @@ class RollingPath:
         self.states.append(state)
         target = float(len(self.states) - 1)
         # LoadPath bounds the cut-backs by min_increment x target: keep them per segment
-        self.path.options = dataclasses.replace(self.options,
-                                                min_increment=self.options.min_increment / target)
+        options = options or self.options
+        self.path.options = dataclasses.replace(options, min_increment=options.min_increment / target)
         self.path.advance(target)
         self.last = len(self.states) - 1
         self.converged[self.last] = self.path.x.copy()

@@ -7,9 +7,11 @@ adding nodal forces and stiffness (contact, friction, follower loads) - see :cla
 Load path: Dirichlet values ``u_c(lambda) = lambda * u_c_final`` (:class:`Dirichlet`). Each step
 to a requested load factor
 
-1. predicts with the last tangent: ``dx_f = -K_ff^-1 K_fc du_c`` (the linearised response to the
-   boundary increment; writing the new boundary values alone would invert the elements next to
-   it), with ``K_fc du_c`` from the stored full tangent;
+1. predicts with the last tangent: ``dx_f = -K_ff^-1 (K_fc du_c + dr/dlambda dlambda)`` (the
+   linearised response to the boundary increment, and to the load factor's change of the
+   residual at fixed x when the path is given its rate ``rate(x, lambda) = dr/dlambda``;
+   writing the new boundary values alone would invert the elements next to it), with
+   ``K_fc du_c`` from the stored full tangent;
 2. iterates Newton ``K_ff dx_f = -r_f`` with a backtracking line search, halving the step when
    it inverts an element or multiplies ||r_f|| by more than ``growth`` (a strict decrease
    stalls Newton near the coupons' snap-through of the scissoring plies). Once the residual is
@@ -21,7 +23,8 @@ to a requested load factor
    stiffness changes the tangent too much within a step.) :meth:`LoadPath.refresh_tangent`
    re-evaluates the tangent at the converged state when the last iteration reused an old one
    (for sensitivities; :meth:`LoadPath.linear_response` uses the last factorisation);
-3. on divergence (no convergence in ``max_iterations``, inverted elements) goes back to the
+3. on divergence (no convergence in ``max_iterations``, or ``give_up_after`` fresh iterations
+   in a row without a new lowest residual, or inverted elements) goes back to the
    last converged state, re-evaluates its tangent and halves the increment, down to
    ``min_increment``; then raises :class:`~workbench.errors.SolverError` naming the
    step, the load factor and the residual.
@@ -93,6 +96,8 @@ class NewtonOptions:
     growth: float = 4.0                     # line search: accept ||r|| up to growth x before
     reuse_below: float | None = 100.0       # keep the factored tangent once ||r|| <= this x rtol
     loose_factor: float = 100.0             # accept a stalled fresh-tangent step below this x rtol
+    give_up_after: int | None = None        # fail a step after this many fresh iterations in a
+                                            # row that do not lower its best residual
 
 
 @dataclasses.dataclass(frozen=True)
@@ -188,11 +193,11 @@ class PardisoSolver:
         os.environ.setdefault("PYPARDISO_MKL_RT", self._ps.libmkl._name)
         self._pattern = None
         self._upper_of = None
+        # a condensed matrix's pattern varies as its sum drops cancelling entries
+        self._stable = GrowingPattern()
 
     def factor(self, A) -> None:
-        A = A.tocsr()
-        if not A.has_sorted_indices:
-            A = A.sorted_indices()
+        A = self._stable(A)
         if self.symmetric:
             A = self._upper(A)
         b = np.zeros((A.shape[0], 1))
@@ -227,6 +232,51 @@ class PardisoSolver:
     def free(self) -> None:
         self._ps.free_memory(everything=True)
         self._pattern = None
+        self._stable = GrowingPattern()
+
+
+class GrowingPattern:
+    """Every tangent of a path on one sparsity pattern: the union of the patterns seen so far.
+
+    A tangent's pattern changes from iteration to iteration where terms act on a varying set of
+    nodes (the penalty contact's active nodes, the friction of the nodes in contact) and where
+    scipy's sum drops entries that cancel to zero; every new pattern costs pardiso's symbolic
+    analysis and a new :class:`Submatrix` gather, about as much as the factorisation itself
+    (measured on the rolling tire: all 80 factorisations of a free-rolling solve re-analysed).
+    Each matrix is written into the union, with explicit zeros where it has no entry; the
+    union grows only when a matrix has an entry outside it, so after the first iterations of
+    a path the pattern (and its analysis) is fixed. The returned matrices share the union's
+    ``indptr``/``indices`` arrays, so pattern checks downstream are an identity test."""
+
+    def __init__(self):
+        self._arrays = None        # (indptr, indices) of the union
+        self._last = None          # (indptr, indices, positions) of the last matrix's pattern
+
+    def __call__(self, A):
+        import scipy.sparse as sp
+
+        from .kernel import csr_positions
+
+        A = A.tocsr()
+        if not A.has_sorted_indices:
+            A = A.sorted_indices()
+        A.sum_duplicates()
+        if self._last is None or not _same_pattern(self._last, A):
+            pos = None if self._arrays is None else csr_positions(*self._arrays, A.indptr, A.indices)
+            if pos is None or np.any(pos < 0):
+                union = sp.csr_matrix((np.ones(A.nnz), A.indices, A.indptr), shape=A.shape)
+                if self._arrays is not None:
+                    union = union + sp.csr_matrix((np.ones(len(self._arrays[1])), self._arrays[1],
+                                                   self._arrays[0]), shape=A.shape)
+                union.sort_indices()
+                self._arrays = (union.indptr, union.indices)
+                pos = csr_positions(*self._arrays, A.indptr, A.indices)
+            self._last = (A.indptr, A.indices, pos)
+        data = np.zeros(len(self._arrays[1]))
+        data[self._last[2]] = A.data
+        out = sp.csr_matrix((data, self._arrays[1], self._arrays[0]), shape=A.shape, copy=False)
+        out.has_sorted_indices = True
+        return out
 
 
 class Submatrix:
@@ -325,9 +375,10 @@ class LoadPath:
 
     def __init__(self, system, bcs: Sequence[Dirichlet], extra: Extra | None = None,
                  options: NewtonOptions = NewtonOptions(), volume_m3: float = 1.0,
-                 n_u: int | None = None, ties: Sequence[Tie] = ()):
+                 n_u: int | None = None, ties: Sequence[Tie] = (), rate: Callable | None = None):
         self.system = system
         self.extra = extra
+        self.rate = rate
         self.options = options
         self.volume_m3 = volume_m3
         n = system.n_dofs
@@ -352,6 +403,7 @@ class LoadPath:
                               and (extra is None or extra.symmetric))
         self.linear = CondensedSolver(self.z_p, len(kept), self.symmetric)
         self._Kff = Submatrix(self.free, self.free)
+        self._pattern = GrowingPattern()
         self.x = np.zeros(n)
         self.load_factor = 0.0
         self._K = None
@@ -405,8 +457,8 @@ class LoadPath:
         if self.extra is not None:
             _, K_extra = self.extra.fn(x, lam)
             if K_extra is not None:
-                K = (K + K_extra).tocsr()
-        return K
+                K = K + K_extra
+        return self._pattern(K)
 
     def _error(self, r) -> float:
         rz = self._reduce(r[self.free])
@@ -449,9 +501,13 @@ class LoadPath:
         du_c = (lam - self.load_factor) * self.final
         if self._K is None:            # the reference state is the first converged state
             self._factor_converged()
-        if len(self.fixed):
-            Kfc_du = self._K[:, self.fixed] @ du_c
-            x[self.free] -= self._expand(self.linear.solve(self._reduce(Kfc_du[self.free])))
+        if len(self.fixed) or self.rate is not None:
+            load = np.zeros(len(x))
+            if len(self.fixed):
+                load += self._K[:, self.fixed] @ du_c
+            if self.rate is not None:
+                load += self.rate(self.x, self.load_factor) * (lam - self.load_factor)
+            x[self.free] -= self._expand(self.linear.solve(self._reduce(load[self.free])))
         x[self.fixed] = lam * self.final
         self._last_err = np.inf
         try:
@@ -468,7 +524,8 @@ class LoadPath:
                     return False
                 raise
         err = self._error(r)
-        fresh_iterations = iteration = 0
+        fresh_iterations = iteration = without_progress = 0
+        best = err
         reuse = False
         while fresh_iterations < o.max_iterations:
             iteration += 1
@@ -522,6 +579,11 @@ class LoadPath:
                 return True
             if not np.isfinite(err):
                 return False
+            if not reuse:
+                without_progress = 0 if err < best else without_progress + 1
+                if o.give_up_after is not None and without_progress >= o.give_up_after:
+                    return False
+            best = min(best, err)
             reuse = o.reuse_below is not None and err <= o.reuse_below * o.rtol
         return False
 
