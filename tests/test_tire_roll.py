@@ -126,3 +126,45 @@ def test_hoosier_free_rolling_and_cornering(capsys):
     assert by_sa[1.0]["fy_N"] < 0 < by_sa[-1.0]["fy_N"]
     assert by_sa[1.0]["fy_N"] - fy0 == pytest.approx(-(by_sa[-1.0]["fy_N"] - fy0), rel=0.03)
     assert out["mu"]["source"] == "command line (--mu)"
+
+
+def _map(label, p_centre=69e3, p_edge=150e3, sa=0.0, n=21):
+    """A rectangular footprint 80 x 120 mm whose pressure rises from p_centre at the centre
+    to p_edge at the shoulders (|y| = 60 mm)."""
+    from workbench.tire.roll import ContactMap
+
+    x, y = np.meshgrid(np.linspace(-0.04, 0.04, n), np.linspace(-0.06, 0.06, n))
+    p = p_centre + (p_edge - p_centre) * (y / 0.06) ** 2
+    return ContactMap(label=label, slip_angle_deg=sa, sx_sae=0.0, x_m=x.ravel(), y_m=y.ravel(),
+                      pressure_Pa=p.ravel(), sticking=(x.ravel() > 0))
+
+
+def test_contact_map_centre_pressure_summary_and_json_round_trip():
+    from workbench.tire.roll import ContactMap
+
+    m = _map("static")
+    # nodes within 25 % of the half width (|y| <= 15 mm: the rows at 0, +/-6, +/-12 mm)
+    y = np.linspace(-0.06, 0.06, 21)
+    expected = 69e3 + 81e3 * np.mean((y[np.abs(y) <= 0.015] / 0.06) ** 2)
+    assert m.centre_pressure_Pa(0.25) == pytest.approx(expected, rel=1e-12)
+    s = m.summary()
+    assert s["length_m"] == pytest.approx(0.08) and s["width_m"] == pytest.approx(0.12)
+    assert s["peak_pressure_Pa"] == pytest.approx(150e3) and 0.4 < s["sticking_fraction"] < 0.6
+    back = ContactMap.from_json(m.to_json())
+    np.testing.assert_array_equal(back.pressure_Pa, m.pressure_Pa)
+    assert np.array_equal(back.sticking.astype(bool), m.sticking)
+
+
+def test_contact_map_figure_draws_every_map_of_every_load(tmp_path):
+    import json as _json
+
+    from workbench.records import to_plain
+    from workbench.report.rolling import contact_map_figure
+
+    maps = [_map("static").summary(), _map("free rolling").summary(), _map("cornering", sa=2.0).summary()]
+    rolling = [{"load_N": 667.2, "contact_maps": _json.loads(_json.dumps(to_plain(maps)))},
+               {"load_N": 889.6, "contact_maps": _json.loads(_json.dumps(to_plain(maps[:2])))}]
+    fig = contact_map_figure(rolling, tmp_path)
+    assert fig is not None and (tmp_path / fig.path).stat().st_size > 10_000
+    assert "figure 6.12" in fig.caption
+    assert contact_map_figure([{"load_N": 1.0, "contact_maps": []}], tmp_path) is None

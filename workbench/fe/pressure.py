@@ -12,7 +12,12 @@ tangent (non-symmetric: the load follows the surface) is
 
     K_ab = dr_a / dx_b = p int N_a (N_b,eta [x_xi]x - N_b,xi [x_eta]x),   [a]x d = a x d,
 
-2 x 2 Gauss points per face (exact for the bilinear geometry's area vector). The same as
+2 x 2 Gauss points per face (exact for the bilinear geometry's area vector). The element
+tangents are not symmetric, but their sum is on the free DOFs when every node of the surface's
+boundary (the edges of one face only) is held: the load then has the potential p V, V the
+volume between the surface and its fixed closure, and K_ff is its Hessian
+(:meth:`FollowerPressure.conservative_with`; the tire's inner surface closed by the rim:
+1.6e-12 apart on entries of 2.8e3), so the symmetric LDL^T solver may be used. The same as
 SfePy's ``dw_tl_surface_traction`` with a pressure, written on plain arrays so it can be added
 to any system through :class:`workbench.fe.solver.Extra`.
 """
@@ -92,9 +97,22 @@ class FollowerPressure:
         return sp.csr_matrix((blocks.ravel(), (rows.ravel(), cols.ravel())),
                              shape=(self.n_dofs, self.n_dofs))
 
-    def extra(self, pressure_Pa, then=None):
+    def boundary_nodes(self) -> np.ndarray:
+        """The nodes on the surface's boundary: of the edges that belong to one face only."""
+        edges = np.sort(np.stack([self.faces, np.roll(self.faces, -1, axis=1)], -1).reshape(-1, 2), axis=1)
+        unique, count = np.unique(edges, axis=0, return_counts=True)
+        return np.unique(unique[count == 1])
+
+    def conservative_with(self, fixed_nodes) -> bool:
+        """Whether the load is conservative once ``fixed_nodes`` are held in all directions
+        (module docstring): every boundary node of the surface among them."""
+        return bool(np.all(np.isin(self.boundary_nodes(), np.asarray(fixed_nodes))))
+
+    def extra(self, pressure_Pa, then=None, fixed_nodes=None):
         """An :class:`~workbench.fe.solver.Extra` applying ``pressure_Pa(load_factor)`` (a
-        callable, or a number ramped as load_factor * p), plus the optional ``then`` Extra."""
+        callable, or a number ramped as load_factor * p), plus the optional ``then`` Extra.
+        ``fixed_nodes``: the nodes the path holds in all directions; if they close the surface
+        (:meth:`conservative_with`) the Extra says its stiffness is symmetric on the free DOFs."""
         from .solver import Extra
 
         p_of = pressure_Pa if callable(pressure_Pa) else (lambda lam: lam * pressure_Pa)
@@ -107,4 +125,6 @@ class FollowerPressure:
                 r = r + r2
                 K = K if K2 is None else K + K2
             return r, K
-        return Extra(fn)
+        symmetric = fixed_nodes is not None and self.conservative_with(fixed_nodes) \
+            and (then is None or then.symmetric)
+        return Extra(fn, symmetric=symmetric)

@@ -39,7 +39,8 @@ residual, ``loose_steps`` in :meth:`SolveLog.summary`) so a result can say so; w
 Linear multi-point constraints (:class:`Tie`) are eliminated: x_free = T z.
 Linear solves: the element pressures condensed out (:class:`CondensedSolver`), then MKL pardiso:
 real symmetric indefinite when the system says its tangent is symmetric (``system.symmetric``,
-e.g. FEModel) and every Extra hook does too, otherwise real non-symmetric (follower pressure,
+e.g. FEModel) and every Extra hook does too (a follower pressure closed by fixed nodes),
+otherwise real non-symmetric (follower pressure on an open surface,
 friction); symbolic analysis done once per sparsity pattern and reused over all iterations and
 steps.
 """
@@ -79,7 +80,8 @@ class Tie:
 class Extra:
     """Extra nodal forces and stiffness added to the residual and tangent at each iteration:
     ``fn(x, load_factor) -> (r_extra (n,), K_extra (n, n) sparse or None)``; ``symmetric``:
-    K_extra is always symmetric (a follower load's is not)."""
+    K_extra is always symmetric on the free DOFs of the path (a follower load's is not, unless
+    fixed nodes close its surface: :meth:`~workbench.fe.pressure.FollowerPressure.extra`)."""
 
     fn: Callable
     symmetric: bool = False
@@ -108,9 +110,10 @@ class IterationLog(Record):
     residual_rel: float
     line_search: float
     assembly_s: float
-    solve_s: float
+    solve_s: float                          # factorisation and back-substitution
     tangent: bool = True                    # a fresh tangent was evaluated and factored
     loose: bool = False                     # this iteration accepted its step above rtol
+    factor_s: float = 0.0                   # of solve_s: the factorisation (condensation included)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -538,6 +541,7 @@ class LoadPath:
                 self.linear.factor(Kzz)
                 self._K = K
                 fresh_iterations += 1
+            t_factor = time.perf_counter()
             dx = self._expand(self.linear.solve(-self._reduce(r[self.free])))
             t2 = time.perf_counter()
             alpha, norm0 = 1.0, np.linalg.norm(self._reduce(r[self.free]))
@@ -559,7 +563,7 @@ class LoadPath:
             self.log.append(IterationLog(step=self.step + 1, load_factor=lam, iteration=iteration,
                                          residual_rel=err_trial, line_search=alpha,
                                          assembly_s=(t1 - t0) + (t3 - t2), solve_s=t2 - t1,
-                                         tangent=not reuse))
+                                         tangent=not reuse, factor_s=t_factor - t1))
             if reuse and not err_trial <= 0.5 * err:
                 reuse = False        # the old tangent no longer contracts: discard, refresh
                 continue

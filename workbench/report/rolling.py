@@ -1,8 +1,8 @@
 """Report section "FE model vs flat-track tests": the study's validation of the steady rolling
 FE tire (sections 6.4-6.5): table 6.4 per condition, figures 6.8-6.11 (Fy and Mz against the
 slip angle, Fx against the slip ratio, FE and test overlaid at each load; the residual plots),
-the stick fraction of the contact at each point (what the rolling result holds of figure 6.12),
-free rolling, and the Magic Formula fit of the FE sweeps (a ``.tir`` from specimen tests alone).
+the stick fraction of the contact at each point, the footprint's contact pressure maps (figure
+6.12: static, free rolling, cornering, drive), free rolling, and the Magic Formula fit of the FE sweeps (a ``.tir`` from specimen tests alone).
 
 Renders records only: :class:`~workbench.validation.fe_validation.FEValidation`, the FE and test
 :class:`~workbench.validation.curves.SlipSweep` records and the rolling summaries
@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from pathlib import Path
 from typing import Sequence
+
+import numpy as np
 
 from ..units import from_si
 from . import Figure, Section, escape, html_table
@@ -61,13 +63,16 @@ def free_rolling_table(rolling: Sequence[dict]) -> str:
     rows = []
     for s in rolling:
         f = s["free_rolling"]
+        static = [m for m in s.get("contact_maps", ()) if m["label"] == "static"]
         rows.append([from_si(s["pressure_Pa"], "psi"), _lbf(s["load_N"]), f["omega_rad_s"],
-                     f["effective_radius_m"] * 1e3, f["loaded_radius_m"] * 1e3, f["torque_Nm"],
+                     f["effective_radius_m"] * 1e3, from_si(f["effective_radius_m"], "in"),
+                     f["loaded_radius_m"] * 1e3, f["torque_Nm"],
+                     static[0]["centre_pressure_Pa"] / 1e3 if static else "-",
                      "-" if s.get("cornering_stiffness_N_per_deg") is None else s["cornering_stiffness_N_per_deg"],
                      "-" if s.get("longitudinal_stiffness_N") is None else s["longitudinal_stiffness_N"],
                      s.get("n_dofs", "-"), s.get("time_s", "-")])
-    return html_table(rows, ["P [psi]", "L", "omega_0 [rad/s]", "R_e [mm] (eq. 6.2)", "R_L [mm]",
-                             "axle torque [N m]", "C_alpha FE, central [N/deg]", "C_x FE, central [N]",
+    return html_table(rows, ["P [psi]", "L", "omega_0 [rad/s]", "R_e [mm] (eq. 6.2)", "R_e [in]", "R_L [mm]",
+                             "axle torque [N m]", "static centre pressure [kPa]", "C_alpha FE, central [N/deg]", "C_x FE, central [N]",
                              "DOFs", "wall time [s]"],
                       caption="Free rolling (SAE J670: omega_0 < 0 rolls forward) and the FE's slip "
                               "stiffnesses from its smallest slips on both sides of zero")
@@ -138,6 +143,42 @@ def stick_figure(rolling: Sequence[dict], out_dir: str | Path, stem: str = "roll
     return figure
 
 
+def contact_map_figure(rolling: Sequence[dict], out_dir: str | Path, stem: str = "rolling") -> Figure | None:
+    """Figure 6.12: the contact pressure in the footprint of each map of each load (static,
+    free rolling, cornering, drive), one colour scale per load; sticking nodes ringed."""
+    rows = [s for s in rolling if s.get("contact_maps")]
+    if not rows:
+        return None
+    plt = _plt()
+    n = max(len(s["contact_maps"]) for s in rows)
+    fig, axes = plt.subplots(len(rows), n, figsize=(2.6 * n + 1.0, 2.9 * len(rows)), squeeze=False)
+    for row, s in zip(axes, rows):
+        top = max(max(m["pressure_Pa"]) for m in s["contact_maps"]) / 1e3
+        for ax, m in zip(row, s["contact_maps"]):
+            x, y = np.asarray(m["x_m"]) * 1e3, np.asarray(m["y_m"]) * 1e3
+            sc = ax.scatter(y, x, c=np.asarray(m["pressure_Pa"]) / 1e3, s=14, cmap="viridis", vmin=0, vmax=top)
+            stick = np.asarray(m["sticking"], bool)
+            ax.scatter(y[stick], x[stick], s=26, facecolors="none", edgecolors="k", linewidths=0.5)
+            slip = f"SA {m['slip_angle_deg']:+g} deg" if m["label"] == "cornering" else \
+                (f"S_X {m['sx_sae']:+.3g}" if m["label"] == "drive" else "")
+            ax.set_title(f"{m['label']} {slip}\nL = {_lbf(s['load_N'])}, centre "
+                         f"{m['centre_pressure_Pa'] / 1e3:.0f} kPa", fontsize=7)
+            ax.set_aspect("equal")
+            ax.set_xlabel("Y (mm)", fontsize=7)
+            ax.set_ylabel("X forward (mm)", fontsize=7)
+            ax.tick_params(labelsize=6)
+        for ax in row[len(s["contact_maps"]):]:
+            ax.axis("off")
+        fig.colorbar(sc, ax=list(row), shrink=0.8, label="contact pressure (kPa)")
+    fig.suptitle("FE contact pressure in the footprint (fig. 6.12); ringed nodes stick", fontsize=9)
+    figure = _save(fig, Path(out_dir), f"{stem}_contact_maps.png",
+                   "Contact pressure of the FE footprint: static (mu = 0), free rolling, the first "
+                   "cornering and drive points of the sweeps (figure 6.12's conditions); nodes in the "
+                   "stick region of the regularised friction are ringed.")
+    plt.close(fig)
+    return figure
+
+
 def rolling_section(validation, fe: Sequence, tests: Sequence, out_dir: str | Path,
                     rolling: Sequence[dict] = (), fit=None, tir: str | None = None, notes: str = "",
                     figure_prefix: str = "") -> Section:
@@ -168,9 +209,9 @@ def rolling_section(validation, fe: Sequence, tests: Sequence, out_dir: str | Pa
     figures = overlay_figures(fe, tests, out, tests_synthetic)
     figures += comparison_figures([c.comparison for c in validation.comparisons], out, "rolling_residuals",
                                   tests_synthetic)
-    stick = stick_figure(rolling, out) if rolling else None
-    if stick is not None:
-        figures.append(stick)
+    for extra in (stick_figure(rolling, out), contact_map_figure(rolling, out)) if rolling else ():
+        if extra is not None:
+            figures.append(extra)
     if fit is not None:
         parts.append("<p>Magic Formula fitted to the FE sweeps (not to tire tests): a property file "
                      "derived from the specimen tests alone" + (f", written to {escape(tir)}" if tir else "")

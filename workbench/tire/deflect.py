@@ -330,7 +330,7 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
     loose = loose_steps(inflated, "step 1 (inflation)")
     system = PlaneSystem(fe.model, road_contact(fe, inflated.x))
     probe = _Probe(fe, system)
-    pressure = pressure_load(fe, system.n_dofs).extra(lambda lam: pressure_Pa)
+    pressure = pressure_load(fe, system.n_dofs).extra(lambda lam: pressure_Pa, fixed_nodes=fe.rim_nodes)
     volume = float(fe.mesh.volumes_m3().sum())
     rim = rim_bcs(fe)
 

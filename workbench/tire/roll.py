@@ -22,7 +22,8 @@ arrays: each node's ring ``node_ring`` and angle ``theta_rad[node_position]``):
    velocity -V (cos alpha, sin alpha, 0)), outward on each side of zero (warm starts);
 6. drive/brake: continuation in slip ratio at alpha = 0, omega from the slip ratio: flat-track
    SR = omega R_L / V - 1 (eq. 6.4, ``definition="loaded"``) or SAE S_X = omega R_e / V - 1
-   (eq. 6.3, ``"sae"``); both are reported at every point.
+   (eq. 6.3, ``"sae"``); both are reported at every point. S_X = 0 is the free-rolling point;
+   SR = 0 (omega R_L = V) is not, and is solved like any other slip.
 
 Forces and moments of the road on the tire in SAE J670 tire axes (X forward, Y right, Z down;
 zero camber: the wheel axes), about the contact centre (the point of the road plane below the
@@ -95,6 +96,38 @@ class FreeRolling(Record):
     point: RollingPoint
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class ContactMap(Record):
+    """The footprint of one state (figure 6.12): the nodes in contact (pressure > 0), their
+    deformed position in the road plane (SAE tire axes: X forward, Y right), contact pressure
+    and whether they stick (:meth:`~workbench.fe.rolling.SteadyRolling.sticking`; none in the
+    frictionless static footprint)."""
+
+    label: str                        # "static", "free rolling", "cornering", "drive"
+    slip_angle_deg: float
+    sx_sae: float
+    x_m: np.ndarray
+    y_m: np.ndarray
+    pressure_Pa: np.ndarray
+    sticking: np.ndarray
+
+    def centre_pressure_Pa(self, fraction: float = 0.2) -> float:
+        """Mean pressure of the nodes within ``fraction`` of the half length and half width of
+        the footprint's centre (hoosier_lc0.md: about the inflation pressure)."""
+        cx, cy = 0.5 * (self.x_m.max() + self.x_m.min()), 0.5 * (self.y_m.max() + self.y_m.min())
+        hx, hy = 0.5 * np.ptp(self.x_m), 0.5 * np.ptp(self.y_m)
+        near = (np.abs(self.x_m - cx) <= fraction * hx) & (np.abs(self.y_m - cy) <= fraction * hy)
+        return float(self.pressure_Pa[near].mean()) if near.any() else float("nan")
+
+    def summary(self) -> dict:
+        return {"label": self.label, "slip_angle_deg": float(self.slip_angle_deg), "sx_sae": float(self.sx_sae),
+                "n_nodes": int(len(self.x_m)), "length_m": float(np.ptp(self.x_m)),
+                "width_m": float(np.ptp(self.y_m)), "peak_pressure_Pa": float(self.pressure_Pa.max()),
+                "centre_pressure_Pa": self.centre_pressure_Pa(),
+                "sticking_fraction": float(np.mean(self.sticking)),
+                "x_m": self.x_m, "y_m": self.y_m, "pressure_Pa": self.pressure_Pa, "sticking": self.sticking}
+
+
 @dataclasses.dataclass(frozen=True)
 class RollingResult(Record):
     """Free rolling and the slip sweeps of one pressure, load and speed."""
@@ -114,6 +147,7 @@ class RollingResult(Record):
     time_s: float
     time_split_s: dict[str, float]
     files: tuple[str, ...] = ()
+    maps: tuple[ContactMap, ...] = ()  # figure 6.12: static, free rolling, cornering, drive
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def cornering_stiffness_N_per_deg(self) -> float | None:
@@ -155,6 +189,7 @@ class RollingResult(Record):
                 "slip_ratio_definition": self.definition,
                 "mu": {"value": float(self.mu), "source": self.mu_source},
                 "slip_tolerance_Ff": float(self.slip_tolerance), "inertia": bool(self.inertia),
+                "contact_maps": [m.summary() for m in self.maps],
                 "n_dofs": int(self.n_dofs), "time_s": float(self.time_s),
                 "time_split_s": {k: float(v) for k, v in self.time_split_s.items()}}
 
@@ -208,17 +243,19 @@ class _Roller:
         rim = rim_bcs(fe)
         psi = f"{pressure_Pa / PSI_PA:.3g} psi"
         touch = LoadPath(system, rim + [Dirichlet([system.plane_node], 0, INITIAL_CONTACT_M)],
-                         extra=pressure.extra(lambda lam: pressure_Pa), n_u=system.n_u + 1, volume_m3=volume)
+                         extra=pressure.extra(lambda lam: pressure_Pa, fixed_nodes=fe.rim_nodes),
+                         n_u=system.n_u + 1, volume_m3=volume)
         touch.x = system.state_of(inflated.x, 0.0)
         advance(touch, 1.0, f"{psi}, initial contact",
                 lambda lam: f"plane advance {lam * INITIAL_CONTACT_M * 1e3:.3g} mm")
         W0 = system.contact.force_N(self.u(touch.x), float(touch.x[system.plane_dof]))
         static = LoadPath(system, rim, extra=pressure.extra(lambda lam: pressure_Pa, then=system.load_extra(
-            lambda lam: W0 + lam * (load_N - W0))), n_u=system.n_u + 1, volume_m3=volume)
+            lambda lam: W0 + lam * (load_N - W0)), fixed_nodes=fe.rim_nodes), n_u=system.n_u + 1, volume_m3=volume)
         static.x = touch.x.copy()
         for lam in np.linspace(1 / LOAD_STEPS, 1, LOAD_STEPS):
             advance(static, lam, f"{psi}, static load", lambda lam: f"load {W0 + lam * (load_N - W0):.4g} N")
         self.static_iterations = len(inflated.log) + len(touch.log) + len(static.log)
+        self.static_x = static.x.copy()
         self.t_static = time.perf_counter() - t0
         note(f"static footprint at {load_N:.0f} N: {self.static_iterations} Newton iterations, "
              f"{self.t_static:.0f} s")
@@ -256,6 +293,17 @@ class _Roller:
         """Axle height over the road plane Z = Z_touch - d (normal -Z, advance d)."""
         c = self.system.contact
         return float(c.point_m[2] - x[self.system.plane_dof])
+
+    def contact_map(self, label: str, x, state, slip_angle_deg: float, sx_sae: float) -> ContactMap:
+        """The footprint at the state vector ``x`` (``state`` None: frictionless, no stick)."""
+        c = self.system.contact
+        u = self.u(x)
+        p = c.pressures_Pa(u, float(x[self.system.plane_dof]))
+        on = p > 0
+        pos = self.fe.mesh.nodes_m[c.nodes] + u[c.nodes]
+        stick = self.rolling.sticking(x, state) if state is not None else np.zeros(len(p), bool)
+        return ContactMap(label=label, slip_angle_deg=float(slip_angle_deg), sx_sae=float(sx_sae),
+                          x_m=pos[on, 0], y_m=pos[on, 1], pressure_Pa=p[on], sticking=stick[on])
 
     def point(self, slip_angle_deg: float, omega: float, R_e: float, iterations: int) -> RollingPoint:
         x, st = self.path.x, self.path.state
@@ -315,11 +363,16 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
     bar.update()
     t_free = time.perf_counter()
     states = {"free": r.path.x.copy()}
+    maps = [r.contact_map("static", r.static_x, None, 0.0, 0.0),
+            r.contact_map("free rolling", r.path.x, r.path.state, 0.0, 0.0)]
 
-    def branch(values, make, label):
-        """Continuation outward from free rolling on each side of zero."""
+    def branch(values, make, label, map_label, zero_is_free=True):
+        """Continuation outward from free rolling on each side of zero; a zero slip is the
+        free-rolling point itself when ``zero_is_free`` (SA = 0, S_X = 0), else solved (the
+        flat-track SR = 0 of eq. 6.4 is omega R_L = V, not free rolling)."""
         out = []
-        for side in (np.sort(values[values > 0]), np.sort(values[values < 0])[::-1]):
+        positive = values > 0 if zero_is_free else values > -1e-12
+        for side in (np.sort(values[positive]), np.sort(values[values < 0])[::-1]):
             start = free_index
             for v in side:
                 sa, w = make(v)
@@ -327,27 +380,31 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
                     n = r.path.solve(r._state(w, sa), restart_from=start)
                 except SolverError as exc:
                     raise SolverError(f"rolling at {label} {v:+.4g} (omega {w:.5g} rad/s): {exc}") from None
-                start = None
                 out.append(r.point(sa, w, R_e, n))
+                if v > 0 and not any(m.label == map_label for m in maps):    # the first v > 0
+                    maps.append(r.contact_map(map_label, r.path.x, r.path.state, sa, out[-1].sx_sae))
+                start = None
                 states[f"{label}_{v:+.4g}"] = r.path.x.copy()
                 bar.update()
                 bar.set_postfix_str(f"{label} {v:+.3g}: Fx {out[-1].fx_N:.0f} N, Fy {out[-1].fy_N:.0f} N")
-        zero = [free_point] if np.any(np.abs(values) < 1e-12) else []
+        zero = [free_point] if zero_is_free and np.any(np.abs(values) < 1e-12) else []
         key = "slip_angle_deg" if label == "SA" else ("sr_loaded" if definition == "loaded" else "sx_sae")
         return tuple(sorted(out + zero, key=lambda p: getattr(p, key)))
 
     sa = np.asarray(slip_angles_deg, float)
-    cornering = branch(sa, lambda v: (float(v), omega0), "SA") if sa.size else ()
+    cornering = branch(sa, lambda v: (float(v), omega0), "SA", "cornering") if sa.size else ()
     t_corner = time.perf_counter()
     sr = np.asarray(slip_ratios, float)
     radius = free.loaded_radius_m if definition == "loaded" else R_e
-    drive = branch(sr, lambda v: (0.0, -(1 + float(v)) * speed_m_s / radius), "SR") if sr.size else ()
+    drive = branch(sr, lambda v: (0.0, -(1 + float(v)) * speed_m_s / radius), "SR", "drive",
+                   zero_is_free=definition == "sae") if sr.size else ()
     t_end = time.perf_counter()
     bar.close()
     result = RollingResult(
         pressure_Pa=float(pressure_Pa), load_N=float(load_N), speed_m_per_s=float(speed_m_s), mu=float(mu),
         mu_source=mu_source, slip_tolerance=float(slip_tolerance), inertia=bool(inertia), free=free,
         cornering=cornering, drive_brake=drive, definition=definition, n_dofs=int(r.system.n_dofs),
+        maps=tuple(maps),
         time_s=t_end - t0,
         time_split_s={"static_s": r.t_static, "friction_ramp_s": t_ramp - t0 - r.t_static,
                       "free_rolling_s": t_free - t_ramp, "cornering_s": t_corner - t_free,
@@ -364,10 +421,13 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
 
 
 def _split(path) -> dict[str, float]:
-    """Mean assembly and factorisation+solve time per Newton iteration of the rolling path."""
+    """Mean time per Newton iteration of the rolling path: assembly (kernel, contact, friction,
+    pressure, line search), factorisation (condensation included) and back-substitution."""
     log = path.log
     n = max(len(log), 1)
-    return {"assembly": sum(i.assembly_s for i in log) / n, "solve": sum(i.solve_s for i in log) / n}
+    factor = sum(i.factor_s for i in log) / n
+    return {"assembly": sum(i.assembly_s for i in log) / n, "factorisation": factor,
+            "back_substitution": sum(i.solve_s for i in log) / n - factor}
 
 
 def _write_vtu(r: _Roller, states: dict, out: Path) -> list[str]:
