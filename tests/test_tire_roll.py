@@ -23,6 +23,7 @@ def test_slip_values_parse_ranges_and_lists():
     np.testing.assert_allclose(slip_values("-12:12:2", "slip-angle"), np.arange(-12, 13, 2))
     np.testing.assert_allclose(slip_values("-0.15:0.15:0.025", "slip-ratio"),
                                np.linspace(-0.15, 0.15, 13), atol=1e-15)
+    assert slip_values("-0.15:0.15:0.025", "slip-ratio")[6] == 0.0     # exactly: free rolling
     np.testing.assert_allclose(slip_values("1,-2.5", "slip-angle"), [1, -2.5])
     for bad in ("1:0:1", "0:1:0", "a:b:c", "x"):
         with pytest.raises(InputError, match="--slip-angle"):

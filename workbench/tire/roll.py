@@ -215,7 +215,9 @@ def slip_values(spec: str, name: str) -> np.ndarray:
             if step <= 0 or stop < start:
                 raise ValueError
             n = int(round((stop - start) / step))
-            return start + step * np.arange(n + 1)
+            values = start + step * np.arange(n + 1)
+            values[np.abs(values) < 1e-9 * step] = 0.0      # -0.15 + 6 x 0.025 is 2.8e-17
+            return values
         return np.array([float(v) for v in spec.split(",")])
     except ValueError:
         raise InputError(f"--{name}: expected start:stop:step (step > 0) or a comma list, got '{spec}'") from None
@@ -371,7 +373,7 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
         free-rolling point itself when ``zero_is_free`` (SA = 0, S_X = 0), else solved (the
         flat-track SR = 0 of eq. 6.4 is omega R_L = V, not free rolling)."""
         out = []
-        positive = values > 0 if zero_is_free else values > -1e-12
+        positive = values > 1e-12 if zero_is_free else values > -1e-12
         for side in (np.sort(values[positive]), np.sort(values[values < 0])[::-1]):
             start = free_index
             for v in side:
@@ -381,7 +383,7 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
                 except SolverError as exc:
                     raise SolverError(f"rolling at {label} {v:+.4g} (omega {w:.5g} rad/s): {exc}") from None
                 out.append(r.point(sa, w, R_e, n))
-                if v > 0 and not any(m.label == map_label for m in maps):    # the first v > 0
+                if v > 1e-12 and not any(m.label == map_label for m in maps):   # the first v > 0
                     maps.append(r.contact_map(map_label, r.path.x, r.path.state, sa, out[-1].sx_sae))
                 start = None
                 states[f"{label}_{v:+.4g}"] = r.path.x.copy()
