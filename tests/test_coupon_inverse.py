@@ -6,6 +6,8 @@ coarse mesh with seeded load noise; the fit must recover E within 2 % at 1 % noi
 virtual test must agree with a finite difference.
 """
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -78,3 +80,24 @@ def test_joint_fit_of_modulus_and_ply_thickness_reports_correlation():
     assert abs(fit.ply_thickness_m / 0.65e-3 - 1) < 0.05
     assert np.isfinite(fit.ply_thickness_stderr_m)
     assert -1 <= fit.correlation["E_cord/t_ply"] <= 1
+
+
+def test_virtual_tests_on_a_dask_cluster_give_the_serial_fit():
+    """The inverse fit's independent virtual tests (both coupon types per evaluation, the
+    specimens, the turned angles, the predictions) on a 2-worker LocalCluster: the serial
+    result to round-off (issue 14)."""
+    from workbench.coupon.inverse import predict
+    from workbench.parallel import SweepOptions
+
+    models = {c: read_coupon(f"fe_models/coupons/{f}.toml").refined(0.3)
+              for c, f in (("TC0D", "tc0d"), ("TC90D", "tc90d"), ("TC45D", "tc45d"))}
+    truth = {c: simulate(models[c], sensitivity=True) for c in ("TC0D", "TC90D")}
+    curves = [dataclasses.replace(c, angle_tolerance_deg=2.0) for c in _curves(truth, 0.02, seed=3)]
+    fits = {s: fit_cord_modulus(models, curves, sweep=SweepOptions(serial=s)) for s in (True, False)}
+    a, b = fits[True], fits[False]
+    assert b.cord_modulus_Pa == pytest.approx(a.cord_modulus_Pa, rel=1e-10)
+    assert b.specimen_modulus_Pa == pytest.approx(a.specimen_modulus_Pa, rel=1e-10)
+    assert b.specimen_stderr_Pa == pytest.approx(a.specimen_stderr_Pa, rel=1e-8)
+    assert b.n_simulations == a.n_simulations
+    p = {s: predict(models, a, curves, coupons=("TC45D",), sweep=SweepOptions(serial=s)) for s in (True, False)}
+    np.testing.assert_allclose(p[False]["TC45D"].force_N, p[True]["TC45D"].force_N, rtol=1e-10)

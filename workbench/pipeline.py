@@ -186,8 +186,8 @@ def coupon_stage(ctx: Context, done: dict) -> StageResult | None:
     if rubber is not None:
         models = {k: m.with_changes(rubber=rubber) for k, m in models.items()}
     curves = read_curves(ds.root)
-    fit = fit_cord_modulus(models, curves, progress=True)
-    preds = predict(models, fit, curves, progress=True)
+    fit = fit_cord_modulus(models, curves, progress=True, sweep=ctx.sweep)
+    preds = predict(models, fit, curves, progress=True, sweep=ctx.sweep)
     stats = prediction_fits(preds, curves, models)
     section = coupon_section(fit, preds, curves, ctx.outdir / "figures", stats)
     section = dataclasses.replace(section, figures=tuple(

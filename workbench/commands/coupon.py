@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..fe.model import FEModel
 from ..units import parse_quantity
-from . import add_json_flag, emit, table
+from . import add_json_flag, add_sweep_flags, emit, sweep_options, table
 
 ENGINES = FEModel.ENGINES
 
@@ -35,6 +35,7 @@ def register(sub) -> None:
     a.add_argument("--refine", type=float, default=1.0,
                    help="mesh refinement factor (the data's mesh is the default)")
     a.add_argument("--initial-modulus", default="2 GPa", help="start value with unit")
+    add_sweep_flags(a)
     add_json_flag(a)
     a.set_defaults(func=_invert)
     a = s.add_parser("plot", help="plot the dataset's curves (and model curves) to a PNG")
@@ -98,9 +99,10 @@ def _invert(args) -> int:
     data, model_dir = _sources(args)
     models = {k: m.refined(args.refine) for k, m in read_models(model_dir).items()}
     curves = read_curves(data)
+    sweep = sweep_options(args)
     fit = fit_cord_modulus(models, curves, parse_quantity(args.initial_modulus, "pressure"),
-                           fit_ply_thickness=args.fit_ply_thickness, progress=True)
-    preds = predict(models, fit, curves, progress=True)
+                           fit_ply_thickness=args.fit_ply_thickness, progress=True, sweep=sweep)
+    preds = predict(models, fit, curves, progress=True, sweep=sweep)
     out = {"cord_modulus_Pa": fit.modulus_summary(),
            "ply_thickness_m": {"value": fit.ply_thickness_m, "stderr": fit.ply_thickness_stderr_m},
            "correlation": fit.correlation, "objective": fit.objective_N2,

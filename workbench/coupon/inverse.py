@@ -48,6 +48,7 @@ against 4/3 expected), about +30 MPa beyond the expected +31 MPa the correction 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import time
 from pathlib import Path
@@ -243,18 +244,49 @@ def measured_thickness(model: CouponModel, curves: list[CouponCurve]) -> CouponM
     return model.with_changes(thickness_m=float(np.mean(t))) if t else model
 
 
+def _in_turn(fn, *iterables) -> list:
+    return [fn(*args) for args in zip(*iterables)]
+
+
+@contextlib.contextmanager
+def _virtual_tests(sweep, n_cases: int):
+    """The map that runs independent virtual tests: on the executor of ``sweep`` (a
+    :class:`~workbench.parallel.SweepOptions`), or one after the other here (None)."""
+    if sweep is None:
+        yield _in_turn
+    else:
+        with sweep.executor(n_cases) as ex:
+            yield ex.map
+
+
+def _sensitivity_test(model: CouponModel, cord_modulus_Pa: float, progress: bool) -> CouponResult:
+    """A virtual test with dL/dE (module level: pickled to a sweep's worker)."""
+    return simulate(model, cord_modulus_Pa, progress=progress, sensitivity=True)
+
+
 def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
                      initial_modulus_Pa: float = 2.0e9, fit_ply_thickness: bool = False,
                      progress: bool = False,
-                     angle_tolerance_deg: float | None = None) -> InverseResult:
+                     angle_tolerance_deg: float | None = None, sweep=None) -> InverseResult:
     """Minimise eq. 4.30 over the calibration coupons (``models`` keyed TC0D, TC90D), then
     the specimens' own fits and their interval (:func:`specimen_modulus`,
     :func:`angle_bias`, :func:`combine_specimens`; one more virtual test per specimen with a
     measured thickness and per coupon type with an angle tolerance). The tolerance defaults
-    to the largest the curves declare."""
+    to the largest the curves declare. ``sweep``: a
+    :class:`~workbench.parallel.SweepOptions` to run the independent virtual tests (the two
+    coupon types of each objective evaluation, the specimens, the turned angles) on its
+    executor (``progress`` then shows nothing per test); None: one after the other here."""
+    with _virtual_tests(sweep, len(CALIBRATION)) as in_parallel:
+        return _fit_cord_modulus(models, curves, initial_modulus_Pa, fit_ply_thickness, progress,
+                                 angle_tolerance_deg, in_parallel)
+
+
+def _fit_cord_modulus(models, curves, initial_modulus_Pa, fit_ply_thickness, progress,
+                      angle_tolerance_deg, in_parallel) -> InverseResult:
     import lmfit
 
     t0 = time.perf_counter()
+    shown = progress and in_parallel is _in_turn       # workers show no progress of their own
     missing = [c for c in CALIBRATION if c not in models]
     if missing:
         raise InputError(f"inverse fit needs coupon models for {', '.join(missing)}")
@@ -272,8 +304,9 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
         t = params["t_ply_mm"].value * 1e-3 if fit_ply_thickness else t_ply0
         key = (round(E, 3), round(t, 12))
         if key not in cache:
-            cache[key] = {c: simulate(models[c].with_changes(ply_thickness_m=t), E,
-                                      progress=progress, sensitivity=True) for c in CALIBRATION}
+            cache[key] = dict(zip(CALIBRATION, in_parallel(
+                _sensitivity_test, [models[c].with_changes(ply_thickness_m=t) for c in CALIBRATION],
+                [E] * len(CALIBRATION), [shown] * len(CALIBRATION))))
         return cache[key]
 
     def residual(params):
@@ -299,11 +332,13 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
     used = [cv for c in CALIBRATION for cv, _ in data[c]]
     t_best = out.params["t_ply_mm"].value * 1e-3 if fit_ply_thickness else t_ply0
     fitted_models = {c: models[c].with_changes(ply_thickness_m=t_best) for c in CALIBRATION}
-    own = [specimen_modulus(fitted_models[cv.coupon], best[cv.coupon], cv, progress)
-           for cv in used]
+    own = in_parallel(specimen_modulus, [fitted_models[cv.coupon] for cv in used],
+                      [best[cv.coupon] for cv in used], used, [shown] * len(used))
     tol = max(cv.angle_tolerance_deg for cv in used) if angle_tolerance_deg is None \
         else angle_tolerance_deg
-    shift = {c: angle_shift(fitted_models[c], best[c], tol, progress) for c in CALIBRATION}
+    shift = dict(zip(CALIBRATION, in_parallel(angle_shift, [fitted_models[c] for c in CALIBRATION],
+                                              [best[c] for c in CALIBRATION], [tol] * len(CALIBRATION),
+                                              [shown] * len(CALIBRATION))))
     bias = {c: dE / 3.0 for c, dE in shift.items()}
     E_w, se_w, nu = combine_specimens([E_i - bias[cv.coupon] for (E_i, _), cv in zip(own, used)],
                                       [w for _, w in own], [cv.coupon for cv in used],
@@ -373,16 +408,18 @@ def read_curves(folder: str | Path) -> list[CouponCurve]:
 
 def predict(models: dict[str, CouponModel], fit: InverseResult, curves=(),
             coupons: tuple[str, ...] = ("TC45D", "planar"),
-            progress: bool = False) -> dict[str, CouponResult]:
+            progress: bool = False, sweep=None) -> dict[str, CouponResult]:
     """Virtual tests of the prediction coupons with the fitted cord modulus (section 4.4.3),
     each with its specimens' mean measured thickness when ``curves`` give one (with dL/dE:
-    :func:`curve_fit_stats` gives each prediction curve's own modulus estimate)."""
-    out = {}
-    for c in (c for c in coupons if c in models):
-        model = measured_thickness(models[c], [cv for cv in curves if cv.coupon == c])
-        out[c] = simulate(model.with_changes(ply_thickness_m=fit.ply_thickness_m),
-                          fit.cord_modulus_Pa, progress=progress, sensitivity=True)
-    return out
+    :func:`curve_fit_stats` gives each prediction curve's own modulus estimate); ``sweep`` as
+    in :func:`fit_cord_modulus`."""
+    names = [c for c in coupons if c in models]
+    chosen = [measured_thickness(models[c], [cv for cv in curves if cv.coupon == c])
+              .with_changes(ply_thickness_m=fit.ply_thickness_m) for c in names]
+    n = len(names)
+    with _virtual_tests(sweep, n) as in_parallel:
+        return dict(zip(names, in_parallel(_sensitivity_test, chosen, [fit.cord_modulus_Pa] * n,
+                                           [progress and in_parallel is _in_turn] * n)))
 
 
 def prediction_fits(predictions: dict[str, CouponResult], curves,
