@@ -2,22 +2,26 @@
 
 Prints the DOFs, the Newton iterations of every point, the wall time of each phase (static
 footprint, friction ramp with the slip tolerance continued down, free rolling, the sweep) and the
-time per Newton iteration split into assembly (kernel, contact, friction, pressure) and
-factorisation + solve. Issue 12's target: the 13-point sweep (SA -12..12 step 2) at one load in
+time per Newton iteration split into assembly (kernel, contact, friction, pressure, line
+search), factorisation (condensation included) and back-substitution. Issue 12's target: the 13-point sweep (SA -12..12 step 2) at one load in
 under 5 minutes on 2 cores (aim: 2 minutes).
 
     .venv/bin/python benchmarks/tire_cornering.py [--slip-angle -12:12:2] [--load 150] [--mu 2.5]
     .venv/bin/python benchmarks/tire_cornering.py --free        # free rolling alone
 
-Measured (2026-12-18, ROLL_MESH: 2.5 deg over +/-15 deg, 30 deg elsewhere, 52.6 k DOFs; mu 2.5,
-F_f 5e-4, inertia on; 2 cores shared with two other tire runs, load average 9-13), with
-``--slip-angle=-4:4:2``: static footprint 428 s, friction ramp 123 s, free rolling 306 s
-(39 Newton iterations: omega_0 -49.546 rad/s, R_e 225.57 mm = 8.88 in, R_L 219.66 mm), the four
-slip points 775 s (32-49 Newton iterations each: every 2 deg step detours through a wider F_f),
-0.79 s assembly and 4.24 s factorisation + solve per Newton iteration; Fy -1008 / +975 N at
-+/-2 deg, -1458 / +1457 N at +/-4 deg (ply steer Fy(0) = -31 N), cornering stiffness 496 N/deg
-(111 lbf/deg), trail 20 mm; total 1637 s. The 13-point target is NOT met: about 40 Newton
-iterations per point (the F_f detour) at 2-5 s each.
+Measured 2026-12-18 on an idle 2-core machine (ROLL_MESH: 2.5 deg elements over +/-15 deg, 30
+deg elsewhere, 52,641 DOFs; mu 2.5, F_f 5e-4, inertia on), the default 13-point sweep
+SA -12..12 step 2: static footprint 64.2 s (45 Newton iterations), friction ramp with F_f
+continued to 5e-3 12.7 s, free rolling 16.7 s (20 iterations: omega_0 -49.5461 rad/s, R_e
+225.57 mm = 8.881 in, R_L 219.66 mm), the 12 slip points 199.5 s: 31 / 53 iterations for the
+first two steps on each side (the stick region shrinks from 78 % to 3 % of the contact and the
+direct step gives up, then detours through a wider F_f), 3-7 for every step beyond 4 deg; 0.23 s
+assembly and 0.63 s factorisation + solve per Newton iteration; cornering stiffness 495.8 N/deg
+(111.5 lbf/deg), pneumatic trail 20.2 mm; total 294.4 s, inside the 5 min target (the sweep
+itself 3.3 min). Before this session's solver changes (a new pardiso analysis at every
+iteration, no load predictor, every step detoured) the same mesh took 1637 s for 4 points on a
+loaded machine, with about 40 iterations per point. Those timings predate the symmetric LDL^T of
+the static footprint (fe/pressure.py), which cuts its time per iteration by about a third.
 """
 
 import argparse

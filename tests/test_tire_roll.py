@@ -113,7 +113,8 @@ def test_mu_from_a_flat_track_dataset_is_its_apparent_peak_with_the_source():
 def test_hoosier_free_rolling_and_cornering(capsys):
     """10 psi, 150 lbf, 25 mph, mu 2.5, the coarse rolling ring (measured 2026-12-18: omega_0
     -49.55 rad/s, R_e 225.6 mm = 8.88 in, R_L 219.7 mm, cornering stiffness 557 N/deg = 125
-    lbf/deg, trail 24.5 mm, ply steer Fy(0) = -24 N; 12 min on the loaded machine): zero axle
+    lbf/deg, trail 24.5 mm, ply steer Fy(0) = -24 N; 12 min on the loaded machine, 150 s with
+    the growing pattern and the load predictor): zero axle
     torque, R_L < R_e < R, the cornering stiffness inside hoosier_lc0.md's 60-200 lbf/deg, Fy
     opposing the slip angle and its part odd about the ply-steer offset within 3 %."""
     assert main(["tire", "roll", MODEL, "--mu", "2.5", "--slip-angle", "-1,0,1", "--json"]) == 0

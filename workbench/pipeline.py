@@ -378,8 +378,9 @@ def static_tire_stage(ctx: Context, done: dict) -> StageResult | None:
 
 #: the rolling stage's slip ratio: SAE S_X (eq. 6.3); the flat-track SR of eq. 6.4 of every point
 #: is reported too. The sweeps are tire.toml's [reproduce] rolling_slip_angles / _ratios
-#: (workbench.tire.model.StudyTests): each point is a steady FE solve (measured: 300 s per point
-#: at 52.6 k DOFs on this 2-core machine under a load average of 10-13)
+#: (workbench.tire.model.StudyTests): each point is a steady FE solve (measured at 52.6 k DOFs
+#: on 2 cores: 3-7 Newton iterations of about 0.9 s between neighbouring slips, 30-55 for the
+#: first steps out of free rolling; benchmarks/tire_cornering.py)
 ROLLING_DEFINITION = "sae"
 
 
