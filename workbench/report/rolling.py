@@ -133,13 +133,19 @@ def stick_figure(rolling: Sequence[dict], out_dir: str | Path, stem: str = "roll
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("FE contact: stick against slip (cornering at omega_0; drive/brake at SA = 0)", fontsize=10)
     fig.tight_layout()
-    figure = _save(fig, Path(out_dir), f"{stem}_stick.png",
+    return _finish(fig, out_dir, f"{stem}_stick.png",
+                   "FE contact: stick against slip (cornering at omega_0; drive/brake at SA = 0)",
                    "Fraction of the FE contact nodes in the stick region at each rolling point "
-                   "(fig. 6.12 shows the contact pressure maps; the maps are in the VTU files of "
-                   "`workbench tire roll --out`).")
-    plt.close(fig)
+                   "(the footprints of fig. 6.12 are the contact-map figure; every point's field is in "
+                   "the VTU files of `workbench tire roll --out`).")
+
+
+def _finish(fig, out_dir, name: str, title: str, caption: str) -> Figure:
+    """Title, save and close a figure of this section."""
+    fig.suptitle(title, fontsize=9)
+    figure = _save(fig, Path(out_dir), name, caption)
+    _plt().close(fig)
     return figure
 
 
@@ -170,13 +176,11 @@ def contact_map_figure(rolling: Sequence[dict], out_dir: str | Path, stem: str =
         for ax in row[len(s["contact_maps"]):]:
             ax.axis("off")
         fig.colorbar(sc, ax=list(row), shrink=0.8, label="contact pressure (kPa)")
-    fig.suptitle("FE contact pressure in the footprint (fig. 6.12); ringed nodes stick", fontsize=9)
-    figure = _save(fig, Path(out_dir), f"{stem}_contact_maps.png",
+    return _finish(fig, out_dir, f"{stem}_contact_maps.png",
+                   "FE contact pressure in the footprint (fig. 6.12); ringed nodes stick",
                    "Contact pressure of the FE footprint: static (mu = 0), free rolling, the first "
                    "cornering and drive points of the sweeps (figure 6.12's conditions); nodes in the "
                    "stick region of the regularised friction are ringed.")
-    plt.close(fig)
-    return figure
 
 
 def rolling_section(validation, fe: Sequence, tests: Sequence, out_dir: str | Path,
