@@ -113,3 +113,13 @@ def test_regenerated_coupons_interval_covers_truth(seed, tmp_path):
     models = {k: m.refined(0.5) for k, m in read_models("fe_models/coupons").items()}
     lo, hi = _report(f"seed {seed}", fit_cord_modulus(models, read_curves(tmp_path)))
     assert lo < TRUTH < hi
+
+
+def test_a_subset_of_coupon_types_draws_the_specimens_of_the_full_set():
+    """synthetic.coupons.draw_specimens for TC0D and TC90D alone (a KeyError before): the same
+    specimens as the full draw, filtered."""
+    from workbench.synthetic.coupons import SPECIMENS, draw_specimens
+
+    full = draw_specimens(np.random.default_rng(5), {c: 1e-3 for c in SPECIMENS})
+    part = draw_specimens(np.random.default_rng(5), {"TC0D": 1e-3, "TC90D": 1e-3})
+    assert part == [s for s in full if s.coupon in ("TC0D", "TC90D")] and part

@@ -42,12 +42,14 @@ class Specimen:
 
 
 def draw_specimens(rng: np.random.Generator, nominal_thickness_m: dict[str, float]):
+    """The specimens of the coupon types in ``nominal_thickness_m``. The draws of every type
+    are made in turn, so a subset of types gets the specimens the full set would."""
     out = []
     for coupon, n in SPECIMENS.items():
         for i in range(n):
-            out.append(Specimen(coupon, f"{coupon}-{i + 1}",
-                                nominal_thickness_m[coupon] + rng.normal(0, THICKNESS_SD_M),
-                                rng.uniform(-ANGLE_SPREAD_DEG, ANGLE_SPREAD_DEG)))
+            dt, angle = rng.normal(0, THICKNESS_SD_M), rng.uniform(-ANGLE_SPREAD_DEG, ANGLE_SPREAD_DEG)
+            if coupon in nominal_thickness_m:
+                out.append(Specimen(coupon, f"{coupon}-{i + 1}", nominal_thickness_m[coupon] + dt, angle))
     return out
 
 
@@ -95,8 +97,7 @@ def generate(outdir: str | Path, seed: int = 20261213, noise: float = 0.01,
     base = Path(models_dir) if models_dir else Path(__file__).resolve().parents[2] / "fe_models" / "coupons"
     models = {c: read_coupon(base / COUPONS[c]).refined(refine) for c in coupons}
     rng = np.random.default_rng(seed)
-    specimens = [s for s in draw_specimens(rng, {c: m.thickness_m for c, m in models.items()})
-                 if s.coupon in models]
+    specimens = draw_specimens(rng, {c: m.thickness_m for c, m in models.items()})
     files = []
     for spec in specimens:
         model = specimen_model(models[spec.coupon], spec)
