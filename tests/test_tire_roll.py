@@ -170,3 +170,66 @@ def test_contact_map_figure_draws_every_map_of_every_load(tmp_path):
     assert fig is not None and (tmp_path / fig.path).stat().st_size > 10_000
     assert "figure 6.12" in fig.caption
     assert contact_map_figure([{"load_N": 1.0, "contact_maps": []}], tmp_path) is None
+
+
+class _FakeRoller:
+    """The _Roller interface roll() uses, on a scalar 'state': free rolling at omega = -50
+    (torque linear in omega), every slip point solved unless |SA| >= 6 deg or S_X <= -0.1."""
+
+    def __init__(self, *args, note=None, **kw):
+        import types
+
+        from workbench.fe.rolling import RollingState
+
+        self.t_static, self.radius_m, self.search_tolerance, self.static_x = 1.0, 0.23, 5e-3, np.zeros(2)
+        self.system = types.SimpleNamespace(n_dofs=2)
+        self._state = lambda w, alpha=0.0, f=5e-4, m=2.5: RollingState(w, (-11.176, alpha, 0.0), m, f)
+        roller = self
+
+        class Path:
+            def __init__(self):
+                self.path = types.SimpleNamespace(log=[])
+                self.state, self.last, self.x = self._st(-49.0), 0, np.zeros(2)
+                self.rolling = types.SimpleNamespace(axle_torque_Nm=lambda x, st: 100.0 * (st.omega_rad_s + 50.0))
+
+            _st = staticmethod(lambda w: roller._state(w))
+
+            def solve(self, state, restart_from=None):
+                from workbench.errors import SolverError
+
+                alpha = state.road_velocity_m_s[1]
+                sx = abs(state.omega_rad_s) * 11.176 / 50.0 / 11.176 - 1
+                if abs(alpha) >= 6 or sx <= -0.1 + 1e-9:
+                    raise SolverError("Newton did not converge (fake)")
+                self.state, self.last = state, self.last + 1
+                self.path.log.append(types.SimpleNamespace(assembly_s=0.0, solve_s=0.0, factor_s=0.0))
+                return 1
+
+        self.path = Path()
+
+    def loaded_radius_m(self, x):
+        return 0.22
+
+    def point(self, sa, omega, R_e, n):
+        return _point(sa=sa, sr=abs(omega) * R_e / 11.176 - 1, fy=-300.0 * sa, mz=5.0 * sa)
+
+    def contact_map(self, label, x, state, sa, sx):
+        return _map(label, sa=sa)
+
+
+def test_a_point_that_fails_is_listed_with_those_beyond_it_and_the_sweep_goes_on(monkeypatch):
+    import workbench.tire.roll as roll_module
+
+    import types
+
+    from workbench.records import Provenance
+
+    monkeypatch.setattr(roll_module, "_Roller", _FakeRoller)
+    r = roll_module.roll(types.SimpleNamespace(provenance=Provenance()), 68947.6, 667.2, 2.5, "test", slip_angles_deg=[-8, -6, -4, 0, 4, 6, 8],
+                         slip_ratios=[-0.15, -0.1, -0.05, 0.0, 0.05], definition="sae", progress=False)
+    assert [p.slip_angle_deg for p in r.cornering] == [-4, 0, 4]
+    failed = {(f.slip, f.value): f.message for f in r.failed}
+    assert set(failed) == {("slip_angle_deg", v) for v in (-8, -6, 6, 8)} | {("sx_sae", -0.15), ("sx_sae", -0.1)}
+    assert "fake" in failed[("slip_angle_deg", 6)] and "SA +6" in failed[("slip_angle_deg", 6)]
+    assert failed[("slip_angle_deg", 8)].startswith("not attempted") and "SA +6" in failed[("slip_angle_deg", 8)]
+    assert len(r.drive_brake) == 3 and r.summary()["failed_points"][0]["message"]

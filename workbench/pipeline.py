@@ -457,7 +457,8 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
     steps = (f"Sweeps: slip angle {', '.join(f'{v:g}' for v in plan.rolling_slip_angles_deg)} deg; SAE "
              f"slip ratio S_X {', '.join(f'{v:g}' for v in plan.rolling_slip_ratios)} (eq. 6.3; the flat-track SR of "
              f"eq. 6.4 of every point is reported too); road speed {results[0].speed_m_per_s:.4g} m/s; "
-             f"cards: {TIRE_CARD_RULE}." + (f" No FE-derived .tir: {no_fit}." if no_fit else ""))
+             f"cards: {TIRE_CARD_RULE}." + (f" No FE-derived .tir: {no_fit}." if no_fit else "")
+             + "".join(f" NOT SOLVED at {r.load_N:.0f} N: {f.message}." for r in results for f in r.failed))
     section = rolling_section(validation, fe, tests, figdir, rolling=rolling, fit=fit, tir=tir_rel,
                               notes=steps, figure_prefix=f"{figdir.name}/")
     rows = [{"stage": "rolling", "quantity": f"{x['test']} ({x['slip_quantity']}) at {x['load_N']:.0f} N: "
@@ -472,6 +473,7 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
                "slip_ratio_definition": ROLLING_DEFINITION, "mu": {"value": mu, "source": mu_source},
                "cards": tire.card_summary(), "card_rule": TIRE_CARD_RULE, "rolling": rolling,
                "validation": validation.summary(), "tir": tir_rel, "tir_refused": no_fit,
+               "failed_points": [dict(f.to_dict(), load_N=r.load_N) for r in results for f in r.failed],
                "vertical_stiffness_N_per_m": kz,
                "mf_admissible": None if fit is None else fit.admissible,
                "mf_curve_errors": [] if fit is None else [to_plain(e) for e in fit.curve_errors],

@@ -3,6 +3,8 @@ cornering, drive/brake). Its sweeps as SlipSweep records: ``validation.fe_valida
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from ..errors import InputError
@@ -83,6 +85,8 @@ def _roll(args) -> int:
              speed_m_s=parse_quantity(args.speed, "velocity"), slip_angles_deg=sa, slip_ratios=sr,
              definition=args.definition, inertia=not args.no_inertia, engine=args.engine, out_dir=args.out)
     summary = dict(r.summary(), cards=tire.card_summary(), files=list(r.files))
+    for f in r.failed:                # on stderr whatever the output: the sweep is incomplete
+        print(f"workbench: warning: not solved: {f.message}", file=sys.stderr)
     if args.out:
         path = Path(args.out) / "roll.json"
         write_atomic(path, r.to_json())
@@ -100,6 +104,7 @@ def _roll(args) -> int:
         for key, unit in (("cornering_stiffness_N_per_deg", "N/deg"), ("longitudinal_stiffness_N", "N")):
             if s[key] is not None:
                 lines.append(f"{key.replace('_', ' ').rsplit(' ', 1 + (unit == 'N/deg') * 2)[0]}: {s[key]:.4g} {unit}")
+        lines += [f"NOT SOLVED: {f['slip']} {f['value']:+.4g}: {f['message']}" for f in s["failed_points"]]
         return "\n".join(lines + ["cards:", _cards_text(s["cards"])] + [f"wrote {f}" for f in s["files"]])
 
     return emit(args, summary, text)

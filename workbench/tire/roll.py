@@ -34,7 +34,10 @@ stiffness -dFy/dalpha (N/deg), aligning stiffness dMz/dalpha (N m/deg), pneumati
 
 mu is given with its source (the command line, or the flat-track data's apparent peak Fy/Fz);
 both travel in every result. Inertia (centrifugal load and the omega^2 streamline term) is on by
-default. A point that does not converge raises SolverError naming the slip; nothing is written.
+default. A sweep point that does not converge is listed in ``RollingResult.failed`` with its
+message, and so are the points beyond it on the same side (continuation reaches them only
+through it); the other side and the other sweep go on. A failure before the sweeps (the static
+footprint, the friction ramp, free rolling) raises SolverError.
 """
 
 from __future__ import annotations
@@ -129,6 +132,16 @@ class ContactMap(Record):
 
 
 @dataclasses.dataclass(frozen=True)
+class RollingFailure(Record):
+    """A sweep point that was not solved: the one whose Newton path failed (its message), and
+    those beyond it on the same side, which continuation reaches only through it."""
+
+    slip: str                         # "slip_angle_deg" or the slip ratio's key
+    value: float
+    message: str
+
+
+@dataclasses.dataclass(frozen=True)
 class RollingResult(Record):
     """Free rolling and the slip sweeps of one pressure, load and speed."""
 
@@ -148,6 +161,7 @@ class RollingResult(Record):
     time_split_s: dict[str, float]
     files: tuple[str, ...] = ()
     maps: tuple[ContactMap, ...] = ()  # figure 6.12: static, free rolling, cornering, drive
+    failed: tuple[RollingFailure, ...] = ()
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def cornering_stiffness_N_per_deg(self) -> float | None:
@@ -159,7 +173,7 @@ class RollingResult(Record):
 
     def pneumatic_trail_m(self) -> float | None:
         c, a = self.cornering_stiffness_N_per_deg(), self.aligning_stiffness_Nm_per_deg()
-        return None if c is None or a is None else a / c
+        return None if c is None or a is None or c == 0 else a / c
 
     def longitudinal_stiffness_N(self) -> float | None:
         key = "sr_loaded" if self.definition == "loaded" else "sx_sae"
@@ -190,6 +204,7 @@ class RollingResult(Record):
                 "mu": {"value": float(self.mu), "source": self.mu_source},
                 "slip_tolerance_Ff": float(self.slip_tolerance), "inertia": bool(self.inertia),
                 "contact_maps": [m.summary() for m in self.maps],
+                "failed_points": [f.to_dict() for f in self.failed],
                 "n_dofs": int(self.n_dofs), "time_s": float(self.time_s),
                 "time_split_s": {k: float(v) for k, v in self.time_split_s.items()}}
 
@@ -365,6 +380,7 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
     bar.update()
     t_free = time.perf_counter()
     states = {"free": r.path.x.copy()}
+    failed, failed_at = [], []
     maps = [r.contact_map("static", r.static_x, None, 0.0, 0.0),
             r.contact_map("free rolling", r.path.x, r.path.state, 0.0, 0.0)]
 
@@ -373,15 +389,24 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
         free-rolling point itself when ``zero_is_free`` (SA = 0, S_X = 0), else solved (the
         flat-track SR = 0 of eq. 6.4 is omega R_L = V, not free rolling)."""
         out = []
+        key = "slip_angle_deg" if label == "SA" else ("sr_loaded" if definition == "loaded" else "sx_sae")
         positive = values > 1e-12 if zero_is_free else values > -1e-12
         for side in (np.sort(values[positive]), np.sort(values[values < 0])[::-1]):
             start = free_index
             for v in side:
                 sa, w = make(v)
+                if failed and failed[-1].slip == key and np.sign(failed[-1].value) == np.sign(v):
+                    failed.append(RollingFailure(key, float(v), f"not attempted: the continuation on this "
+                                                                f"side stopped at {label} {failed_at[-1]:+.4g}"))
+                    continue
                 try:
                     n = r.path.solve(r._state(w, sa), restart_from=start)
                 except SolverError as exc:
-                    raise SolverError(f"rolling at {label} {v:+.4g} (omega {w:.5g} rad/s): {exc}") from None
+                    failed.append(RollingFailure(key, float(v), f"rolling at {label} {v:+.4g} (omega {w:.5g} "
+                                                                f"rad/s): {exc}"))
+                    failed_at.append(float(v))
+                    bar.set_postfix_str(f"{label} {v:+.3g}: no convergence")
+                    continue
                 out.append(r.point(sa, w, R_e, n))
                 if v > 1e-12 and not any(m.label == map_label for m in maps):   # the first v > 0
                     maps.append(r.contact_map(map_label, r.path.x, r.path.state, sa, out[-1].sx_sae))
@@ -390,7 +415,6 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
                 bar.update()
                 bar.set_postfix_str(f"{label} {v:+.3g}: Fx {out[-1].fx_N:.0f} N, Fy {out[-1].fy_N:.0f} N")
         zero = [free_point] if zero_is_free and np.any(np.abs(values) < 1e-12) else []
-        key = "slip_angle_deg" if label == "SA" else ("sr_loaded" if definition == "loaded" else "sx_sae")
         return tuple(sorted(out + zero, key=lambda p: getattr(p, key)))
 
     sa = np.asarray(slip_angles_deg, float)
@@ -406,7 +430,7 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
         pressure_Pa=float(pressure_Pa), load_N=float(load_N), speed_m_per_s=float(speed_m_s), mu=float(mu),
         mu_source=mu_source, slip_tolerance=float(slip_tolerance), inertia=bool(inertia), free=free,
         cornering=cornering, drive_brake=drive, definition=definition, n_dofs=int(r.system.n_dofs),
-        maps=tuple(maps),
+        maps=tuple(maps), failed=tuple(failed),
         time_s=t_end - t0,
         time_split_s={"static_s": r.t_static, "friction_ramp_s": t_ramp - t0 - r.t_static,
                       "free_rolling_s": t_free - t_ramp, "cornering_s": t_corner - t_free,
