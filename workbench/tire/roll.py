@@ -88,6 +88,7 @@ class RollingPoint(Record):
     axle_torque_Nm: float
     sticking_fraction: float          # contact nodes in the stick region (figure 6.12)
     newton_iterations: int
+    loose_steps: int = 0              # steps accepted above the tolerance (SolveLog) on its way
 
 
 @dataclasses.dataclass(frozen=True)
@@ -187,7 +188,7 @@ class RollingResult(Record):
                                                       "sticking_fraction")} | {
                 "slip_ratio": float(p.sr_loaded if self.definition == "loaded" else p.sx_sae),
                 "sr_loaded": float(p.sr_loaded), "sx_sae": float(p.sx_sae),
-                "newton_iterations": int(p.newton_iterations)}
+                "newton_iterations": int(p.newton_iterations), "loose_steps": int(p.loose_steps)}
         f = self.free
         sweep = [point(p) for p in self.cornering] + [point(p) for p in self.drive_brake]
         return {"pressure_Pa": float(self.pressure_Pa), "load_N": float(self.load_N),
@@ -334,7 +335,12 @@ class _Roller:
                             my_Nm=float(M[1]), mz_Nm=float(M[2]),
                             axle_torque_Nm=self.rolling.axle_torque_Nm(x, st),
                             sticking_fraction=float(stick.sum() / max(on.sum(), 1)),
-                            newton_iterations=int(iterations))
+                            newton_iterations=int(iterations), loose_steps=self._loose_since_last())
+
+    def _loose_since_last(self) -> int:
+        """Steps of the rolling path accepted above the tolerance since the last point."""
+        seen, self._loose_seen = getattr(self, "_loose_seen", 0), len(self.path.path.loose)
+        return self._loose_seen - seen
 
 
 def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_source: str,
