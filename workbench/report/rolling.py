@@ -2,7 +2,8 @@
 FE tire (sections 6.4-6.5): table 6.4 per condition, figures 6.8-6.11 (Fy and Mz against the
 slip angle, Fx against the slip ratio, FE and test overlaid at each load; the residual plots),
 the stick fraction of the contact at each point, the footprint's contact pressure maps (figure
-6.12: static, free rolling, cornering, drive), free rolling, and the Magic Formula fit of the FE sweeps (a ``.tir`` from specimen tests alone).
+6.12: static, free rolling, cornering, drive), free rolling, and the Magic Formula fit of the FE
+sweeps (a ``.tir`` from specimen tests alone).
 
 Renders records only: :class:`~workbench.validation.fe_validation.FEValidation`, the FE and test
 :class:`~workbench.validation.curves.SlipSweep` records and the rolling summaries
@@ -72,7 +73,8 @@ def free_rolling_table(rolling: Sequence[dict]) -> str:
                      "-" if s.get("longitudinal_stiffness_N") is None else s["longitudinal_stiffness_N"],
                      s.get("n_dofs", "-"), s.get("time_s", "-")])
     return html_table(rows, ["P [psi]", "L", "omega_0 [rad/s]", "R_e [mm] (eq. 6.2)", "R_e [in]", "R_L [mm]",
-                             "axle torque [N m]", "static centre pressure [kPa]", "C_alpha FE, central [N/deg]", "C_x FE, central [N]",
+                             "axle torque [N m]", "static centre pressure [kPa]",
+                             "C_alpha FE, central [N/deg]", "C_x FE, central [N]",
                              "DOFs", "wall time [s]"],
                       caption="Free rolling (SAE J670: omega_0 < 0 rolls forward) and the FE's slip "
                               "stiffnesses from its smallest slips on both sides of zero")

@@ -387,7 +387,8 @@ def inflated_path(fe: TireFE, pressure_Pa: float, steps: int, options=None):
 
     if pressure_Pa <= 0:
         raise InputError(f"inflation pressure must be positive, got {pressure_Pa} Pa")
-    path = LoadPath(fe.model, rim_bcs(fe), extra=pressure_load(fe, fe.model.n_dofs).extra(pressure_Pa, fixed_nodes=fe.rim_nodes),
+    pressure = pressure_load(fe, fe.model.n_dofs).extra(pressure_Pa, fixed_nodes=fe.rim_nodes)
+    path = LoadPath(fe.model, rim_bcs(fe), extra=pressure,
                     n_u=fe.model.n_u, ties=ties(fe), volume_m3=float(fe.mesh.volumes_m3().sum()),
                     options=options or NewtonOptions())
     for lam in np.linspace(1 / steps, 1, steps):

@@ -124,7 +124,8 @@ class ContactMap(Record):
         return float(self.pressure_Pa[near].mean()) if near.any() else float("nan")
 
     def summary(self) -> dict:
-        return {"label": self.label, "slip_angle_deg": float(self.slip_angle_deg), "sx_sae": float(self.sx_sae),
+        return {"label": self.label, "slip_angle_deg": float(self.slip_angle_deg),
+                "sx_sae": float(self.sx_sae),
                 "n_nodes": int(len(self.x_m)), "length_m": float(np.ptp(self.x_m)),
                 "width_m": float(np.ptp(self.y_m)), "peak_pressure_Pa": float(self.pressure_Pa.max()),
                 "centre_pressure_Pa": self.centre_pressure_Pa(),
@@ -267,8 +268,10 @@ class _Roller:
         advance(touch, 1.0, f"{psi}, initial contact",
                 lambda lam: f"plane advance {lam * INITIAL_CONTACT_M * 1e3:.3g} mm")
         W0 = system.contact.force_N(self.u(touch.x), float(touch.x[system.plane_dof]))
-        static = LoadPath(system, rim, extra=pressure.extra(lambda lam: pressure_Pa, then=system.load_extra(
-            lambda lam: W0 + lam * (load_N - W0)), fixed_nodes=fe.rim_nodes), n_u=system.n_u + 1, volume_m3=volume)
+        loading = system.load_extra(lambda lam: W0 + lam * (load_N - W0))
+        static = LoadPath(system, rim, extra=pressure.extra(lambda lam: pressure_Pa, then=loading,
+                                                            fixed_nodes=fe.rim_nodes),
+                          n_u=system.n_u + 1, volume_m3=volume)
         static.x = touch.x.copy()
         for lam in np.linspace(1 / LOAD_STEPS, 1, LOAD_STEPS):
             advance(static, lam, f"{psi}, static load", lambda lam: f"load {W0 + lam * (load_N - W0):.4g} N")
