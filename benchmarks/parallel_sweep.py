@@ -11,15 +11,14 @@ pressures plus the cluster's start.
     .venv/bin/python benchmarks/parallel_sweep.py --scheduler tcp://HOST:8786
 
 ``--coarse`` uses a 10 deg contact ring and 45 deg elsewhere (a smoke test of the path, not the
-study's mesh). Not yet measured on the full sweep (the session that wrote this ran only the
-coarse case, below); the process-pool sweep of ``deflect`` took 257.5 s on an idle machine
-(benchmarks/tire_spring_rate.py).
+study's mesh).
 
-Measured (2026-12-17, 2 cores shared with other agents' jobs at a load average of 10-11, so the
-times show the load, not the executors): ``--pressures 10,12 --load 150 --coarse`` (24,065 DOFs):
-2-worker LocalCluster 319.6 s wall (cases 313.0 / 299.9 s), serial 174.3 s (97.8 / 75.8 s);
-spring rates 80.133010 and 87.095345 N/mm from both, relative differences 4.6e-14 and -3.3e-14.
-The speed-up of two workers needs two free cores; it was not measured here.
+Measured 2026-12-18 on an idle 2-core machine, the full sweep (defaults: 8, 10, 12, 14 psi to
+250 lbf, sweep mesh, 40,609 DOFs, the model's own cards, one thread per worker): 2-worker
+LocalCluster 149.2 s wall, serial 227.0 s, speed-up 1.52; spring rates 72.780525 / 79.849658 /
+85.889273 / 91.842412 N/mm from both, relative differences below 1e-13 (cases 70-74 s on the
+cluster against 53-60 s serially: the two workers share the memory bandwidth). The LDL^T of the
+static footprint (fe/pressure.py: the rim closes the inflated surface) is in these times.
 """
 
 from __future__ import annotations
