@@ -94,3 +94,40 @@ def test_student_t_and_normal_inputs_map_quantiles():
         UncertainInput("bad", "uniform", (2.0, 1.0), "m", "x")
     with pytest.raises(InputError, match="unknown"):
         UncertainInput("bad", "beta", (2.0, 1.0), "m", "x")
+
+
+UNIT = [UncertainInput(f"u{i}", "uniform", (0.0, 1.0), "1", "test") for i in (1, 2)]
+
+
+def _below_diagonal(x: dict) -> bool:
+    return x["u1"] + x["u2"] <= 1.0
+
+
+def test_band_under_a_joint_constraint_is_the_conditioned_distribution():
+    """u1, u2 ~ U(0, 1) restricted to u1 + u2 <= 1: u1 then has the density 2 (1 - u1), so its
+    5 / 50 / 95 % quantiles are 1 - sqrt(0.95), 1 - sqrt(0.5), 1 - sqrt(0.05); about half of
+    the square is rejected and every run lies inside."""
+    band = lhs_band(lambda x: x["u1"], UNIT, n=800, seed=4, feasible=_below_diagonal)
+    assert band.runs == 800 and np.all(band.samples.sum(axis=1) <= 1.0)
+    assert band.p05 == pytest.approx(1 - math.sqrt(0.95), abs=0.01)
+    assert band.p50 == pytest.approx(1 - math.sqrt(0.5), abs=0.03)
+    assert band.p95 == pytest.approx(1 - math.sqrt(0.05), abs=0.03)
+    assert 0.35 < band.rejected / (band.rejected + band.runs) < 0.65
+    with pytest.raises(InputError, match="joint constraint"):
+        lhs_band(lambda x: x["u1"], UNIT, n=50, seed=4, oversample=1, feasible=_below_diagonal)
+
+
+def test_morris_keeps_whole_feasible_trajectories_and_sobol_refuses_infeasible_points():
+    seen = []
+
+    def f(x):
+        seen.append((x["u1"], x["u2"]))
+        return 3.0 * x["u1"] + x["u2"]
+
+    screen = morris(f, UNIT, trajectories=6, seed=2, feasible=_below_diagonal, oversample=8)
+    assert screen.runs == 6 * 3 and len(seen) == 18 and all(a + b <= 1.0 for a, b in seen)
+    assert screen.rejected > 0
+    np.testing.assert_allclose(screen.mu_star, [3.0, 1.0], rtol=1e-9)     # linear: exact effects
+    with pytest.raises(InputError, match="Sobol design"):
+        sobol(f, UNIT, base_samples=16, seed=1, feasible=_below_diagonal)
+    assert morris(f, UNIT, trajectories=3, seed=2).rejected == 0

@@ -105,7 +105,8 @@ def test_tire_sensitivity_json_with_a_cheap_evaluator(monkeypatch, capsys):
     monkeypatch.setitem(ut.OUTPUTS, "spring_rate", ("N/m", CheapSpringRate))
     monkeypatch.setattr(ut, "measured_inputs", lambda model, progress=False: ([cord], None, {}))
     assert main(["tire", "sensitivity", MODEL, "--output", "spring_rate", "--pressure", "10psi",
-                 "--trajectories", "3", "--band-runs", "16", "--serial", "--json"]) == 0
+                 "--trajectories", "3", "--band-runs", "16", "--serial", "--constraint", "none",
+                 "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     k = 14
     assert out["output"] == "spring_rate" and out["unit"] == "N/m"
@@ -138,9 +139,8 @@ def test_fe_spring_rate_of_a_perturbed_model(tire):
 def test_corners_of_the_declared_ranges_build_a_section(tire):
     """Morris' grid reaches every range's ends: random corners of the declared box must give
     a section profile (blend radius above ~159 mm or a turn-up ending inside the filler do not).
-    Not yet checked: the mesh's band check (TireSection.band_distances) still rejects about one
-    corner in three near the bead (fixed bands thicker than the generated wall), which stopped
-    a real-FE Morris run; the ranges need joint constraints or the section builder must adapt."""
+    The mesh's band check (TireSection.band_distances) is the joint constraint of
+    SectionBuilds, applied by rejection (test below)."""
     inputs = ut.read_estimates(MODEL)
     names = [i.name for i in inputs]
     rng = np.random.default_rng(15)
@@ -149,6 +149,17 @@ def test_corners_of_the_declared_ranges_build_a_section(tire):
         p = ut.perturbed(tire, {i.name: float(i.value(x)) for i, x in zip(inputs, u)})
         crown = inputs[names.index("thickness.crown")]
         assert p.estimates.crown_thickness_m == pytest.approx(crown.value(u[names.index("thickness.crown")]))
+
+
+def test_section_builds_is_the_joint_constraint_of_the_declared_ranges(tire):
+    """SectionBuilds: the model as defined builds; the bead cover at the top of its declared
+    range (2.0 mm) does not, alone (its bands no longer fit in the wall near the bead), while
+    its bottom (1.0 mm) does. Measured on the declared box: the bead cover's and the bead coil
+    width's upper ends each fail alone, and 13 of 30 random corners and 16 of 30 random
+    interior points build, so the ranges themselves need narrowing (issue 15)."""
+    ok = ut.SectionBuilds(tire)
+    assert ok({}) and ok({"thickness.bead_cover": 0.001})
+    assert not ok({"thickness.bead_cover": 0.002})
 
 
 def test_stray_keys_in_uncertainty_toml_are_refused(tmp_path):

@@ -32,6 +32,9 @@ def add_parser(s) -> None:
                         "coarse: to check the plumbing with real FE runs, not for results")
     a.add_argument("--estimates-only", action="store_true",
                    help="leave out the measured inputs (no coupon and rubber fits)")
+    a.add_argument("--constraint", choices=("section", "none"), default="section",
+                   help="joint constraint of the inputs, by rejection: section (default: the "
+                        "perturbed tire's section mesh must build, about 1 s a point) or none")
     add_sweep_flags(a)
     add_json_flag(a)
     a.set_defaults(func=_sensitivity)
@@ -41,8 +44,8 @@ def _sensitivity(args) -> int:
     from ..errors import InputError
     from ..tire.deflect import SWEEP_MESH
     from ..tire.model import read_tire_model
-    from ..uncertainty.tire import (COARSE_MESH, OUTPUTS, measured_inputs, read_estimates,
-                                    tire_sensitivity)
+    from ..uncertainty.tire import (COARSE_MESH, OUTPUTS, SectionBuilds, measured_inputs,
+                                    read_estimates, tire_sensitivity)
 
     if min(args.trajectories, args.band_runs) < 1:
         raise InputError("--trajectories and --band-runs must be at least 1")
@@ -54,21 +57,24 @@ def _sensitivity(args) -> int:
         measured, factor, _ = measured_inputs(args.model, progress=True)
         inputs += measured
     unit, evaluator = OUTPUTS[args.output]
+    mesh = {"sweep": SWEEP_MESH, "coarse": COARSE_MESH}.get(args.mesh)
     fn = evaluator(tire, parse_quantity(args.pressure, "pressure"),
-                   parse_quantity(args.load, "force"),
-                   mesh_overrides={"sweep": SWEEP_MESH, "coarse": COARSE_MESH}.get(args.mesh),
-                   rubber_factor=factor)
+                   parse_quantity(args.load, "force"), mesh_overrides=mesh, rubber_factor=factor)
     with options.executor(n_cases=args.band_runs) as ex:
         result = tire_sensitivity(fn, inputs, args.output, unit, trajectories=args.trajectories,
                                   band_runs=args.band_runs, sobol_top=args.sobol_top,
-                                  sobol_base=args.sobol_base, seed=args.seed, executor=ex)
+                                  sobol_base=args.sobol_base, seed=args.seed, executor=ex,
+                                  feasible=SectionBuilds(tire, mesh, factor)
+                                  if args.constraint == "section" else None)
     out = result.summary()
 
     def text(r):
         b = r["band"]
         head = (f"{r['output']} ({r['unit']}): nominal {r['nominal']:.5g}, 90 % band "
                 f"{b['p05']:.5g} - {b['p95']:.5g} (median {b['p50']:.5g}, {b['runs']} runs); "
-                f"{r['runs']} FE runs, {r['wall_s']:.0f} s")
+                f"{r['runs']} FE runs, {r['wall_s']:.0f} s; outside the joint constraint (the "
+                f"section must build): {r['rejected_trajectories']} Morris trajectories and "
+                f"{b['rejected']} band points drawn and left out")
         return head + "\n" + table([[x["input"], x["mu_star"], x["sigma"], x["S1"], x["ST"],
                                      x["source"][:60]] for x in r["ranking"]],
                                    ["input", "mu_star", "sigma", "S1", "ST", "source"])

@@ -17,6 +17,15 @@ are cut at their 0.5 % and 99.5 % quantiles (Morris' grid reaches u = 0 and 1).
   95 % bootstrap confidence half-width.
 * Latin-hypercube band: n stratified runs, the output's 5 / 50 / 95 % quantiles (``band``).
 
+*Joint constraints* (``feasible``): where the inputs cannot take every combination of their
+ranges (a tire whose bands do not fit in its wall is no tire), a predicate ``feasible(values)``
+says which points exist. The distribution is then the product distribution conditioned on the
+feasible set, sampled by rejection: Morris keeps the first r of ``oversample`` x r trajectories
+whose k + 1 points are all feasible, the band the first n feasible points of an
+``oversample`` x n hypercube (stratified no longer exactly, uniform over the feasible set);
+too few feasible is an error naming the counts. Sobol's design cannot lose rows: an infeasible
+point there is an error. The records count the rejected trajectories or points.
+
 Runs go through an ``executor``: anything with ``map(fn, iterable)`` returning the results in
 order (the builtin ``map``, a :class:`concurrent.futures.ProcessPoolExecutor`, or any executor of
 :func:`workbench.parallel.executor`: serial, local processes, Dask).
@@ -97,6 +106,7 @@ class Sensitivity(Record):
     ST_conf: np.ndarray
     runs: int
     wall_s: float
+    rejected: int = 0           # Morris trajectories outside the joint constraint
 
     def ranking(self) -> list[dict]:
         """Inputs by decreasing ST (where computed), else mu*; plain values."""
@@ -121,6 +131,7 @@ class Band(Record):
     values: np.ndarray          # (n,) output
     runs: int
     wall_s: float
+    rejected: int = 0           # hypercube points outside the joint constraint
 
 
 def problem(inputs: list[UncertainInput]) -> dict:
@@ -163,36 +174,60 @@ def _nan(k: int) -> np.ndarray:
     return np.full(k, np.nan)
 
 
+def feasible_rows(feasible, inputs: list[UncertainInput], X: np.ndarray, fixed: dict | None = None) -> np.ndarray:
+    """Which rows of X (input values) satisfy the joint constraint ``feasible`` (all, if None)."""
+    if feasible is None:
+        return np.ones(len(X), bool)
+    names = [i.name for i in inputs]
+    return np.array([bool(feasible({**(fixed or {}), **dict(zip(names, (float(v) for v in row)))}))
+                     for row in X], bool)
+
+
+def _enough(kept: int, wanted: int, drawn: int, what: str) -> None:
+    if kept < wanted:
+        raise InputError(f"only {kept} of {drawn} {what} lie inside the inputs' joint constraint, "
+                         f"{wanted} needed: narrow the ranges or raise the oversampling")
+
+
 def morris(fn, inputs: list[UncertainInput], trajectories: int = 10, levels: int = 4,
            seed: int = 0, executor=None, output: str = "f", unit: str = "1",
-           fixed: dict | None = None) -> Sensitivity:
-    """Morris screening (module docstring): r (k + 1) runs."""
+           fixed: dict | None = None, feasible=None, oversample: int = 4) -> Sensitivity:
+    """Morris screening (module docstring): r (k + 1) runs; ``feasible`` a joint constraint."""
     from SALib.analyze import morris as analyze
     from SALib.sample import morris as sample
 
     t0 = time.perf_counter()
     prob = problem(inputs)
-    U = sample.sample(prob, trajectories, num_levels=levels, seed=seed)
+    k = len(inputs)
+    drawn = trajectories if feasible is None else oversample * trajectories
+    U = sample.sample(prob, drawn, num_levels=levels, seed=seed)
+    ok = feasible_rows(feasible, inputs, physical(inputs, U), fixed).reshape(drawn, k + 1).all(axis=1)
+    _enough(int(ok.sum()), trajectories, drawn, "Morris trajectories")
+    keep = np.flatnonzero(ok)[:trajectories]
+    U = U.reshape(drawn, k + 1, k)[keep].reshape(-1, k)
     Y = evaluate(fn, inputs, physical(inputs, U), executor, fixed)
     res = analyze.analyze(prob, U, Y, num_levels=levels, seed=seed)
-    k = len(inputs)
     return Sensitivity(output, unit, tuple(prob["names"]), np.asarray(res["mu_star"], float),
                        np.asarray(res["mu_star_conf"], float), np.asarray(res["sigma"], float),
                        _nan(k), _nan(k), _nan(k), _nan(k), runs=len(Y),
-                       wall_s=time.perf_counter() - t0)
+                       wall_s=time.perf_counter() - t0, rejected=int(np.sum(~ok[:keep[-1] + 1])))
 
 
 def sobol(fn, inputs: list[UncertainInput], base_samples: int = 64, seed: int = 0,
           executor=None, output: str = "f", unit: str = "1",
-          fixed: dict | None = None) -> Sensitivity:
+          fixed: dict | None = None, feasible=None) -> Sensitivity:
     """First-order and total Sobol indices with 95 % confidence (module docstring):
-    ``base_samples`` (a power of two) x (k + 2) runs."""
+    ``base_samples`` (a power of two) x (k + 2) runs; every one must satisfy ``feasible``."""
     from SALib.analyze import sobol as analyze
     from SALib.sample import sobol as sample
 
     t0 = time.perf_counter()
     prob = problem(inputs)
     U = sample.sample(prob, base_samples, calc_second_order=False, seed=seed)
+    ok = feasible_rows(feasible, inputs, physical(inputs, U), fixed)
+    if not ok.all():
+        raise InputError(f"{int(np.sum(~ok))} of {len(ok)} points of the Sobol design lie outside the "
+                         "inputs' joint constraint (its design cannot drop them): narrow the ranges")
     Y = evaluate(fn, inputs, physical(inputs, U), executor, fixed)
     res = analyze.analyze(prob, Y, calc_second_order=False, seed=seed)
     k = len(inputs)
@@ -203,16 +238,23 @@ def sobol(fn, inputs: list[UncertainInput], base_samples: int = 64, seed: int = 
 
 
 def lhs_band(fn, inputs: list[UncertainInput], n: int = 32, seed: int = 0, executor=None,
-             output: str = "f", unit: str = "1", fixed: dict | None = None) -> Band:
-    """The 5 / 50 / 95 % band of the output over an n-run Latin hypercube."""
+             output: str = "f", unit: str = "1", fixed: dict | None = None,
+             feasible=None, oversample: int = 4) -> Band:
+    """The 5 / 50 / 95 % band of the output over an n-run Latin hypercube (its first n
+    feasible points of an ``oversample`` x n one under a joint constraint ``feasible``)."""
     from SALib.sample import latin
 
     t0 = time.perf_counter()
-    X = physical(inputs, latin.sample(problem(inputs), n, seed=seed))
+    drawn = n if feasible is None else oversample * n
+    X = physical(inputs, latin.sample(problem(inputs), drawn, seed=seed))
+    ok = feasible_rows(feasible, inputs, X, fixed)
+    _enough(int(ok.sum()), n, drawn, "hypercube points")
+    keep = np.flatnonzero(ok)[:n]
+    X = X[keep]
     Y = evaluate(fn, inputs, X, executor, fixed)
     p05, p50, p95 = np.percentile(Y, [5, 50, 95])
     return Band(output, unit, float(p05), float(p50), float(p95), X, Y, runs=len(Y),
-                wall_s=time.perf_counter() - t0)
+                wall_s=time.perf_counter() - t0, rejected=int(np.sum(~ok[:keep[-1] + 1])))
 
 
 def combined(screen: Sensitivity, indices: Sensitivity | None) -> Sensitivity:

@@ -198,6 +198,28 @@ class SpringRate:
 
 OUTPUTS = {"spring_rate": ("N/m", SpringRate)}
 
+
+@dataclasses.dataclass(frozen=True)
+class SectionBuilds:
+    """The joint constraint of a tire's inputs: the perturbed tire's section mesh builds, i.e.
+    its profile exists and every band fits in its wall (TireSection.band_distances: the carcass,
+    turn-up and bead cover thinner than the wall near the bead). About a third of the corners of
+    the Hoosier's declared box fail it; a section check costs milliseconds, an FE run a minute.
+    Picklable, like :class:`SpringRate`."""
+
+    tire: object
+    mesh_overrides: dict | None = None
+    rubber_factor: np.ndarray | None = None
+
+    def __call__(self, values: dict) -> bool:
+        from ..tire.model import tire_mesh
+
+        try:
+            tire_mesh(perturbed(self.tire, values, self.rubber_factor), "wedge", self.mesh_overrides)
+        except InputError:
+            return False
+        return True
+
 #: a coarse 3D mesh for checking the plumbing with real FE runs (about 75 s a spring rate to
 #: 150 lbf on a loaded 2-core machine; 80.8 N/mm at 10 psi): not for results
 COARSE_MESH = {"contact_half_angle_rad": float(np.radians(30.0)),
@@ -258,34 +280,38 @@ class TireSensitivity(Record):
                      unit=inp.unit, source=inp.source)
         return {"output": self.output, "unit": self.unit, "nominal": self.nominal,
                 "band": {"p05": self.band.p05, "p50": self.band.p50, "p95": self.band.p95,
-                         "runs": self.band.runs},
+                         "runs": self.band.runs, "rejected": self.band.rejected},
+                "rejected_trajectories": self.screen.rejected,
                 "ranking": ranking, "runs": self.screen.runs + self.band.runs + 1,
                 "wall_s": self.wall_s}
 
 
 def tire_sensitivity(fn, inputs: list[UncertainInput], output: str, unit: str,
                      trajectories: int = 4, band_runs: int = 32, sobol_top: int = 0,
-                     sobol_base: int = 8, seed: int = 0, executor=None) -> TireSensitivity:
+                     sobol_base: int = 8, seed: int = 0, executor=None,
+                     feasible=None) -> TireSensitivity:
     """Morris over all ``inputs`` (r (k + 1) runs), the nominal run (the model as it is
     defined: ``fn({})``), an LHS band over all
     inputs (``band_runs``), and with ``sobol_top`` > 0 Sobol indices of the top inputs by mu*
-    (the rest at their medians; ``sobol_base`` (m + 2) runs)."""
+    (the rest at their medians; ``sobol_base`` (m + 2) runs); ``feasible`` the inputs' joint
+    constraint (e.g. :class:`SectionBuilds`), applied by rejection (workbench.uncertainty.
+    sensitivity)."""
     import time
 
     from .sensitivity import combined, lhs_band, morris, ranked_names, sobol
 
     t0 = time.perf_counter()
     screen = morris(fn, inputs, trajectories=trajectories, seed=seed, executor=executor,
-                    output=output, unit=unit)
+                    output=output, unit=unit, feasible=feasible)
     medians = {i.name: float(i.value(0.5)) for i in inputs}
     nominal = float(fn({}))
     band = lhs_band(fn, inputs, n=band_runs, seed=seed, executor=executor, output=output,
-                    unit=unit)
+                    unit=unit, feasible=feasible)
     if sobol_top > 0:
         top = set(ranked_names(screen, sobol_top))
         sub = [i for i in inputs if i.name in top]
         screen = combined(screen, sobol(fn, sub, base_samples=sobol_base, seed=seed,
-                                        executor=executor, output=output, unit=unit,
+                                        executor=executor, output=output, unit=unit, feasible=feasible,
                                         fixed={k: v for k, v in medians.items() if k not in top}))
     return TireSensitivity(output, unit, tuple(inputs), screen, band, nominal,
                            time.perf_counter() - t0)
