@@ -9,7 +9,8 @@ import scipy.sparse as sp
 from workbench.fe.kernel import InvertedElementError
 from workbench.fe.mesh import Layer, layered_box
 from workbench.fe.model import Body, FEModel
-from workbench.fe.solver import CondensedSolver, Dirichlet, LoadPath, PardisoSolver
+from workbench.fe.linear import CondensedSolver, PardisoSolver
+from workbench.fe.solver import Dirichlet, LoadPath
 from workbench.materials.card import MaterialCard
 
 YEOH = MaterialCard(name="tread", model="yeoh",
@@ -80,7 +81,7 @@ def test_modified_newton_iterations_are_logged_and_converge():
 
 
 def test_growing_pattern_keeps_one_pattern_with_the_values_and_grows_only_when_needed():
-    from workbench.fe.solver import GrowingPattern
+    from workbench.fe.linear import GrowingPattern
 
     rng = np.random.default_rng(0)
     n = 40

@@ -13,6 +13,10 @@
                                                    Newton with predictor, line search, cut-back,
                                                    modified Newton near convergence, pardiso;
                                                    SolveLog; SolverError on failure
+    linear                                         pardiso (analysis reused per pattern), the
+                                                   growing pattern, pressure condensation
+    rolling                                        steady-state transport: streamline operator,
+                                                   inertia, regularised friction, continuation
     laminate                                       classical laminate theory (rebar check)
     pressure, contact, axisym                      follower pressure, road contact and wedge /
                                                    sector ties as solver Extra / Tie hooks

@@ -306,6 +306,7 @@ class _Roller:
             n += self.path.solve(self._state(omega, f=float(f)))
             note(f"F_f {f:.3g}: {n} Newton iterations")
         self.ramp_iterations = n
+        self._loose_seen = 0              # loose steps of the rolling path already counted
 
     def u(self, x):
         return self.system.body_state(x)[: self.system.n_u].reshape(-1, 3)
@@ -342,7 +343,7 @@ class _Roller:
 
     def _loose_since_last(self) -> int:
         """Steps of the rolling path accepted above the tolerance since the last point."""
-        seen, self._loose_seen = getattr(self, "_loose_seen", 0), len(self.path.path.loose)
+        seen, self._loose_seen = self._loose_seen, len(self.path.path.loose)
         return self._loose_seen - seen
 
 
@@ -389,7 +390,7 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
     bar.update()
     t_free = time.perf_counter()
     states = {"free": r.path.x.copy()}
-    failed, failed_at = [], []
+    failed = []
     maps = [r.contact_map("static", r.static_x, None, 0.0, 0.0),
             r.contact_map("free rolling", r.path.x, r.path.state, 0.0, 0.0)]
 
@@ -401,19 +402,19 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
         key = "slip_angle_deg" if label == "SA" else ("sr_loaded" if definition == "loaded" else "sx_sae")
         positive = values > 1e-12 if zero_is_free else values > -1e-12
         for side in (np.sort(values[positive]), np.sort(values[values < 0])[::-1]):
-            start = free_index
+            start, stopped = free_index, None
             for v in side:
                 sa, w = make(v)
-                if failed and failed[-1].slip == key and np.sign(failed[-1].value) == np.sign(v):
+                if stopped is not None:
                     failed.append(RollingFailure(key, float(v), f"not attempted: the continuation on this "
-                                                                f"side stopped at {label} {failed_at[-1]:+.4g}"))
+                                                                f"side stopped at {label} {stopped:+.4g}"))
                     continue
                 try:
                     n = r.path.solve(r._state(w, sa), restart_from=start)
                 except SolverError as exc:
                     failed.append(RollingFailure(key, float(v), f"rolling at {label} {v:+.4g} (omega {w:.5g} "
                                                                 f"rad/s): {exc}"))
-                    failed_at.append(float(v))
+                    stopped = float(v)
                     bar.set_postfix_str(f"{label} {v:+.3g}: no convergence")
                     continue
                 out.append(r.point(sa, w, R_e, n))
