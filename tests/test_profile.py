@@ -6,8 +6,8 @@ import pytest
 
 from workbench.errors import InputError
 from workbench.tire.profile import (LagrangeCurve, ProfileSamples, XI_NODES, fit_profile,
-                                    lagrange_shape, lagrange_shape_derivative, read_profile_csv,
-                                    write_profile_csv)
+                                    lagrange_shape, lagrange_shape_derivative,
+                                    lower_sidewall_envelope, read_profile_csv, write_profile_csv)
 
 
 def test_shape_functions_interpolate_and_sum_to_one():
@@ -116,3 +116,19 @@ def test_sample_points_from_a_photo_of_a_cut_section(tmp_path):
     (tmp_path / "blank.png").write_bytes(cv2.imencode(".png", np.full((50, 50), 200, np.uint8))[1].tobytes())
     with pytest.raises(InputError):
         samples_from_photo(tmp_path / "blank.png", mm, cx, 0.2286)
+
+
+def test_the_folded_offset_above_the_heel_becomes_the_flange_corner():
+    """An offset that folds (a swallowtail past the rim line z = 88.9 mm, then a notch back
+    up in r) keeps the widest point and the run down to the heel, and meets the flange line at a
+    corner: z and r non-increasing from the widest point on; the crown side is untouched."""
+    crown = np.column_stack([np.linspace(228, 160, 20), np.linspace(0, 108, 20)])
+    run = np.column_stack([np.linspace(158, 134, 12), np.linspace(107, 87.5, 12)])     # overshoots
+    fold = np.array([[132.5, 87.8], [133.0, 88.9]])                                    # and back up
+    heel = np.column_stack([np.linspace(132.8, 127, 6), np.full(6, 88.9)])
+    out = lower_sidewall_envelope(np.vstack([crown, run, fold, heel]) * 1e-3) * 1e3
+    assert np.allclose(out[:20], crown)
+    tail = out[19:]
+    assert np.all(np.diff(tail[:, 0]) < 0) and np.all(np.diff(tail[:, 1]) <= 0)
+    assert tail[:, 1].min() == pytest.approx(88.9) and tail[-1, 0] == pytest.approx(127)
+    assert np.all(tail[tail[:, 0] < 134.5, 1] == pytest.approx(88.9))    # below the corner: the flange

@@ -11,7 +11,7 @@ import pytest
 from scipy import stats
 
 from workbench.cli import main
-from workbench.tire.model import read_tire_model
+from workbench.tire.model import read_tire_model, tire_mesh
 from workbench.uncertainty import tire as ut
 from workbench.uncertainty.sensitivity import UncertainInput
 
@@ -138,28 +138,36 @@ def test_fe_spring_rate_of_a_perturbed_model(tire):
 
 def test_corners_of_the_declared_ranges_build_a_section(tire):
     """Morris' grid reaches every range's ends: random corners of the declared box must give
-    a section profile (blend radius above ~159 mm or a turn-up ending inside the filler do not).
-    The mesh's band check (TireSection.band_distances) is the joint constraint of
-    SectionBuilds, applied by rejection (test below)."""
+    a section profile (blend radius above ~159 mm or a turn-up ending inside the filler do not)
+    and a mesh whose bands fit in the wall (what SectionBuilds checks)."""
     inputs = ut.read_estimates(MODEL)
     names = [i.name for i in inputs]
     rng = np.random.default_rng(15)
-    for _ in range(6):       # 150 random corners built a profile when the ranges were set
+    for _ in range(6):       # 30 of 30 random corners built a mesh (measured)
         u = rng.integers(0, 2, len(inputs))
         p = ut.perturbed(tire, {i.name: float(i.value(x)) for i, x in zip(inputs, u)})
         crown = inputs[names.index("thickness.crown")]
         assert p.estimates.crown_thickness_m == pytest.approx(crown.value(u[names.index("thickness.crown")]))
+        tire_mesh(p, "wedge")
 
 
-def test_section_builds_is_the_joint_constraint_of_the_declared_ranges(tire):
-    """SectionBuilds: the model as defined builds; the bead cover at the top of its declared
-    range (2.0 mm) does not, alone (its bands no longer fit in the wall near the bead), while
-    its bottom (1.0 mm) does. Measured on the declared box: the bead cover's and the bead coil
-    width's upper ends each fail alone, and 13 of 30 random corners and 16 of 30 random
-    interior points build, so the ranges themselves need narrowing (issue 15)."""
+def test_every_end_of_every_declared_range_builds_a_section(tire):
+    """Each range's two ends, alone, give a section whose profile fit follows its samples and
+    whose bands fit in the wall (SectionBuilds). Before the generated heel was made monotone and
+    the root's cover continuous at the filler apex, the bead cover's and the coil width's upper
+    ends failed alone, and 13 of 30 random corners built; now 30 of 30 do (measured)."""
     ok = ut.SectionBuilds(tire)
-    assert ok({}) and ok({"thickness.bead_cover": 0.001})
-    assert not ok({"thickness.bead_cover": 0.002})
+    assert ok({})
+    for i in ut.read_estimates(MODEL):
+        for end in i.parameters:
+            model = ut.perturbed(tire, {i.name: end})
+            assert model.section.profile.max_residual_m < 0.7e-3, (i.name, end)
+            tire_mesh(model, "wedge")           # what SectionBuilds checks
+    thin = {"thickness.sidewall": 3.0e-3, "carcass.thickness": 1.4e-3,
+            "carcass.turnup_thickness": 1.4e-3, "thickness.bead_cover": 2.0e-3}
+    assert ok(thin)             # the corner whose cover once left the filler nothing
+    assert not ok({"thickness.bead_cover": 3.0e-3, "thickness.sidewall": 2.0e-3,
+                   "carcass.thickness": 1.8e-3})    # outside the box: still refused
 
 
 def test_stray_keys_in_uncertainty_toml_are_refused(tmp_path):

@@ -274,10 +274,15 @@ def _fit_profile(samples: ProfileSamples) -> Profile:
         rhs = np.concatenate([-np.einsum("nc,nc->n", nu, r), -r[fixed, 0], -r[fixed, 1]])
         cost = np.sum(r**2)
         scale = np.mean(m**2) * len(m)
+        # one SVD serves every trial: the damped least-squares step [m; sqrt(lambda) I] delta =
+        # [rhs; 0] is V diag(s / (s^2 + lambda)) U^T rhs, the undamped one lstsq's minimum norm
+        u_svd, sv, vt = np.linalg.svd(m, full_matrices=False)
+        u_rhs = u_svd.T @ rhs
+        kept = sv > np.finfo(float).eps * max(m.shape) * sv[0]
 
         def trial(damping, step):
-            delta = np.linalg.lstsq(np.vstack([m, np.sqrt(damping * scale) * np.eye(m.shape[1])]),
-                                    np.concatenate([rhs, np.zeros(m.shape[1])]), rcond=None)[0] * step
+            gain = np.where(kept, sv / np.where(kept, sv**2 + damping * scale, 1.0), 0.0)
+            delta = vt.T @ (gain * u_rhs) * step
             d_cp = np.zeros((n_cp, 2))
             d_cp[:, 0] = delta[:n_cp]
             d_cp[z_free, 1] = delta[n_cp:]
@@ -296,24 +301,27 @@ def _fit_profile(samples: ProfileSamples) -> Profile:
         cp, xi, r = cp_new, xi_new, r_new
         if cost - np.sum(r**2) <= 1e-10 * cost:
             break
-    # on a (nearly) straight piece the interior control points can slide along the chord at
-    # almost no cost and fold the piece back over its end: where they are out of order along
-    # the chord, put them at its thirds, keeping their offsets from it, and re-project
-    for k, (idx4, _) in enumerate(pieces):
-        p = cp[idx4]
-        chord = p[3] - p[0]
-        normal = np.array([-chord[1], chord[0]])
-        u = (p[1:3] - p[0]) @ chord / (chord @ chord)
-        if not 0.0 < u[0] < u[1] < 1.0:
-            v = (p[1:3] - p[0]) @ normal / (normal @ normal)
-            cp[idx4[1:3]] = p[0] + np.outer([1 / 3, 2 / 3], chord) + np.outer(v, normal)
-            own = np.zeros(n, dtype=bool)
-            own[ends[k]:ends[k + 1]] = True
-            own &= moving
-            for _ in range(8):
-                t = np.einsum("ni,nic->nc", lagrange_shape_derivative(xi), cp[cp_index])
-                step = np.einsum("nc,nc->n", t, residual(cp, xi)) / np.einsum("nc,nc->n", t, t)
-                xi = np.where(own, np.clip(xi - step, -1.0, 1.0), xi)
+    # the tangent-distance steps let a piece fold: loop past its end and back while staying
+    # near its samples (seen on the wall's step at a turn-up end). Where a piece is longer than
+    # its samples' polyline, its interior control points are refitted to its samples at their
+    # chord parameters (linear, no fold) and the samples re-projected
+    probe = lagrange_shape(np.linspace(-1.0, 1.0, 81))
+    for k, (idx4, samples_k) in enumerate(pieces):
+        length = np.sum(np.linalg.norm(np.diff(probe @ cp[idx4], axis=0), axis=1))
+        if length <= 1.05 * np.sum(np.linalg.norm(np.diff(samples_k, axis=0), axis=1)):
+            continue
+        own = slice(ends[k], ends[k + 1])
+        xi[own] = _chord_parameters(samples_k)
+        shape = lagrange_shape(xi[own])
+        rhs = samples_k - shape[:, [0, 3]] @ cp[idx4[[0, 3]]]
+        cp[idx4[1:3]] = np.linalg.lstsq(shape[:, 1:3], rhs, rcond=None)[0]
+        mine = np.zeros(n, dtype=bool)
+        mine[own] = True
+        mine &= moving
+        for _ in range(8):
+            t = np.einsum("ni,nic->nc", lagrange_shape_derivative(xi), cp[cp_index])
+            step = np.einsum("nc,nc->n", t, residual(cp, xi)) / np.einsum("nc,nc->n", t, t)
+            xi = np.where(mine, np.clip(xi - step, -1.0, 1.0), xi)
     r = residual(cp, xi)
     res = np.linalg.norm(r, axis=1)
     return Profile(outer=LagrangeCurve(cp[index[0]]), inner=LagrangeCurve(cp[index[1]]),
@@ -591,6 +599,23 @@ def _offset_frame(line: np.ndarray, est: SectionEstimates):
     return s, n, total_thickness(s, line[:, 0], est, s_edge)
 
 
+def lower_sidewall_envelope(outer: np.ndarray) -> np.ndarray:
+    """The outer surface (n, 2) from its widest point to the heel made monotone: z and r
+    non-increasing towards the heel.
+
+    The filler wedge makes the wall about 10 mm thick where the carcass line bends into the bead
+    seat with a radius of a few mm, on the concave side of the bend: the offset folds there
+    (a swallowtail, with points inside the rim line z = rim width / 2 and a notch above the
+    heel). The solid's surface is where the lower sidewall's run meets the flange line: each z
+    is raised to the largest z still ahead (z_i = max_j>=i z_j) and the points that step back up
+    in r are dropped."""
+    i0 = int(np.argmax(outer[:, 1]))
+    tail = outer[i0:].copy()
+    tail[:, 1] = np.maximum.accumulate(tail[::-1, 1])[::-1]
+    keep = np.concatenate([[True], np.diff(np.minimum.accumulate(tail[:, 0])) < 0])
+    return np.vstack([outer[:i0], tail[keep]])
+
+
 def generate_profile_samples(est: SectionEstimates, pieces_outer: int = 6, pieces_inner: int = 3,
                              points_per_piece: int = 25) -> ProfileSamples:
     """Outer and inner sample points through the PHB carcass line and the thickness estimates.
@@ -602,7 +627,7 @@ def generate_profile_samples(est: SectionEstimates, pieces_outer: int = 6, piece
     line, _ = carcass_line(est)
     s, n, h = _offset_frame(line, est)
     inner = line - est.carcass_thickness_m / 2 * n
-    outer = line + (h - est.carcass_thickness_m / 2)[:, None] * n
+    outer = lower_sidewall_envelope(line + (h - est.carcass_thickness_m / 2)[:, None] * n)
     inner[0, 1] = outer[0, 1] = 0.0
 
     base = np.linspace(outer[-1], inner[-1], points_per_piece)

@@ -11,8 +11,11 @@ so the lines are nearly normal to the wall and the line at t = 1 is the bead bas
 Along each thickness line, from the inner surface out, lie four bands (figure 4.7):
 ``carcass`` (both plies, thickness t_c), ``filler`` (bead filler / coil in the bead, thin rubber
 elsewhere), ``turnup`` (both turn-up layers, thickness t_u, where they exist) and ``cover``
-(tread or sidewall rubber). Fixed thicknesses: the carcass everywhere, the turn-up below its end,
-the cover (``bead_cover``) below the filler apex; the free bands share the rest equally.
+(tread or sidewall rubber). Fixed thicknesses: the carcass everywhere, the turn-up below its end;
+the free bands share the rest equally, except the cover below the filler apex, which runs from
+its share at the apex (continuous with the sidewall above) linearly in t to ``bead_cover`` at the
+coil top and stays there round the coil. A cover fixed at ``bead_cover`` from the apex down would
+jump there and leave the filler nothing wherever the bead cover exceeds the sidewall's cover.
 
 Along the meridian, segments (section 4.3): ``tread`` (to the tread edge, where the outer
 surface is at half the tread width), ``sidewall_top`` (to the turn-up end, at
@@ -118,7 +121,10 @@ class TireSection(Record):
         below_turnup = seg >= SEGMENTS.index("sidewall_middle")
         below_apex = seg >= SEGMENTS.index("sidewall_root")
         fixed[below_turnup, 2] = est.turnup_thickness_m
-        fixed[below_apex, 3] = est.bead_cover_m
+        t_apex, t_coil = self.segment_bounds_t[SEGMENTS.index("sidewall_root"):][:2]
+        w = np.clip((np.atleast_1d(t) - t_apex) / (t_coil - t_apex), 0.0, 1.0)
+        share = (h - fixed[:, 0] - np.nan_to_num(fixed[:, 2])) / 2
+        fixed[below_apex, 3] = ((1 - w) * share + w * est.bead_cover_m)[below_apex]
         free = np.isnan(fixed)
         rest = h - np.nansum(fixed, axis=1)
         if np.any(rest <= 0.05 * h):
@@ -269,6 +275,12 @@ def section_from_toml(data: dict, model_dir: str | Path) -> TireSection:
     else:
         samples = generate_profile_samples(est, *pieces)
     profile = fit_profile(samples)
+    if profile.max_residual_m > est.carcass_thickness_m:
+        # a fit further off its samples than the carcass is thick misplaces the carcass itself
+        raise InputError(f"the profile fit misses its samples ({samples.source}) by up to "
+                         f"{profile.max_residual_m * 1e3:.2f} mm, more than the carcass thickness "
+                         f"{est.carcass_thickness_m * 1e3:.2f} mm: add pieces in [profile] or "
+                         "check the samples", path=where)
     bounds = segment_bounds(profile, est)
     regions = table(data, "regions", where)
     missing = [r for r in REGIONS if r not in regions]

@@ -203,9 +203,10 @@ OUTPUTS = {"spring_rate": ("N/m", SpringRate)}
 class SectionBuilds:
     """The joint constraint of a tire's inputs: the perturbed tire's section mesh builds, i.e.
     its profile exists and every band fits in its wall (TireSection.band_distances: the carcass,
-    turn-up and bead cover thinner than the wall near the bead). About a third of the corners of
-    the Hoosier's declared box fail it; a section check costs milliseconds, an FE run a minute.
-    Picklable, like :class:`SpringRate`."""
+    turn-up and bead cover thinner than the wall near the bead). The Hoosier's declared box
+    passes it everywhere tried (every range end, 30 random corners); a box reaching thinner walls
+    does not. A check costs about a second (the profile fit), an FE run a minute. Picklable, like
+    :class:`SpringRate`."""
 
     tire: object
     mesh_overrides: dict | None = None
