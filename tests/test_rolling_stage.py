@@ -83,7 +83,8 @@ def test_rolling_stage_plumbing(tests_curves, tmp_path, monkeypatch):
     assert tir.sections["VERTICAL"]["VERTICAL_STIFFNESS"] == pytest.approx(1e5, rel=1e-9)
     pred = [p for p in s["predictions_vs_tests"] if "slip stiffness" in p["quantity"]]
     assert len(pred) == 6 and all(np.isfinite(p["difference_percent"]) for p in pred)
-    assert pipeline.stage_names()[-2:] == ["flat_track", "rolling"]
+    names = pipeline.stage_names()
+    assert names.index("flat_track") < names.index("rolling")       # rolling takes its curves
 
 
 def test_rolling_stage_needs_flat_track(tests_curves, tmp_path, monkeypatch):

@@ -177,3 +177,36 @@ def test_stray_keys_in_uncertainty_toml_are_refused(tmp_path):
     (tmp_path / "uncertainty.toml").write_text('key = "thickness.crown"\nlow = "4.4 mm"\n')
     with pytest.raises(Exception, match="unknown key"):
         ut.read_estimates(tmp_path)
+
+
+def test_estimates_follow_the_crown_they_apply_to(tire):
+    """uncertainty.toml's shoulder range is the generated crown's, crown_drop's the slick's; the
+    model perturbed after with_crown keeps the slick crown."""
+    generated = {i.name for i in ut.read_estimates(MODEL)}
+    slick = {i.name for i in ut.read_estimates(MODEL, crown="slick")}
+    assert "thickness.shoulder" in generated and "thickness.crown_drop" not in generated
+    assert "thickness.crown_drop" in slick and "thickness.shoulder" not in slick
+    assert generated - {"thickness.shoulder"} == slick - {"thickness.crown_drop"}
+    flat = ut.with_crown(tire, "slick")
+    assert ut.crown_of_model(flat) == "slick" and ut.crown_of_model(tire) == "generated"
+    deeper = ut.perturbed(flat, {"thickness.crown_drop": 5e-3})
+    assert deeper.estimates.crown_drop_m == pytest.approx(5e-3)
+    assert ut.perturbed(flat, {"thickness.crown": 4.5e-3}).estimates.crown_drop_m == pytest.approx(3e-3)
+
+
+@pytest.mark.heavy
+def test_crown_study_on_the_coarse_mesh(tire):
+    """Both crowns through the virtual load-deflection test (coarse 3D mesh to 250 lbf, about
+    3 min): the slick's flat tread reaches the tread's width early, so its footprint is wider at
+    every load, it carries the load at a higher shoulder pressure, and it is the stiffer."""
+    from workbench.uncertainty.crown import crown_study
+
+    study = crown_study(tire, 68947.57293168, 250 * 4.4482216152605, ut.COARSE_MESH)
+    gen, slick = study.cases
+    print(study.summary())
+    assert (gen.crown, slick.crown) == ("generated", "slick")
+    assert slick.tread_drop_m < 4e-3 < 12e-3 < gen.tread_drop_m
+    assert np.all(slick.half_width_m >= gen.half_width_m - 1e-3)
+    assert slick.shoulder_pressure_Pa[-1] > gen.shoulder_pressure_Pa[-1]
+    assert study.spring_rate_change() > 0.2
+    assert 0.5 < gen.air_share[-1] < 1.5 and slick.mass_kg > gen.mass_kg

@@ -183,7 +183,8 @@ def stiffening_case(pressure_Pa, k0=22e3, c=2.6e6):
     nan = np.full(len(W), np.nan)
     return LoadDeflectionCase(pressure_Pa=pressure_Pa, control="load", load_N=W, deflection_m=d,
                               spring_rate_N_per_m=0.0, r2=1.0, linear_range_N=(0.0, 0.0), regression="fixed",
-                              centre_pressure_Pa=nan, footprint_area_m2=nan, contact_x_m=nan, contact_y_m=nan,
+                              centre_pressure_Pa=nan, footprint_area_m2=nan, footprint_half_length_m=nan,
+                              footprint_half_width_m=nan, shoulder_pressure_Pa=nan, contact_x_m=nan, contact_y_m=nan,
                               contact_pressure_Pa=nan, sidewall_max_principal_strain=0.0,
                               sidewall_strain_by_angle=nan, ring_theta_rad=nan, n_dofs=0,
                               iterations_per_step=(), time_s=0.0)
@@ -235,3 +236,27 @@ def test_dask_sweep_equals_serial(tire):
     np.testing.assert_allclose([c.spring_rate_N_per_m for c in dask.cases],
                                [c.spring_rate_N_per_m for c in serial.cases], rtol=1e-10)
     assert dask.cases[1].spring_rate_N_per_m > dask.cases[0].spring_rate_N_per_m
+
+
+def test_footprint_extent_resolves_the_edge_inside_the_elements():
+    """A 20 mm x 10 mm grid of quadrilaterals (a 5 deg ring's size) under the penetration field
+    g = 1 - (x / a)^2 - (y / b)^2 (a = 47 mm, b = 33 mm: edges inside elements). Nodal sums move
+    in whole elements; the bilinear sampling finds the half length and half width within a
+    sample spacing, and the area near the ellipse's pi a b (bilinear interpolation of the
+    quadratic field cuts the corners)."""
+    from workbench.tire.deflect import footprint_extent
+
+    xs, ys = np.arange(-100, 101, 20) * 1e-3, np.arange(-60, 61, 10) * 1e-3
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    xy = np.column_stack([X.ravel(), Y.ravel()])
+    a, b = 47e-3, 33e-3
+    g = 1 - (xy[:, 0] / a) ** 2 - (xy[:, 1] / b) ** 2
+    ny = len(ys)
+    faces = np.array([[i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1]
+                      for i in range(len(xs) - 1) for j in range(ny - 1)])
+    area, half_length, half_width = footprint_extent(xy, g, faces, samples=32)
+    nodal = np.abs(xy[g > 0]).max(axis=0)
+    assert nodal[0] == pytest.approx(40e-3) and nodal[1] == pytest.approx(30e-3)   # whole elements
+    assert half_length == pytest.approx(a, abs=2.5e-3) and half_width == pytest.approx(b, abs=1.5e-3)
+    assert area == pytest.approx(np.pi * a * b, rel=0.06)                       # measured -4.3 %
+    assert footprint_extent(xy, g - 2.0, faces) == (0.0, 0.0, 0.0)

@@ -128,3 +128,33 @@ def test_section_from_a_profile_csv_equals_the_generated_one(section, tmp_path):
                        section.profile.outer.control_points_m[ends], atol=1e-6)
     assert np.allclose(from_csv.segment_bounds_t, section.segment_bounds_t, atol=1e-4)
     assert from_csv.provenance.synthetic                      # the CSV's header says it is generated
+
+
+def test_slick_crown_puts_the_tread_surface_where_crown_drop_says(section):
+    """[profile] crown = "slick": the fitted outer surface drops crown_drop (quadratically in z)
+    from the centre to the tread edge, the crown keeps its measured 4.7 mm, the carcass line is
+    the same PHB contour, and the shoulder is thicker than the generated one."""
+    import copy
+
+    from workbench.tire.section import read_tire_toml, section_from_toml
+    from workbench.uncertainty.crown import tread_drop_m
+
+    data = copy.deepcopy(read_tire_toml(MODEL))
+    data["profile"]["crown"] = "slick"
+    data["thickness"]["crown_drop"] = "3 mm"
+    slick = section_from_toml(data, MODEL)
+    assert slick.estimates.crown_drop_m == pytest.approx(3e-3)
+    assert tread_drop_m(slick) == pytest.approx(3e-3, abs=0.3e-3)
+    assert tread_drop_m(section) > 12e-3                      # the generated crown: rounded
+    outer = slick.profile.outer.polyline(400)
+    half = outer[outer[:, 1] <= 1.5 * IN]
+    drop_half = outer[0, 0] - np.interp(1.5 * IN, half[:, 1], half[:, 0])
+    assert drop_half == pytest.approx(0.75e-3, abs=0.3e-3)   # quadratic: a quarter at half width
+    assert slick.band_distances([0.0])[0, -1] == pytest.approx(4.7e-3, rel=0.02)
+    assert slick.crown_radius_m == pytest.approx(section.crown_radius_m, abs=5e-6)   # same PHB
+    edge = slick.segment_bounds_t[1]
+    assert (np.linalg.norm(np.diff(slick.lines([edge]), axis=0))
+            > 1.5 * np.linalg.norm(np.diff(section.lines([section.segment_bounds_t[1]]), axis=0)))
+    data["profile"]["crown"] = "flat"
+    with pytest.raises(InputError, match="expected one of generated, slick"):
+        section_from_toml(data, MODEL)

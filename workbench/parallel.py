@@ -93,8 +93,9 @@ class Executor(abc.ABC):
         self.threads_per_worker = threads_per_worker
 
     @abc.abstractmethod
-    def map(self, fn: Callable, *iterables: Iterable) -> list:
-        """``[fn(*args) for args in zip(*iterables)]``, run where this executor runs cases."""
+    def map(self, fn: Callable, *iterables: Iterable, progress: str | None = None) -> list:
+        """``[fn(*args) for args in zip(*iterables)]``, run where this executor runs cases;
+        with ``progress`` a bar of that name on stderr counts the finished cases."""
 
     def close(self) -> None:
         pass
@@ -110,14 +111,28 @@ class Executor(abc.ABC):
         return {"executor": self.kind, "workers": self.workers, "threads_per_worker": self.threads_per_worker}
 
 
+def _bar(desc: str | None, total: int):
+    """A tqdm bar on stderr named ``desc`` (disabled without one)."""
+    import sys
+
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit=" run", disable=not desc, file=sys.stderr)
+
+
 class SerialExecutor(Executor):
     """Every case in this process, one after the other, under the workers' thread budget."""
 
     kind = "serial"
 
-    def map(self, fn, *iterables):
-        with _budget_here(self.threads_per_worker):
-            return [fn(*args) for args in zip(*iterables)]
+    def map(self, fn, *iterables, progress=None):
+        cases = list(zip(*iterables))
+        with _budget_here(self.threads_per_worker), _bar(progress, len(cases)) as bar:
+            out = []
+            for args in cases:
+                out.append(fn(*args))
+                bar.update()
+            return out
 
 
 class ProcessExecutor(Executor):
@@ -136,8 +151,14 @@ class ProcessExecutor(Executor):
                                          initargs=(threads_per_worker,),
                                          mp_context=multiprocessing.get_context("spawn"))
 
-    def map(self, fn, *iterables):
-        return list(self._pool.map(fn, *iterables))
+    def map(self, fn, *iterables, progress=None):
+        from concurrent.futures import as_completed
+
+        futures = [self._pool.submit(fn, *args) for args in zip(*iterables)]
+        with _bar(progress, len(futures)) as bar:
+            for _ in as_completed(futures):
+                bar.update()
+        return [f.result() for f in futures]
 
     def close(self):
         self._pool.shutdown(wait=True, cancel_futures=True)
@@ -174,8 +195,14 @@ class DaskExecutor(Executor):
             self._client.register_plugin(_thread_budget_plugin(threads_per_worker),
                                          name="workbench-thread-budget")
 
-    def map(self, fn, *iterables):
+    def map(self, fn, *iterables, progress=None):
+        from distributed import as_completed
+
         futures = self._client.map(fn, *[list(it) for it in iterables], pure=False)
+        if progress:
+            with _bar(progress, len(futures)) as bar:
+                for _ in as_completed(futures):
+                    bar.update()
         return self._client.gather(futures)
 
     def close(self):

@@ -227,6 +227,19 @@ def _stage_card(done: dict, stage: str, rebar: bool) -> "MaterialCard | None":
                  and (r.model == "rebar") == rebar), None)
 
 
+def stage_tire(ctx: Context, done: dict):
+    """(the model file's TireModel, the tire the FE stages run: the specimen stages' cards in
+    it, TIRE_CARD_RULE), or None without a tire.toml for the study."""
+    from .tire.model import read_tire_model
+
+    model_dir = ctx.fe_models / ctx.study
+    if not (model_dir / "tire.toml").is_file():
+        return None
+    published = read_tire_model(model_dir)
+    return published, published.with_cards(rubber=_stage_card(done, "rubber", rebar=False),
+                                            cord=_stage_card(done, "coupon", rebar=True))
+
+
 def dic_stage(ctx: Context, done: dict) -> StageResult | None:
     """DIC of the planar coupon's image pair (section 4.4.3.2, figures 4.22-4.23) against the
     top-surface field of the planar virtual test, run with the cards the rubber and coupon
@@ -285,14 +298,11 @@ def tire_model_stage(ctx: Context, done: dict) -> StageResult | None:
     from .report.tire import deflection_figures, fe_tire_section, inflation_figure
     from .tire.deflect import SWEEP_MESH, deflect
     from .tire.inflate import inflate
-    from .tire.model import read_tire_model
 
-    model_dir = ctx.fe_models / ctx.study
-    if not (model_dir / "tire.toml").is_file():
+    tires = stage_tire(ctx, done)
+    if tires is None:
         return None
-    published = read_tire_model(model_dir)
-    tire = published.with_cards(rubber=_stage_card(done, "rubber", rebar=False),
-                                cord=_stage_card(done, "coupon", rebar=True))
+    published, tire = tires
     plan = published.study_tests
     mesh = SWEEP_MESH if plan.ring == "sweep" else None
     figdir = ctx.outdir / "figures"
@@ -421,7 +431,6 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
     the study's validation against the flat-track stage's curves (table 6.4, figs. 6.8-6.11)
     and the Magic Formula fit of the FE sweeps as a ``.tir`` derived from specimens alone."""
     from .report.rolling import rolling_section
-    from .tire.model import read_tire_model
     from .validation.curves import SlipSweep
     from .validation.fe_validation import (apparent_mu, fe_magic_formula, fe_sweeps, validate,
                                            vertical_stiffness_N_per_m, write_fe_tir)
@@ -429,11 +438,10 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
 
     model_dir = ctx.fe_models / ctx.study
     tests = [r for r in done["flat_track"].records if isinstance(r, SlipSweep)] if "flat_track" in done else []
-    if not (model_dir / "tire.toml").is_file() or not tests:
+    tires = stage_tire(ctx, done)
+    if tires is None or not tests:
         return None
-    published = read_tire_model(model_dir)
-    tire = published.with_cards(rubber=_stage_card(done, "rubber", rebar=False),
-                                cord=_stage_card(done, "coupon", rebar=True))
+    published, tire = tires
     pressure = published.study_tests.inflation_pressure_Pa
     conditions = rolling_conditions(tests, pressure)
     if not conditions:
@@ -481,10 +489,75 @@ def rolling_stage(ctx: Context, done: dict) -> StageResult | None:
     return StageResult("rolling", section, to_plain(summary), (*results, validation) + ((fit,) if fit else ()))
 
 
+#: the uncertainty stage's designs: Morris trajectories and Latin-hypercube band runs (issue 15
+#: asks for at least 32 band runs)
+UNCERTAINTY_TRAJECTORIES = 4
+UNCERTAINTY_BAND_RUNS = 32
+
+
+def uncertainty_stage(ctx: Context, done: dict) -> StageResult | None:
+    """Only with ``reproduce --uncertainty`` (it multiplies the FE cost: about an hour on 2
+    cores): the spring rate at tire.toml's inflation pressure over every input
+    ``uncertainty.toml`` declares (Morris screen and a 90 % Latin-hypercube band, the cord
+    modulus from the coupon fit's interval with specimen scatter) on the tire the tire-model
+    stage built (the specimen stages' cards), and the crown study (generated against slick
+    crown); the band beside the static test's spring rate at that pressure."""
+    from .report.uncertainty import crown_figure, tornado_figure, uncertainty_section
+    from .tire.deflect import SWEEP_MESH
+    from .uncertainty.crown import crown_study
+    from .uncertainty.tire import (SectionBuilds, SpringRate, measured_inputs, read_estimates,
+                                   tire_sensitivity)
+
+    model_dir = ctx.fe_models / ctx.study
+    tires = stage_tire(ctx, done)
+    if tires is None or not (model_dir / "uncertainty.toml").is_file():
+        return None
+    published, tire = tires
+    plan = published.study_tests
+    mesh = SWEEP_MESH if plan.ring == "sweep" else None
+    pressure, max_load = plan.inflation_pressure_Pa, plan.max_load_N
+    measured, factor, _ = measured_inputs(model_dir)
+    inputs = read_estimates(model_dir) + measured
+    fn = SpringRate(tire, pressure, max_load, mesh_overrides=mesh, rubber_factor=factor)
+    with ctx.sweep.executor(n_cases=UNCERTAINTY_BAND_RUNS) as ex:
+        result = tire_sensitivity(fn, inputs, "spring_rate", "N/m",
+                                  trajectories=UNCERTAINTY_TRAJECTORIES,
+                                  band_runs=UNCERTAINTY_BAND_RUNS, executor=ex,
+                                  feasible=SectionBuilds(tire, mesh, factor))
+        crown = crown_study(tire, pressure, max_load, mesh, executor=ex)
+    sens, crown_summary = result.summary(), crown.summary()
+    tests = [r for r in done["static_tire"].summary.get("model_vs_static_test", ())
+             if abs(r["pressure_Pa"] - pressure) < 1.0] if "static_tire" in done else []
+    test_rate = tests[0]["test_N_per_m"] if tests else None
+    what = f"spring rate at {pressure / 6894.757:.3g} psi, 50 lbf to {max_load / 4.4482216:.0f} lbf"
+    synthetic = any(done[u].section.synthetic for u in ("rubber", "coupon", "static_tire")
+                    if u in done)
+    figdir = ctx.outdir / "figures"
+    figdir.mkdir(parents=True, exist_ok=True)
+    figures = [tornado_figure(sens, figdir, "uncertainty_tornado.png", synthetic),
+               crown_figure(crown_summary, figdir, "uncertainty_crown.png", synthetic)]
+    figures = [dataclasses.replace(f, path=f"{figdir.name}/{f.path}") for f in figures]
+    section = uncertainty_section(sens, crown_summary, test_rate, what, figures, synthetic)
+    b = sens["band"]
+    row = {"quantity": f"{what}: FE 90 % band median", "unit": "N/m", "model": b["p50"],
+           "test": test_rate, "difference_percent": None if not test_rate else
+           100.0 * (b["p50"] / test_rate - 1.0),
+           "basis": f"blind prediction with its 90 % band {b['p05']:.4g}-{b['p95']:.4g} N/m "
+                    f"({b['runs']} FE runs over the declared inputs)"}
+    return StageResult("uncertainty", section,
+                       to_plain({"spring_rate": sens, "crown_study": crown_summary,
+                                 "test_N_per_m": test_rate, "predictions_vs_tests": [row]}),
+                       (result, crown))
+
+
 #: the stages, in the order of the workflow; later issues add theirs here
 STAGES: list[Callable[[Context, dict], StageResult | None]] = [rubber_stage, coupon_stage, dic_stage,
                                                               tire_model_stage, static_tire_stage,
-                                                              flat_track_stage, rolling_stage]
+                                                              flat_track_stage, rolling_stage,
+                                                              uncertainty_stage]
+#: stages that run only when asked for (``reproduce(..., uncertainty=True)`` or by name in
+#: ``stages``): their FE cost is a multiple of the rest
+ON_REQUEST = ("uncertainty",)
 
 
 def stage_names() -> list[str]:
@@ -510,6 +583,8 @@ STAGE_INPUTS: dict[str, StageInputs] = {
     "static_tire": StageInputs(datasets=("load_deflection",), upstream=("tire_model",)),
     "flat_track": StageInputs(datasets=("flat_track",), models=("{study}",)),
     "rolling": StageInputs(models=("{study}",), upstream=("rubber", "coupon", "flat_track")),
+    "uncertainty": StageInputs(datasets=("tensile", "coupons"), models=("{study}", "coupons"),
+                               upstream=("rubber", "coupon", "static_tire")),
 }
 
 
@@ -576,12 +651,14 @@ def prediction_rows(summaries: dict[str, dict]) -> list[dict]:
 def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path | None = None,
               fe_models: str | Path | None = None, progress: bool = True,
               stages: list[str] | None = None, force: list[str] | None = None,
-              cache: bool = True, sweep: SweepOptions = SweepOptions()) -> dict:
+              cache: bool = True, sweep: SweepOptions = SweepOptions(),
+              uncertainty: bool = False) -> dict:
     """Run the stages of ``study`` (all, or those named); write the report and ``results.json``.
 
     Each declared stage (:data:`STAGE_INPUTS`) whose inputs are unchanged is taken from the cache
     of the report folder (:mod:`workbench.cache`) instead of running; ``force`` names stages that
-    run anyway; ``cache=False`` runs everything and stores nothing. Returns what results.json
+    run anyway; ``cache=False`` runs everything and stores nothing; the stages of
+    :data:`ON_REQUEST` run with ``uncertainty`` or when named in ``stages``. Returns what results.json
     holds; which stages ran and which came from the cache goes to stderr.
     """
     import sys
@@ -602,7 +679,8 @@ def reproduce(study: str, outdir: str | Path | None = None, lab_data: str | Path
         unknown = sorted(set(names or ()) - set(stage_names()))
         if unknown:
             raise InputError(f"unknown {what}(s) {', '.join(unknown)} (known: {', '.join(stage_names())})")
-    chosen = [s for s in STAGES if stages is None or s.__name__.removesuffix("_stage") in stages]
+    chosen = [s for s in STAGES if (stages is None and (uncertainty or s.__name__.removesuffix(
+        "_stage") not in ON_REQUEST)) or s.__name__.removesuffix("_stage") in (stages or ())]
     store = StageCache(ctx.outdir) if cache else None
     done: dict[str, StageResult] = {}
     keys: dict[str, str | None] = {}

@@ -24,6 +24,10 @@ def register(sub) -> None:
                    help="comma-separated stages to re-run even when their inputs are unchanged")
     p.add_argument("--no-cache", action="store_true",
                    help="run every stage and store nothing in the report folder's .cache/")
+    p.add_argument("--uncertainty", action="store_true",
+                   help="also run the uncertainty stage: the spring rate's Morris ranking and "
+                        "90 % band over uncertainty.toml's inputs and the crown study, into the "
+                        "report's summary table (about an hour more on 2 cores)")
     add_sweep_flags(p)
     add_json_flag(p)
     p.set_defaults(func=_run)
@@ -50,5 +54,6 @@ def _run(args) -> int:
     _check_stages("--force", args.force)
     stages = args.stages
     summary = reproduce(args.study, args.out, args.lab_data, args.fe_models, stages=stages, force=args.force,
-                        cache=not args.no_cache, sweep=sweep_options(args))
+                        cache=not args.no_cache, sweep=sweep_options(args),
+                        uncertainty=args.uncertainty)
     return emit(args, summary, lambda s: f"report: {s['report']}\nstages: {', '.join(s['stages'])}")

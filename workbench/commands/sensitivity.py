@@ -3,7 +3,10 @@ screening of a tire prediction over every declared uncertain input (``uncertaint
 ``tire.toml``: the estimates' ranges; the cord modulus and rubber spreads from their fits),
 its Latin-hypercube 90 % band and, on request, Sobol indices of the top inputs. Each FE run is
 a full virtual load-deflection test (about 2 minutes at 10 psi on the sweep mesh on 2 cores):
-r (k + 1) + 1 + n runs, k inputs, r trajectories, n band runs."""
+r (k + 1) + 1 + n runs, k inputs, r trajectories, n band runs.
+
+``workbench tire crown-study MODEL_DIR --pressure 10psi``: the generated crown against the slick
+alternative (``workbench.uncertainty.crown``): two load-deflection tests side by side."""
 
 from __future__ import annotations
 
@@ -35,9 +38,63 @@ def add_parser(s) -> None:
     a.add_argument("--constraint", choices=("section", "none"), default="section",
                    help="joint constraint of the inputs, by rejection: section (default: the "
                         "perturbed tire's section mesh must build, about 1 s a point) or none")
+    a.add_argument("--crown", choices=("generated", "slick"),
+                   help="the crown shape to study (default: tire.toml's [profile] crown); "
+                        "uncertainty.toml entries with another crown are left out")
     add_sweep_flags(a)
     add_json_flag(a)
     a.set_defaults(func=_sensitivity)
+
+    a = s.add_parser("crown-study", help="generated against slick crown: load-deflection shape, "
+                                         "footprint width, centre / shoulder pressure, air share")
+    a.add_argument("model", help="model folder with tire.toml")
+    a.add_argument("--pressure", default="10psi", help="inflation pressure with unit")
+    a.add_argument("--load", default="250lbf", help="maximum wheel load with unit")
+    a.add_argument("--mesh", choices=("sweep", "full"), default="sweep",
+                   help="sweep: the tire deflect sweep mesh (default); full: tire.toml [mesh]")
+    add_sweep_flags(a)
+    add_json_flag(a)
+    a.set_defaults(func=_crown_study)
+
+
+def _crown_study(args) -> int:
+    from ..tire.deflect import SWEEP_MESH
+    from ..tire.model import LBF_N, PSI_PA, read_tire_model
+    from ..uncertainty.crown import crown_study
+
+    options = sweep_options(args)
+    tire = read_tire_model(args.model)
+    with options.executor(n_cases=2) as ex:
+        study = crown_study(tire, parse_quantity(args.pressure, "pressure"),
+                            parse_quantity(args.load, "force"),
+                            SWEEP_MESH if args.mesh == "sweep" else None, executor=ex)
+
+    def text(out):
+        lines = [f"crown study at {out['pressure_Pa'] / PSI_PA:.3g} psi: the spring rate over "
+                 f"{out['spring_rate_range_N'][0] / LBF_N:.0f}-{out['spring_rate_range_N'][1] / LBF_N:.0f}"
+                 f" lbf changes by {out['spring_rate_change'] * 100:+.1f} % from the generated to "
+                 f"the slick crown ({out['wall_s']:.0f} s)"]
+        for c in out["cases"]:
+            linear = ("no linear region (fig. 5.5 test)" if c["linear_region_N"] is None else
+                      f"linear {c['linear_region_N'][0] / LBF_N:.0f}-"
+                      f"{c['linear_region_N'][1] / LBF_N:.0f} lbf, "
+                      f"{c['linear_rate_N_per_m'] / 1e3:.1f} N/mm")
+            lines.append(f"\n{c['crown']}: tread drop {c['tread_drop_m'] * 1e3:.1f} mm, mass "
+                         f"{c['mass_kg']:.2f} kg, spring rate {c['spring_rate_N_per_m'] / 1e3:.1f} "
+                         f"N/mm; {linear}")
+            lines.append(table([[W / LBF_N, d * 1e3, k / 1e3 if k is not None else "-", b * 1e3,
+                                 a * 1e3, pc / 1e3 if pc is not None else "-",
+                                 ps / 1e3 if ps is not None else "-", air]
+                                for W, d, k, b, a, pc, ps, air in zip(
+                                    c["load_N"], c["deflection_m"],
+                                    [None] + c["interval_slopes_N_per_m"], c["half_width_m"],
+                                    c["half_length_m"], c["centre_pressure_Pa"],
+                                    c["shoulder_pressure_Pa"], c["air_share"])],
+                               ["load lbf", "defl mm", "slope N/mm", "half width mm",
+                                "half length mm", "centre kPa", "shoulder kPa", "air share"]))
+        return "\n".join(lines)
+
+    return emit(args, study.summary(), text)
 
 
 def _sensitivity(args) -> int:
@@ -45,13 +102,15 @@ def _sensitivity(args) -> int:
     from ..tire.deflect import SWEEP_MESH
     from ..tire.model import read_tire_model
     from ..uncertainty.tire import (COARSE_MESH, OUTPUTS, SectionBuilds, measured_inputs,
-                                    read_estimates, tire_sensitivity)
+                                    read_estimates, tire_sensitivity, with_crown)
 
     if min(args.trajectories, args.band_runs) < 1:
         raise InputError("--trajectories and --band-runs must be at least 1")
     options = sweep_options(args)
     tire = read_tire_model(args.model)
-    inputs = read_estimates(args.model)
+    if args.crown:
+        tire = with_crown(tire, args.crown)
+    inputs = read_estimates(args.model, crown=args.crown)
     factor = None
     if not args.estimates_only:
         measured, factor, _ = measured_inputs(args.model, progress=True)

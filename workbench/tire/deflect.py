@@ -65,6 +65,7 @@ from __future__ import annotations
 import dataclasses
 import sys
 import time
+import typing
 from pathlib import Path
 
 import numpy as np
@@ -104,8 +105,11 @@ class LoadDeflectionCase(Record):
     r2: float
     linear_range_N: tuple[float, float]
     regression: str                       # "auto" (linear region found) | "fixed" (50 lbf to max)
-    centre_pressure_Pa: np.ndarray        # contact centre pressure at each load
+    centre_pressure_Pa: np.ndarray        # contact centre pressure at each load (Footprint)
     footprint_area_m2: np.ndarray         # at each load
+    footprint_half_length_m: np.ndarray   # at each load
+    footprint_half_width_m: np.ndarray    # at each load
+    shoulder_pressure_Pa: np.ndarray      # at each load (Footprint)
     contact_x_m: np.ndarray               # contact candidates at the maximum load: position,
     contact_y_m: np.ndarray
     contact_pressure_Pa: np.ndarray       # pressure (figure 5.10)
@@ -141,6 +145,12 @@ class LoadDeflectionResult(Record):
                            "spring_rate_N_per_m": float(c.spring_rate_N_per_m),
                            "r2": float(c.r2), "regression": c.regression,
                            "regression_range_N": [float(v) for v in c.linear_range_N],
+                           "footprint": to_plain({
+                               "area_m2": c.footprint_area_m2,
+                               "half_length_m": c.footprint_half_length_m,
+                               "half_width_m": c.footprint_half_width_m,
+                               "centre_pressure_Pa": c.centre_pressure_Pa,
+                               "shoulder_pressure_Pa": c.shoulder_pressure_Pa}),
                            "loose_steps": list(c.loose_steps)} for c in self.cases],
                 "mass_kg": float(self.mass_kg), "engine": self.engine, "cards": self.cards}
 
@@ -158,18 +168,68 @@ class _Probe:
         d = float(x[self.system.plane_dof])
         return self.system.contact.force_N(self.u(x), d), d
 
-    def contact_state(self, x):
+    def contact_state(self, x) -> "Footprint":
         c = self.system.contact
         u, d = self.u(x), float(x[self.system.plane_dof])
         p = c.pressures_Pa(u, d)
         pos = c.nodes_m[c.nodes] + u[c.nodes]
         on = p > 0
         if not on.any():
-            return p, pos, float("nan"), 0.0
-        xc, yc = pos[on, 0], pos[on, 1]
-        a, b = np.abs(xc).max(), np.abs(yc).max()
-        centre = on & (np.abs(pos[:, 0]) <= a / 4) & (np.abs(pos[:, 1]) <= b / 4)
-        return p, pos, float(p[centre].mean()) if centre.any() else float("nan"), float(c.areas_m2[on].sum())
+            return Footprint(p, pos, float("nan"), 0.0, 0.0, 0.0, float("nan"))
+        local = np.full(self.fe.mesh.n_nodes, -1)
+        local[c.nodes] = np.arange(len(c.nodes))
+        area, a, b = footprint_extent(pos[:, :2], c.penetration_m(u, d),
+                                      local[self.fe.mesh.face_sets["tread_surface"]])
+        strip = on & (np.abs(pos[:, 0]) <= a / 4)       # across the footprint at its centre
+        centre = strip & (np.abs(pos[:, 1]) <= b / 4)
+        shoulder = strip & (np.abs(pos[:, 1]) >= 3 * b / 4)
+
+        def mean(where):
+            return float(p[where].mean()) if where.any() else float("nan")
+
+        return Footprint(p, pos, mean(centre), area, a, b, mean(shoulder))
+
+
+def footprint_extent(xy_m: np.ndarray, penetration_m: np.ndarray, faces: np.ndarray,
+                     samples: int = 16) -> tuple[float, float, float]:
+    """Area, half length (|X|) and half width (|Y|) of the footprint, resolved inside the
+    elements: on each surface quadrilateral (``faces``, indices into the nodes' current plane
+    positions ``xy_m``) the signed penetration g is bilinear in (xi, eta), and the footprint is
+    where g > 0, sampled at ``samples`` x ``samples`` midpoints per face: area = sum over the
+    points in contact of |det J| dxi deta. A nodal sum (tributary area of the nodes in contact,
+    their largest |X| and |Y|) moves in whole elements: 20 mm steps along a 5 deg ring."""
+    t = (np.arange(samples) + 0.5) / samples * 2 - 1
+    xi, eta = (v.ravel() for v in np.meshgrid(t, t))
+    n = 0.25 * np.array([(1 - xi) * (1 - eta), (1 + xi) * (1 - eta), (1 + xi) * (1 + eta),
+                         (1 - xi) * (1 + eta)])                               # (4, q)
+    dxi = 0.25 * np.array([-(1 - eta), 1 - eta, 1 + eta, -(1 + eta)])
+    deta = 0.25 * np.array([-(1 - xi), -(1 + xi), 1 + xi, 1 - xi])
+    x, g = xy_m[faces], penetration_m[faces]                                 # (k, 4, 2), (k, 4)
+    inside = np.einsum("kc,cq->kq", g, n) > 0
+    if not inside.any():
+        return 0.0, 0.0, 0.0
+    jx, je = np.einsum("kcd,cq->kqd", x, dxi), np.einsum("kcd,cq->kqd", x, deta)
+    det = np.abs(jx[..., 0] * je[..., 1] - jx[..., 1] * je[..., 0])
+    pts = np.einsum("kcd,cq->kqd", x, n)[inside]
+    area = float(np.sum(det[inside]) * (2.0 / samples) ** 2)
+    return area, float(np.abs(pts[:, 0]).max()), float(np.abs(pts[:, 1]).max())
+
+
+class Footprint(typing.NamedTuple):
+    """The contact state at one load: nodal pressures and positions of the contact candidates,
+    the centre pressure (mean over the contact nodes within a quarter of the footprint's half
+    length and half width of its centre), the contact area, half length (X) and half width (Y)
+    resolved inside the elements (:func:`footprint_extent`), and the shoulder pressure (mean
+    over the nodes within a quarter half length of the centre line and beyond three quarters of
+    the half width)."""
+
+    pressure_Pa: np.ndarray
+    position_m: np.ndarray
+    centre_pressure_Pa: float
+    area_m2: float
+    half_length_m: float
+    half_width_m: float
+    shoulder_pressure_Pa: float
 
 
 def _sidewall_strain(fe: TireFE, x_body: np.ndarray):
@@ -391,15 +451,18 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
     bar.close()
     loads, defl = np.asarray(loads), np.asarray(defl)
     rate = deflect_spring_rate(_loading_test(pressure_Pa, mode, loads, defl), max_load_N)
-    p, pos, _, _ = states[-1]
+    p, pos = states[-1].pressure_Pa, states[-1].position_m
     x_body = system.body_state(x)
     e1, by_pos = _sidewall_strain(fe, x_body)
     case = LoadDeflectionCase(
         pressure_Pa=float(pressure_Pa), control=mode, load_N=loads, deflection_m=defl,
         spring_rate_N_per_m=rate.rate_N_per_m, r2=rate.r2, linear_range_N=rate.load_range_N,
         regression=rate.method,
-        centre_pressure_Pa=np.array([s[2] for s in states]),
-        footprint_area_m2=np.array([s[3] for s in states]),
+        centre_pressure_Pa=np.array([s.centre_pressure_Pa for s in states]),
+        footprint_area_m2=np.array([s.area_m2 for s in states]),
+        footprint_half_length_m=np.array([s.half_length_m for s in states]),
+        footprint_half_width_m=np.array([s.half_width_m for s in states]),
+        shoulder_pressure_Pa=np.array([s.shoulder_pressure_Pa for s in states]),
         contact_x_m=pos[:, 0], contact_y_m=pos[:, 1], contact_pressure_Pa=p,
         sidewall_max_principal_strain=float(np.nanmax(by_pos)), sidewall_strain_by_angle=by_pos,
         ring_theta_rad=fe.mesh.theta_rad, n_dofs=system.n_dofs,

@@ -492,6 +492,8 @@ class SectionEstimates(Record):
     coil_height_m: float
     filler_apex_height_m: float      # bead filler apex above the coil top
     blend_radius_m: float            # below it the carcass line leaves PHB and runs to the bead
+    crown_drop_m: float | None = None  # slick crown: the tread's outer surface drops this much
+                                       # from the centre to the tread edge (None: generated law)
 
     @property
     def beta_c_rad(self) -> float:
@@ -592,11 +594,42 @@ def _offset_frame(line: np.ndarray, est: SectionEstimates):
     t = d / np.linalg.norm(d, axis=1)[:, None]
     n = np.column_stack([t[:, 1], -t[:, 0]])        # right of the direction crown -> bead: outward
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
+    if est.crown_drop_m is not None:
+        return (s, n) + _slick_thickness(s, line, n, est)
     # tread edge on the outer surface at half the tread width: first pass with the crown thickness
     z_out = line[:, 1] + (est.crown_thickness_m - est.carcass_thickness_m / 2) * n[:, 1]
     s_edge = float(np.interp(est.tread_width_m / 2, z_out[:np.argmax(z_out) + 1],
                              s[:np.argmax(z_out) + 1]))
     return s, n, total_thickness(s, line[:, 0], est, s_edge)
+
+
+def _slick_thickness(s, line, n, est: SectionEstimates) -> tuple[np.ndarray]:
+    """Wall thickness of the slick crown: over the tread the outer surface is the prescribed
+    r = R_0 - drop (z / z_e)^2 (R_0 half the overall diameter, z_e half the tread width), each
+    carcass point's thickness h the root of g(h) = r(h) - R_0 + drop (z(h) / z_e)^2 along its
+    normal (Newton); the tread edge where that surface reaches z_e, and beyond it the generated
+    law's taper to the sidewall from the thickness found there (``shoulder`` is unused)."""
+    r0, ze, drop = est.overall_diameter_m / 2, est.tread_width_m / 2, est.crown_drop_m
+    off = est.carcass_thickness_m / 2
+    tread = line[:, 1] < ze
+    h = np.full(len(line), est.crown_thickness_m)
+    for _ in range(30):
+        p = line + (h - off)[:, None] * n
+        g = p[:, 0] - r0 + drop * (p[:, 1] / ze) ** 2
+        dg = n[:, 0] + 2 * drop * p[:, 1] * n[:, 1] / ze**2
+        h = np.where(tread, h - g / np.where(tread, dg, 1.0), h)
+    z_out = line[:, 1] + (h - off) * n[:, 1]
+    reach = np.flatnonzero(tread & (z_out >= ze))
+    if not reach.size or np.any(h[:reach[0] + 1] <= est.carcass_thickness_m):
+        raise InputError(f"the slick crown (drop {drop * 1e3:.2f} mm at the tread edge) does not "
+                         "lie outside the carcass line across the tread: check crown_drop and the "
+                         "tread width")
+    k = reach[0]
+    s_edge = float(np.interp(ze, z_out[k - 1:k + 1], s[k - 1:k + 1]))
+    shoulder = float(np.interp(s_edge, s[k - 1:k + 1], h[k - 1:k + 1]))
+    rest = total_thickness(s, line[:, 0], dataclasses.replace(est, shoulder_thickness_m=shoulder),
+                           s_edge)
+    return (np.where(s <= s_edge, h, rest),)
 
 
 def lower_sidewall_envelope(outer: np.ndarray) -> np.ndarray:

@@ -233,6 +233,16 @@ ESTIMATE_KEYS = {
 }
 
 
+CROWNS = ("generated", "slick")
+
+
+def crown_of(data: dict) -> str:
+    """The crown shape of a parsed tire.toml: ``[profile] crown``, "generated" by default (the
+    tread thickness runs from ``crown`` to ``shoulder``) or "slick" (the tread's outer surface
+    drops ``thickness.crown_drop`` from the centre to the tread edge, quadratically in z)."""
+    return str(data.get("profile", {}).get("crown", "generated"))
+
+
 def read_estimates(data: dict, where: Path) -> SectionEstimates:
     """The [dimensions], [carcass], [thickness] and [bead] tables of tire.toml -> SI."""
     values = {}
@@ -241,6 +251,14 @@ def read_estimates(data: dict, where: Path) -> SectionEstimates:
             raise InputError(f"missing table [{name}]", path=where)
         values[field] = _quantity(data[name], key, dimension, where,
                                   "1" if dimension == "dimensionless" else None)
+    crown = crown_of(data)
+    if crown not in CROWNS:
+        raise InputError(f"[profile] crown = '{crown}': expected one of {', '.join(CROWNS)}",
+                         path=where)
+    if crown == "slick":
+        values["crown_drop_m"] = _quantity(data["thickness"], "crown_drop", "length", where)
+        if values["crown_drop_m"] < 0:
+            raise InputError("[thickness] crown_drop must not be negative", path=where)
     return SectionEstimates(**values)
 
 

@@ -158,12 +158,18 @@ class _Call:
 
 
 def evaluate(fn: Callable[[dict], float], inputs: list[UncertainInput], X: np.ndarray,
-             executor=None, fixed: dict | None = None) -> np.ndarray:
+             executor=None, fixed: dict | None = None, progress: str | None = None) -> np.ndarray:
     """f at every row of X (input values; ``fixed`` the inputs held) through
-    ``executor.map`` (the builtin map if None)."""
-    mapper = map if executor is None else executor.map
-    Y = np.array(list(mapper(_Call(fn, [i.name for i in inputs], dict(fixed or {})), list(X))),
-                 float)
+    ``executor.map`` (the builtin map if None); a :class:`workbench.parallel.Executor` shows
+    a bar named ``progress``."""
+    from ..parallel import Executor
+
+    call = _Call(fn, [i.name for i in inputs], dict(fixed or {}))
+    if isinstance(executor, Executor):
+        Y = executor.map(call, list(X), progress=progress)
+    else:
+        Y = list((map if executor is None else executor.map)(call, list(X)))
+    Y = np.array(Y, float)
     if not np.all(np.isfinite(Y)):
         bad = int(np.sum(~np.isfinite(Y)))
         raise InputError(f"{bad} of {len(Y)} model runs returned a non-finite output")
@@ -181,6 +187,26 @@ def feasible_rows(feasible, inputs: list[UncertainInput], X: np.ndarray, fixed: 
     names = [i.name for i in inputs]
     return np.array([bool(feasible({**(fixed or {}), **dict(zip(names, (float(v) for v in row)))}))
                      for row in X], bool)
+
+
+def first_feasible(feasible, inputs: list[UncertainInput], groups: np.ndarray, wanted: int,
+                   what: str, fixed: dict | None = None) -> tuple[np.ndarray, int]:
+    """The indices of the first ``wanted`` groups (axis 0 of ``groups``: (g, rows, k) input
+    values) whose rows all satisfy ``feasible``, and how many groups were rejected before the
+    last one kept. Checks lazily, in order, each group up to its first infeasible row: a check
+    may cost a section build, so no more are made than the answer needs."""
+    if feasible is None:
+        return np.arange(min(wanted, len(groups))), 0
+    kept, rejected = [], 0
+    for g, rows in enumerate(groups):
+        if all(feasible_rows(feasible, inputs, row[None, :], fixed)[0] for row in rows):
+            kept.append(g)
+            if len(kept) == wanted:
+                break
+        else:
+            rejected += 1
+    _enough(len(kept), wanted, len(groups), what)
+    return np.asarray(kept, int), rejected
 
 
 def _enough(kept: int, wanted: int, drawn: int, what: str) -> None:
@@ -201,16 +227,15 @@ def morris(fn, inputs: list[UncertainInput], trajectories: int = 10, levels: int
     k = len(inputs)
     drawn = trajectories if feasible is None else oversample * trajectories
     U = sample.sample(prob, drawn, num_levels=levels, seed=seed)
-    ok = feasible_rows(feasible, inputs, physical(inputs, U), fixed).reshape(drawn, k + 1).all(axis=1)
-    _enough(int(ok.sum()), trajectories, drawn, "Morris trajectories")
-    keep = np.flatnonzero(ok)[:trajectories]
+    keep, rejected = first_feasible(feasible, inputs, physical(inputs, U).reshape(drawn, k + 1, k),
+                                    trajectories, "Morris trajectories", fixed)
     U = U.reshape(drawn, k + 1, k)[keep].reshape(-1, k)
-    Y = evaluate(fn, inputs, physical(inputs, U), executor, fixed)
+    Y = evaluate(fn, inputs, physical(inputs, U), executor, fixed, progress=f"Morris {output}")
     res = analyze.analyze(prob, U, Y, num_levels=levels, seed=seed)
     return Sensitivity(output, unit, tuple(prob["names"]), np.asarray(res["mu_star"], float),
                        np.asarray(res["mu_star_conf"], float), np.asarray(res["sigma"], float),
                        _nan(k), _nan(k), _nan(k), _nan(k), runs=len(Y),
-                       wall_s=time.perf_counter() - t0, rejected=int(np.sum(~ok[:keep[-1] + 1])))
+                       wall_s=time.perf_counter() - t0, rejected=rejected)
 
 
 def sobol(fn, inputs: list[UncertainInput], base_samples: int = 64, seed: int = 0,
@@ -228,7 +253,7 @@ def sobol(fn, inputs: list[UncertainInput], base_samples: int = 64, seed: int = 
     if not ok.all():
         raise InputError(f"{int(np.sum(~ok))} of {len(ok)} points of the Sobol design lie outside the "
                          "inputs' joint constraint (its design cannot drop them): narrow the ranges")
-    Y = evaluate(fn, inputs, physical(inputs, U), executor, fixed)
+    Y = evaluate(fn, inputs, physical(inputs, U), executor, fixed, progress=f"Sobol {output}")
     res = analyze.analyze(prob, Y, calc_second_order=False, seed=seed)
     k = len(inputs)
     return Sensitivity(output, unit, tuple(prob["names"]), _nan(k), _nan(k), _nan(k),
@@ -247,14 +272,12 @@ def lhs_band(fn, inputs: list[UncertainInput], n: int = 32, seed: int = 0, execu
     t0 = time.perf_counter()
     drawn = n if feasible is None else oversample * n
     X = physical(inputs, latin.sample(problem(inputs), drawn, seed=seed))
-    ok = feasible_rows(feasible, inputs, X, fixed)
-    _enough(int(ok.sum()), n, drawn, "hypercube points")
-    keep = np.flatnonzero(ok)[:n]
+    keep, rejected = first_feasible(feasible, inputs, X[:, None, :], n, "hypercube points", fixed)
     X = X[keep]
-    Y = evaluate(fn, inputs, X, executor, fixed)
+    Y = evaluate(fn, inputs, X, executor, fixed, progress=f"band {output}")
     p05, p50, p95 = np.percentile(Y, [5, 50, 95])
     return Band(output, unit, float(p05), float(p50), float(p95), X, Y, runs=len(Y),
-                wall_s=time.perf_counter() - t0, rejected=int(np.sum(~ok[:keep[-1] + 1])))
+                wall_s=time.perf_counter() - t0, rejected=rejected)
 
 
 def combined(screen: Sensitivity, indices: Sensitivity | None) -> Sensitivity:

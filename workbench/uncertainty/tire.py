@@ -46,16 +46,21 @@ def _dimension(table: str, key: str) -> str:
     for name, k, dim in ESTIMATE_KEYS.values():
         if (name, k) == (table, key):
             return dim
-    if (table, key) == ("dimensions", "rim_flange_height"):
+    if (table, key) in (("dimensions", "rim_flange_height"), ("thickness", "crown_drop")):
         return "length"
     raise KeyError(key)
 
 
-def read_estimates(model_dir: str | Path) -> list[UncertainInput]:
-    """The ``[[estimate]]`` entries of ``uncertainty.toml`` as uniform inputs (SI)."""
+def read_estimates(model_dir: str | Path, crown: str | None = None) -> list[UncertainInput]:
+    """The ``[[estimate]]`` entries of ``uncertainty.toml`` as uniform inputs (SI); an entry
+    with ``crown = "generated"`` or ``"slick"`` applies only to a model of that crown (``crown``
+    overrides the model's own ``[profile] crown``, as :func:`with_crown`)."""
+    from ..tire.section import CROWNS, crown_of
+
     where = Path(model_dir) / FILE
     data = read_toml(where, f"no {FILE} in the model folder")
     tire = read_toml(Path(model_dir) / "tire.toml", "no tire.toml in the model folder")
+    crown = crown or crown_of(tire)
     unknown = sorted(set(data) - {"estimate", "measured"})
     if unknown:
         raise InputError(f"unknown key(s) {', '.join(unknown)}: expected [[estimate]] entries "
@@ -66,6 +71,12 @@ def read_estimates(model_dir: str | Path) -> list[UncertainInput]:
         missing = [k for k in ("key", "low", "high", "why") if k not in e]
         if missing:
             raise InputError(f"{what} lacks {', '.join(missing)}", path=where)
+        applies = e.get("crown", crown)
+        if applies not in CROWNS:
+            raise InputError(f"{what}: crown = '{applies}', expected one of {', '.join(CROWNS)}",
+                             path=where)
+        if applies != crown:
+            continue
         table, _, key = str(e["key"]).partition(".")
         if key not in tire.get(table, {}):
             raise InputError(f"{what}: key '{e['key']}' is not in tire.toml", path=where)
@@ -128,30 +139,44 @@ def rubber_inputs(fit) -> tuple[list[UncertainInput], np.ndarray]:
     return inputs, L
 
 
-def perturbed(tire, values: dict, rubber_factor: np.ndarray | None = None):
-    """The TireModel with ``values`` (input name -> SI value, names as :func:`read_estimates`,
-    :func:`cord_modulus_input`, :func:`rubber_inputs` give them) applied."""
+def _rebuilt(tire, edit):
+    """The TireModel with its section and mesh spec re-read from tire.toml's parsed tables after
+    ``edit(data)``, the model's own crown kept (it may differ from the file's: :func:`with_crown`)."""
     from ..tire.mesh import mesh_spec_from_toml
     from ..tire.section import read_tire_toml, section_from_toml
 
     data = copy.deepcopy(read_tire_toml(tire.model_dir))
-    changed = False
-    for name, v in values.items():
-        table, dot, key = name.partition(".")
-        if not dot:
-            continue
-        if key not in data.get(table, {}):
-            raise InputError(f"'{name}' is not in tire.toml",
-                             path=Path(tire.model_dir) / "tire.toml")
-        dim = _dimension(table, key)
-        data[table][key] = float(v) if dim == "dimensionless" else \
-            f"{float(v)!r} {'m' if dim == 'length' else 'rad'}"
-        changed = True
-    out = tire
-    if changed:
-        where = Path(tire.model_dir) / "tire.toml"
-        out = dataclasses.replace(tire, section=section_from_toml(data, tire.model_dir),
-                                  mesh_spec=mesh_spec_from_toml(data, where))
+    data.setdefault("profile", {})["crown"] = crown_of_model(tire)
+    edit(data)
+    return dataclasses.replace(tire, section=section_from_toml(data, tire.model_dir),
+                               mesh_spec=mesh_spec_from_toml(data, Path(tire.model_dir) / "tire.toml"))
+
+
+def crown_of_model(tire) -> str:
+    return "generated" if tire.estimates.crown_drop_m is None else "slick"
+
+
+def with_crown(tire, crown: str):
+    """The TireModel with ``[profile] crown`` set to ``crown`` (tire.toml's other values kept)."""
+    return _rebuilt(tire, lambda data: data["profile"].update(crown=crown))
+
+
+def perturbed(tire, values: dict, rubber_factor: np.ndarray | None = None):
+    """The TireModel with ``values`` (input name -> SI value, names as :func:`read_estimates`,
+    :func:`cord_modulus_input`, :func:`rubber_inputs` give them) applied."""
+    estimates = {name: v for name, v in values.items() if "." in name}
+
+    def edit(data):
+        for name, v in estimates.items():
+            table, _, key = name.partition(".")
+            if key not in data.get(table, {}):
+                raise InputError(f"'{name}' is not in tire.toml",
+                                 path=Path(tire.model_dir) / "tire.toml")
+            dim = _dimension(table, key)
+            data[table][key] = float(v) if dim == "dimensionless" else \
+                f"{float(v)!r} {'m' if dim == 'length' else 'rad'}"
+
+    out = _rebuilt(tire, edit) if estimates else tire
     if CORD_E in values:
         params = dict(tire.cord_card.parameters, E=float(values[CORD_E]))
         card = dataclasses.replace(tire.cord_card, parameters=params)
