@@ -175,3 +175,33 @@ def test_give_up_after_fails_a_step_that_stops_making_progress():
             path.advance(1.0)
         fresh = [i for i in path.log if i.tangent]
         assert len(fresh) <= most + 1 and (give_up is None or len(fresh) < 12)
+
+
+def test_a_dropped_pardiso_solver_releases_its_factors():
+    """pypardiso keeps MKL's memory until told: a solver dropped without free() once leaked its
+    factors (about 56 MB per solver of this 62.5 k-DOF Laplacian; a sensitivity study's Dask
+    workers grew by 0.7 GB per FE run). Six solvers in turn must leave the process no larger
+    than two do."""
+    import gc
+
+    import scipy.sparse as sp
+
+    from workbench.fe.linear import PardisoSolver
+
+    n = 250
+    T = sp.diags([-1, 2.2, -1], [-1, 0, 1], shape=(n, n))
+    A = (sp.kron(T, sp.eye(n)) + sp.kron(sp.eye(n), T)).tocsr()
+
+    def rss_MB():
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * 4096 / 1e6
+
+    sizes = []
+    for _ in range(6):
+        s = PardisoSolver()
+        s.factor(A)
+        assert np.allclose(A @ s.solve(np.ones(n * n)), 1.0)
+        del s
+        gc.collect()
+        sizes.append(rss_MB())
+    assert sizes[-1] - sizes[1] < 25.0, sizes

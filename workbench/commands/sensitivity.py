@@ -49,7 +49,11 @@ def add_parser(s) -> None:
                                          "footprint width, centre / shoulder pressure, air share")
     a.add_argument("model", help="model folder with tire.toml")
     a.add_argument("--pressure", default="10psi", help="inflation pressure with unit")
-    a.add_argument("--load", default="250lbf", help="maximum wheel load with unit")
+    a.add_argument("--load", default="250lbf",
+                   help="the spring rate's range ends here (table 5.2: 50 lbf to this load)")
+    a.add_argument("--path-to", default="400lbf",
+                   help="the load paths end here (past --load: the fig. 5.5 linear-region test "
+                        "needs six points)")
     a.add_argument("--mesh", choices=("sweep", "full"), default="sweep",
                    help="sweep: the tire deflect sweep mesh (default); full: tire.toml [mesh]")
     add_sweep_flags(a)
@@ -67,7 +71,8 @@ def _crown_study(args) -> int:
     with options.executor(n_cases=2) as ex:
         study = crown_study(tire, parse_quantity(args.pressure, "pressure"),
                             parse_quantity(args.load, "force"),
-                            SWEEP_MESH if args.mesh == "sweep" else None, executor=ex)
+                            SWEEP_MESH if args.mesh == "sweep" else None, executor=ex,
+                            path_to_N=parse_quantity(args.path_to, "force"))
 
     def text(out):
         lines = [f"crown study at {out['pressure_Pa'] / PSI_PA:.3g} psi: the spring rate over "

@@ -4,6 +4,8 @@ the element pressures (:class:`CondensedSolver`). Used by :class:`workbench.fe.s
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 
@@ -38,6 +40,9 @@ class PardisoSolver:
         self.symmetric = symmetric
         self._ps = pypardiso.PyPardisoSolver(mtype=-2 if symmetric else 11)
         os.environ.setdefault("PYPARDISO_MKL_RT", self._ps.libmkl._name)
+        # pypardiso never releases MKL's memory by itself: every solver dropped without this
+        # kept its factors (a sensitivity study's worker grew by 0.7 GB per FE run)
+        weakref.finalize(self, self._ps.free_memory, True)
         self._pattern = None
         self._upper_of = None
         # a condensed matrix's pattern varies as its sum drops cancelling entries

@@ -125,13 +125,13 @@ def crown_table(crown: dict) -> str:
                      f"{c['shoulder_pressure_Pa'][last] / 1e3:.0f}",
                      f"{c['air_share'][last]:.2f}"])
     lo, hi = (from_si(v, "lbf") for v in crown["spring_rate_range_N"])
+    top = f"{from_si(crown['max_load_N'], 'lbf'):.0f} lbf"
     return html_table(rows, ["crown", "tread drop [mm]", "mass [kg]",
                              f"spring rate {lo:.0f}-{hi:.0f} lbf [N/mm]",
                              "50 lbf interval slopes [N/mm]", "linear region (fig. 5.5 test)",
                              "footprint half width at each load [mm]",
-                             "centre pressure at the maximum load [kPa]",
-                             "shoulder pressure at the maximum load [kPa]",
-                             "air share p A / W at the maximum load"],
+                             f"centre pressure at {top} [kPa]", f"shoulder pressure at {top} [kPa]",
+                             f"air share p A / W at {top}"],
                       caption=f"Crown study: the spring rate changes by "
                               f"{crown['spring_rate_change'] * 100:+.1f} % from the generated to "
                               f"the slick crown")

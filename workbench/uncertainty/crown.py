@@ -10,7 +10,9 @@ the footprint, p A / W (the study: the structure carries 10-15 %, section 7.0.2)
 whole path the spring rate over table 5.2's fixed range (50 lbf to the maximum, the same range
 for both, so the change between the crowns compares like with like), the slopes of each 50 lbf
 interval, and the fig. 5.5 test: whether the automatic linear-region search
-(``workbench.validation.spring_rate``) finds a straight upper range, and which.
+(``workbench.validation.spring_rate``) finds a straight upper range, and which. That search
+needs six points in its range: the path runs on past the rate's range (to ``path_to_N``,
+400 lbf by default; a hyperelastic static path, so the points up to the range are the same).
 """
 
 from __future__ import annotations
@@ -72,18 +74,26 @@ def tread_drop_m(section) -> float:
                                          crown[:, 0]))
 
 
-def crown_case(tire, crown: str, pressure_Pa: float, max_load_N: float,
-               mesh_overrides: dict | None = None) -> CrownCase:
-    """The virtual load-deflection test of ``tire`` with ``crown`` (module docstring)."""
+#: where the crown study's paths end by default: past table 5.2's 250 lbf so the fig. 5.5 test
+#: has points enough (the deflect module's docstring: to 400 lbf the flatter crown's linear
+#: region is 150-400 lbf)
+PATH_TO_N = 400 * 4.4482216152605
+
+
+def crown_case(tire, crown: str, pressure_Pa: float, rate_to_N: float,
+               path_to_N: float | None = None, mesh_overrides: dict | None = None) -> CrownCase:
+    """The virtual load-deflection test of ``tire`` with ``crown`` to ``path_to_N``, its spring
+    rate over table 5.2's range to ``rate_to_N`` (module docstring)."""
     from ..errors import InputError
     from ..tire.deflect import LOAD_STEP_N, deflect_case, deflect_spring_rate, regression_range_N
     from ..tire.mass import tire_mass
     from ..validation.spring_rate import spring_rate
 
     model = with_crown(tire, crown)
-    case = deflect_case(model, pressure_Pa, max_load_N, mesh_overrides=mesh_overrides)
+    path_to_N = max(path_to_N or rate_to_N, rate_to_N)
+    case = deflect_case(model, pressure_Pa, path_to_N, mesh_overrides=mesh_overrides)
     test = case.loading_test()
-    fixed = deflect_spring_rate(test, max_load_N, regression_range_N(max_load_N))
+    fixed = deflect_spring_rate(test, rate_to_N, regression_range_N(rate_to_N))
     try:
         auto = spring_rate(test)
     except InputError:     # the automatic test's "no linear region": its verdict, not an error
@@ -108,16 +118,19 @@ class _Case:
 
     tire: object
     pressure_Pa: float
-    max_load_N: float
+    rate_to_N: float
+    path_to_N: float
     mesh_overrides: dict | None
 
     def __call__(self, crown: str) -> CrownCase:
-        return crown_case(self.tire, crown, self.pressure_Pa, self.max_load_N, self.mesh_overrides)
+        return crown_case(self.tire, crown, self.pressure_Pa, self.rate_to_N, self.path_to_N,
+                          self.mesh_overrides)
 
 
-def crown_study(tire, pressure_Pa: float, max_load_N: float, mesh_overrides: dict | None = None,
-                executor=None) -> CrownStudy:
-    """Both crowns (in parallel on ``executor``)."""
+def crown_study(tire, pressure_Pa: float, rate_to_N: float, mesh_overrides: dict | None = None,
+                executor=None, path_to_N: float = PATH_TO_N) -> CrownStudy:
+    """Both crowns (in parallel on ``executor``): paths to ``path_to_N``, spring rates over
+    table 5.2's range to ``rate_to_N``."""
     import time
 
     from ..parallel import SerialExecutor
@@ -125,6 +138,7 @@ def crown_study(tire, pressure_Pa: float, max_load_N: float, mesh_overrides: dic
 
     t0 = time.perf_counter()
     ex = executor or SerialExecutor()
-    cases = ex.map(_Case(tire, pressure_Pa, max_load_N, mesh_overrides), ["generated", "slick"])
-    return CrownStudy(float(pressure_Pa), float(max_load_N), regression_range_N(max_load_N),
-                      tuple(cases), time.perf_counter() - t0)
+    cases = ex.map(_Case(tire, pressure_Pa, rate_to_N, max(path_to_N, rate_to_N), mesh_overrides),
+                   ["generated", "slick"], progress="crown study")
+    return CrownStudy(float(pressure_Pa), float(max(path_to_N, rate_to_N)),
+                      regression_range_N(rate_to_N), tuple(cases), time.perf_counter() - t0)
