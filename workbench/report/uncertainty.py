@@ -53,27 +53,35 @@ def tornado_figure(sensitivity: dict, out_dir: str | Path, name: str, synthetic:
 
 
 def crown_figure(crown: dict, out_dir: str | Path, name: str, synthetic: bool) -> Figure:
-    """The crown study: load against deflection and footprint half width against load, both
+    """The crown study: load against deflection, footprint half width against load, and the
+    centre and shoulder contact pressures against load beside the inflation pressure, both
     crowns."""
     plt = _plt()
-    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.6))
-    for c in crown["cases"]:
+    fig, (a, b, p) = plt.subplots(1, 3, figsize=(12, 3.6))
+    for c, colour in zip(crown["cases"], ("tab:blue", "tab:orange")):
         W = from_si(np.asarray(c["load_N"], float), "lbf")
         label = f"{c['crown']} (tread drop {c['tread_drop_m'] * 1e3:.1f} mm)"
-        a.plot(np.asarray(c["deflection_m"], float) * 1e3, W, "o-", ms=3, label=label)
-        b.plot(W, np.asarray(c["half_width_m"], float) * 1e3, "o-", ms=3, label=label)
+        a.plot(np.asarray(c["deflection_m"], float) * 1e3, W, "o-", ms=3, color=colour, label=label)
+        b.plot(W, np.asarray(c["half_width_m"], float) * 1e3, "o-", ms=3, color=colour, label=label)
+        for key, style, where in (("centre_pressure_Pa", "o-", "centre"),
+                                  ("shoulder_pressure_Pa", "s--", "shoulder")):
+            values = np.array([np.nan if v is None else v for v in c[key]], float)
+            p.plot(W, values / 1e3, style, ms=3, color=colour, label=f"{c['crown']}, {where}")
+    p.axhline(crown["pressure_Pa"] / 1e3, color="k", lw=0.8, ls=":", label="inflation pressure")
     a.set_xlabel("deflection [mm]")
     a.set_ylabel("load [lbf]")
     b.set_xlabel("load [lbf]")
     b.set_ylabel("footprint half width [mm]")
-    for ax in (a, b):
+    p.set_xlabel("load [lbf]")
+    p.set_ylabel("contact pressure [kPa]")
+    for ax in (a, b, p):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle(f"{_tag(synthetic)}Crown study at {from_si(crown['pressure_Pa'], 'psi'):.3g} psi",
                  fontsize=9)
     fig.tight_layout()
-    out = _save(fig, Path(out_dir), name, "Generated against slick crown: load-deflection and "
-                                          "footprint width")
+    out = _save(fig, Path(out_dir), name, "Generated against slick crown: load-deflection, "
+                                          "footprint width, centre and shoulder pressure")
     plt.close(fig)
     return out
 
