@@ -56,7 +56,13 @@ def fake_crown_study(tire, pressure_Pa, max_load_N, mesh_overrides=None, executo
 def stage(monkeypatch, tmp_path):
     cord = UncertainInput("cord_modulus", "student_t", (3.445e9, 16e6, 2.0), "Pa", "coupons",
                           key="cord.E")
-    monkeypatch.setattr(ut, "measured_inputs", lambda model, progress=False: ([cord], None, {}))
+    asked = []
+
+    def measured(model, progress=False, given=None):
+        asked.append(given)
+        return [cord], None, {}
+
+    monkeypatch.setattr(ut, "measured_inputs", measured)
     monkeypatch.setattr(ut, "SpringRate", Cheap)
     monkeypatch.setattr(ut, "SectionBuilds", always)
     monkeypatch.setattr(uc, "crown_study", fake_crown_study)
@@ -65,12 +71,14 @@ def stage(monkeypatch, tmp_path):
     static = pipeline.StageResult("static_tire", Section("static", "", synthetic=True), {
         "model_vs_static_test": [{"pressure_Pa": 10 * PSI, "model_N_per_m": 79e3,
                                   "test_N_per_m": 83e3, "error_percent": -4.8}]})
-    return ctx, {"static_tire": static}
+    return ctx, {"static_tire": static}, asked
 
 
 def test_uncertainty_stage_bands_the_spring_rate_beside_the_test(stage):
-    ctx, done = stage
+    ctx, done, asked = stage
     r = pipeline.uncertainty_stage(ctx, done)
+    # no specimen stage ran here: the measured inputs' fits run from uncertainty.toml's sources
+    assert asked == [{"cord_modulus": None, "rubber": None}]
     s = r.summary["spring_rate"]
     k = len(ut.read_estimates(ROOT / "fe_models" / "hoosier_lc0")) + 1
     assert s["runs"] == pipeline.UNCERTAINTY_TRAJECTORIES * (k + 1) + 1 + pipeline.UNCERTAINTY_BAND_RUNS
@@ -89,7 +97,7 @@ def test_uncertainty_stage_bands_the_spring_rate_beside_the_test(stage):
 
 
 def test_reproduce_runs_the_uncertainty_stage_only_when_asked(stage, monkeypatch):
-    ctx, _ = stage
+    ctx, _, _ = stage
     ran = []
 
     def flat(ctx, done):

@@ -516,7 +516,15 @@ def uncertainty_stage(ctx: Context, done: dict) -> StageResult | None:
     plan = published.study_tests
     mesh = SWEEP_MESH if plan.ring == "sweep" else None
     pressure, max_load = plan.inflation_pressure_Pa, plan.max_load_N
-    measured, factor, _ = measured_inputs(model_dir)
+    from .coupon.inverse import InverseResult
+    from .materials.fit import MaterialFit
+
+    # the specimen stages' own fits: the band's spreads are those of the cards the tire took
+    given = {"cord_modulus": next((r for r in done["coupon"].records
+                                   if isinstance(r, InverseResult)), None) if "coupon" in done else None,
+             "rubber": next((r for r in done["rubber"].records if isinstance(r, MaterialFit)
+                             and r.model == "yeoh"), None) if "rubber" in done else None}
+    measured, factor, _ = measured_inputs(model_dir, given=given)
     inputs = read_estimates(model_dir) + measured
     fn = SpringRate(tire, pressure, max_load, mesh_overrides=mesh, rubber_factor=factor)
     with ctx.sweep.executor(n_cases=UNCERTAINTY_BAND_RUNS) as ex:

@@ -255,29 +255,33 @@ COARSE_MESH = {"contact_half_angle_rad": float(np.radians(30.0)),
                            "bead": 1}}
 
 
-def measured_inputs(model_dir: str | Path, progress: bool = False):
+def measured_inputs(model_dir: str | Path, progress: bool = False, given: dict | None = None):
     """The measured inputs ``uncertainty.toml`` declares, from their fits: (inputs, the rubber
-    Cholesky factor or None, the fits by name). Runs the coupon inverse fit (a few minutes)
-    and the Yeoh fit (seconds)."""
+    Cholesky factor or None, the fits by name). A fit in ``given`` (by name: ``cord_modulus``
+    an InverseResult, ``rubber`` a Yeoh HyperelasticFit; the workflow passes its own stages')
+    is used as it is; the others run here: the coupon inverse fit (a few minutes) and the Yeoh
+    fit (seconds)."""
     sources = measured_sources(model_dir)
-    inputs, factor, fits = [], None, {}
+    inputs, factor, fits = [], None, dict(given or {})
     if CORD_E in sources:
         from ..coupon.inverse import fit_cord_modulus, read_curves, read_models
 
         src = sources[CORD_E]
-        fits[CORD_E] = fit_cord_modulus(read_models(src["models"]), read_curves(src["coupons"]),
-                                        progress=progress)
+        if fits.get(CORD_E) is None:
+            fits[CORD_E] = fit_cord_modulus(read_models(src["models"]),
+                                            read_curves(src["coupons"]), progress=progress)
         inputs.append(cord_modulus_input(fits[CORD_E]))
     if "rubber" in sources:
         from ..materials.cyclic import stable_curves
         from ..materials.fit import fit_hyperelastic
 
-        curves = [c for c in stable_curves(sources["rubber"]["tensile"], mode="uniaxial")
-                  if c.stretch.max() > 1.3]      # the rubber stage's large-strain sessions
-        if not curves:
-            raise InputError("no tensile session reaches 30 % strain for the Yeoh fit",
-                             path=sources["rubber"]["tensile"])
-        fits["rubber"] = fit_hyperelastic("yeoh", curves, error="relative")
+        if fits.get("rubber") is None:
+            curves = [c for c in stable_curves(sources["rubber"]["tensile"], mode="uniaxial")
+                      if c.stretch.max() > 1.3]      # the rubber stage's large-strain sessions
+            if not curves:
+                raise InputError("no tensile session reaches 30 % strain for the Yeoh fit",
+                                 path=sources["rubber"]["tensile"])
+            fits["rubber"] = fit_hyperelastic("yeoh", curves, error="relative")
         pcs, factor = rubber_inputs(fits["rubber"])
         inputs.extend(pcs)
     return inputs, factor, fits
