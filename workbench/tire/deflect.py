@@ -56,6 +56,15 @@ at a small load and end its transition early. Not a bug: the crown shape is the 
 profile's estimate (the study gives the section only as a figure); a measured cross-section
 (``[profile]`` csv or photo in tire.toml) is the input to change, not the code.
 
+The figures above predate the 2026-12-18 section fixes (heel, root cover). ``workbench tire
+crown-study`` now measures the mechanism on the current profile against the slick alternative
+(``[profile] crown = "slick"``, a 3 mm tread drop; ``workbench.uncertainty.crown``): 10 psi,
+SWEEP_MESH, to 400 lbf; generated / slick: spring rate over 50-250 lbf 80.0 / 137.7 N/mm
+(+72 %), 50 lbf slopes 64-99 / 130-157 N/mm, the fig. 5.5 test finds no linear region / one over
+50-400 lbf (138.2 N/mm), footprint half width 38 -> 66 mm / 66-69 mm from 50 lbf, shoulder
+pressure at 250 lbf 106 / 366 kPa, air share p A / W at 250 lbf 0.85 / 0.68, mass 3.09 / 3.99 kg
+(weighed 3.19).
+
 A case that does not converge raises :class:`~workbench.errors.SolverError` naming the step,
 the load and the residual; result files are written only after every case converged.
 """
