@@ -76,8 +76,8 @@ def _crown_study(args) -> int:
 
     def text(out):
         lines = [f"crown study at {out['pressure_Pa'] / PSI_PA:.3g} psi: the spring rate over "
-                 f"{out['spring_rate_range_N'][0] / LBF_N:.0f}-{out['spring_rate_range_N'][1] / LBF_N:.0f}"
-                 f" lbf changes by {out['spring_rate_change'] * 100:+.1f} % from the generated to "
+                 f"{round(out['spring_rate_range_N'][0] / LBF_N, -1):.0f}-"
+                 f"{round(out['spring_rate_range_N'][1] / LBF_N, -1):.0f} lbf changes by {out['spring_rate_change'] * 100:+.1f} % from the generated to "
                  f"the slick crown ({out['wall_s']:.0f} s)"]
         for c in out["cases"]:
             linear = ("no linear region (fig. 5.5 test)" if c["linear_region_N"] is None else

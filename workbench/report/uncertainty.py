@@ -158,6 +158,10 @@ def uncertainty_section(sensitivity: dict, crown: dict | None, test_value: float
     if crown is not None:
         body += ("<p>The crown study: the generated crown against a slick's nearly flat tread "
                  "(<code>[profile] crown = \"slick\"</code>), every other input the model's; the "
-                 "mass is a check, not a calibration, for the slick.</p>" + crown_table(crown))
+                 "mass is a check, not a calibration, for the slick. The footprint's length is "
+                 "resolved to about one ring element (20 mm on the sweep mesh's 5 deg ring, where "
+                 "the contact edge stays near a node), so its area and the air share p A / W are "
+                 "coarse where the footprint is short (below about 150 lbf).</p>"
+                 + crown_table(crown))
     return Section(("SYNTHETIC DATA: " if synthetic else "") + TITLE, body, tuple(figures),
                    synthetic=synthetic)

@@ -13,6 +13,11 @@ interval, and the fig. 5.5 test: whether the automatic linear-region search
 (``workbench.validation.spring_rate``) finds a straight upper range, and which. That search
 needs six points in its range: the path runs on past the rate's range (to ``path_to_N``,
 400 lbf by default; a hyperelastic static path, so the points up to the range are the same).
+The footprint's extent is resolved inside the elements (:func:`workbench.tire.deflect.
+footprint_extent`), but the FE contact edge itself stays near a node: on the sweep mesh's 5 deg
+ring (20 mm) the half length moves in near-element steps, so the area and p A / W are coarse
+where the footprint is short (p A / W = 1.34 for the slick at 50 lbf, 0.85-0.96 for the
+generated crown over 100-250 lbf).
 """
 
 from __future__ import annotations
