@@ -169,7 +169,9 @@ def test_pressure_sweep_stiffens_and_gives_the_issue_json(tmp_path, tire):
     s = json.loads(json.dumps(result.summary()))
     assert set(s) == {"cases", "mass_kg", "engine", "cards"}
     assert set(s["cases"][0]) == {"pressure_Pa", "load_N", "deflection_m", "spring_rate_N_per_m", "r2",
-                                  "regression", "regression_range_N", "loose_steps"}
+                                  "regression", "regression_range_N", "footprint", "loose_steps"}
+    assert set(s["cases"][0]["footprint"]) == {"area_m2", "half_length_m", "half_width_m",
+                                               "centre_pressure_Pa", "shoulder_pressure_Pa"}
     assert s["mass_kg"] == pytest.approx(3.19, rel=0.10)
     assert len(result.files) == 4 and all((tmp_path / f).exists() for f in result.files)
 
