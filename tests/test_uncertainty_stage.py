@@ -70,7 +70,8 @@ def stage(monkeypatch, tmp_path):
                            SweepOptions(serial=True))
     static = pipeline.StageResult("static_tire", Section("static", "", synthetic=True), {
         "model_vs_static_test": [{"pressure_Pa": 10 * PSI, "model_N_per_m": 79e3,
-                                  "test_N_per_m": 83e3, "error_percent": -4.8}]})
+                                  "test_N_per_m": 95e3, "error_percent": -16.8,
+                                  "fixed_range": {"test_N_per_m": 83e3, "model_N_per_m": 80e3}}]})
     return ctx, {"static_tire": static}, asked
 
 
@@ -86,7 +87,7 @@ def test_uncertainty_stage_bands_the_spring_rate_beside_the_test(stage):
     assert all(x["mu_star"] == 0 for x in s["ranking"][2:])
     b = s["band"]
     assert 80e3 * (4.4 / 4.7) ** 2 < b["p05"] < b["p50"] < b["p95"] < 80e3 * (5.0 / 4.7) ** 2 * 1.01
-    assert r.summary["test_N_per_m"] == 83e3
+    assert r.summary["test_N_per_m"] == 83e3        # the test over the band's fixed range
     row, = r.summary["predictions_vs_tests"]
     assert row["model"] == b["p50"] and row["test"] == 83e3 and "90 % band" in row["basis"]
     assert r.summary["crown_study"]["spring_rate_change"] == pytest.approx(0.5)

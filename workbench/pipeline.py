@@ -536,7 +536,8 @@ def uncertainty_stage(ctx: Context, done: dict) -> StageResult | None:
     sens, crown_summary = result.summary(), crown.summary()
     tests = [r for r in done["static_tire"].summary.get("model_vs_static_test", ())
              if abs(r["pressure_Pa"] - pressure) < 1.0] if "static_tire" in done else []
-    test_rate = tests[0]["test_N_per_m"] if tests else None
+    # like for like: the band's runs are regressed over table 5.2's fixed range, so is this rate
+    test_rate = tests[0]["fixed_range"]["test_N_per_m"] if tests else None
     what = f"spring rate at {pressure / 6894.757:.3g} psi, 50 lbf to {max_load / 4.4482216:.0f} lbf"
     synthetic = any(done[u].section.synthetic for u in ("rubber", "coupon", "static_tire")
                     if u in done)
