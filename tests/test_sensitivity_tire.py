@@ -196,8 +196,8 @@ def test_estimates_follow_the_crown_they_apply_to(tire):
 
 @pytest.mark.heavy
 def test_crown_study_on_the_coarse_mesh(tire):
-    """Both crowns through the virtual load-deflection test (coarse 3D mesh to 250 lbf, about
-    3 min): the slick's flat tread reaches the tread's width early, so its footprint is wider at
+    """Both crowns through the virtual load-deflection test (coarse 3D mesh to 400 lbf, about
+    1 min): the slick's flat tread reaches the tread's width early, so its footprint is wider at
     every load, it carries the load at a higher shoulder pressure, and it is the stiffer."""
     from workbench.uncertainty.crown import crown_study
 

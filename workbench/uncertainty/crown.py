@@ -138,11 +138,11 @@ def crown_study(tire, pressure_Pa: float, rate_to_N: float, mesh_overrides: dict
     table 5.2's range to ``rate_to_N``."""
     import time
 
-    from ..parallel import SerialExecutor
+    from ..parallel import executor as make_executor
     from ..tire.deflect import regression_range_N
 
     t0 = time.perf_counter()
-    ex = executor or SerialExecutor()
+    ex = executor or make_executor("serial")
     cases = ex.map(_Case(tire, pressure_Pa, rate_to_N, max(path_to_N, rate_to_N), mesh_overrides),
                    ["generated", "slick"], progress="crown study")
     return CrownStudy(float(pressure_Pa), float(max(path_to_N, rate_to_N)),
