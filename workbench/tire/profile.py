@@ -595,7 +595,7 @@ def _offset_frame(line: np.ndarray, est: SectionEstimates):
     n = np.column_stack([t[:, 1], -t[:, 0]])        # right of the direction crown -> bead: outward
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))])
     if est.crown_drop_m is not None:
-        return (s, n) + _slick_thickness(s, line, n, est)
+        return s, n, _slick_thickness(s, line, n, est)
     # tread edge on the outer surface at half the tread width: first pass with the crown thickness
     z_out = line[:, 1] + (est.crown_thickness_m - est.carcass_thickness_m / 2) * n[:, 1]
     s_edge = float(np.interp(est.tread_width_m / 2, z_out[:np.argmax(z_out) + 1],
@@ -603,7 +603,7 @@ def _offset_frame(line: np.ndarray, est: SectionEstimates):
     return s, n, total_thickness(s, line[:, 0], est, s_edge)
 
 
-def _slick_thickness(s, line, n, est: SectionEstimates) -> tuple[np.ndarray]:
+def _slick_thickness(s, line, n, est: SectionEstimates) -> np.ndarray:
     """Wall thickness of the slick crown: over the tread the outer surface is the prescribed
     r = R_0 - drop (z / z_e)^2 (R_0 half the overall diameter, z_e half the tread width), each
     carcass point's thickness h the root of g(h) = r(h) - R_0 + drop (z(h) / z_e)^2 along its
@@ -629,7 +629,7 @@ def _slick_thickness(s, line, n, est: SectionEstimates) -> tuple[np.ndarray]:
     shoulder = float(np.interp(s_edge, s[k - 1:k + 1], h[k - 1:k + 1]))
     rest = total_thickness(s, line[:, 0], dataclasses.replace(est, shoulder_thickness_m=shoulder),
                            s_edge)
-    return (np.where(s <= s_edge, h, rest),)
+    return np.where(s <= s_edge, h, rest)
 
 
 def lower_sidewall_envelope(outer: np.ndarray) -> np.ndarray:
