@@ -18,7 +18,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from workbench.fe.mesh import Layer, layered_box  # noqa: E402
-from workbench.fe.model import Body, FEModel, RebarPly  # noqa: E402
+from workbench.fe.body import Body, RebarPly  # noqa: E402
+from workbench.fe.model import FEModel  # noqa: E402
 from workbench.materials.card import read_card  # noqa: E402
 
 

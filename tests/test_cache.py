@@ -20,7 +20,8 @@ import tomli_w
 import workbench.cache
 from workbench.cache import StageCache, digest_json, tree_digest
 from workbench.cli import main
-from workbench.pipeline import Context, stage_inputs
+from workbench.pipeline import stage_inputs
+from workbench.stages import Context
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "lab_data" / "hoosier_lc0"
 

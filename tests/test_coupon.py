@@ -77,7 +77,7 @@ def test_synthetic_raw_frame_is_read_by_the_tensile_reader(tmp_path):
 
 def test_card_outside_the_fe_family_is_refused():
     from workbench.errors import InputError
-    from workbench.fe.model import rubber_coefficients
+    from workbench.fe.body import rubber_coefficients
     from workbench.materials.card import MaterialCard
 
     card = MaterialCard(name="ab", model="arruda_boyce", parameters={"mu": 0.4e6, "lambda_m": 4.0})

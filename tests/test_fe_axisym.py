@@ -22,7 +22,8 @@ from scipy.optimize import brentq
 
 from workbench.fe.axisym import radial_ties, wedge_ties
 from workbench.fe.mesh import HexMesh
-from workbench.fe.model import Body, FEModel
+from workbench.fe.body import Body
+from workbench.fe.model import FEModel
 from workbench.fe.pressure import FollowerPressure
 from workbench.fe.solver import Dirichlet, LoadPath, NewtonOptions
 from workbench.materials.card import MaterialCard

@@ -13,7 +13,8 @@ import scipy.sparse as sp
 
 from workbench.fe.contact import PlaneContact, PlaneSystem, smoothed_ramp, tributary_areas_m2
 from workbench.fe.mesh import Layer, layered_box
-from workbench.fe.model import Body, FEModel
+from workbench.fe.body import Body
+from workbench.fe.model import FEModel
 from workbench.fe.solver import Dirichlet, LoadPath
 from workbench.materials.card import MaterialCard
 from workbench.materials.hyperelastic import get_model

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from workbench.fe.mesh import Layer, layered_box
-from workbench.fe.model import Body, FEModel, RebarPly
+from workbench.fe.body import Body, RebarPly
+from workbench.fe.model import FEModel
 from workbench.fe.solver import Dirichlet, LoadPath
 from workbench.materials.card import MaterialCard
 from workbench.materials.hyperelastic import get_model

@@ -198,7 +198,8 @@ class _BrushRing:
     F_F = 5e-4
 
     def __init__(self, fine_step_deg: float, mu: float = 2.0):
-        from workbench.fe.model import Body, FEModel
+        from workbench.fe.body import Body
+        from workbench.fe.model import FEModel
         from workbench.fe.rolling import RollingPath, free_rolling
         from workbench.fe.solver import Dirichlet, LoadPath
         from workbench.materials.card import MaterialCard

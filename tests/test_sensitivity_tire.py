@@ -11,6 +11,7 @@ import pytest
 from scipy import stats
 
 from workbench.cli import main
+from workbench.commands import sensitivity as sensitivity_command
 from workbench.tire.model import read_tire_model, tire_mesh
 from workbench.uncertainty import tire as ut
 from workbench.uncertainty.sensitivity import UncertainInput
@@ -103,7 +104,7 @@ def test_tire_sensitivity_json_with_a_cheap_evaluator(monkeypatch, capsys):
     cord = UncertainInput("cord_modulus", "student_t", (3.445e9, 16e6, 2.0), "Pa", "coupons",
                           key="cord.E")
     monkeypatch.setitem(ut.OUTPUTS, "spring_rate", ("N/m", CheapSpringRate))
-    monkeypatch.setattr(ut, "measured_inputs", lambda model, progress=False: ([cord], None, {}))
+    monkeypatch.setattr(sensitivity_command, "measured_inputs", lambda model, progress=False: ([cord], None, {}))
     assert main(["tire", "sensitivity", MODEL, "--output", "spring_rate", "--pressure", "10psi",
                  "--trajectories", "3", "--band-runs", "16", "--serial", "--constraint", "none",
                  "--json"]) == 0

@@ -13,7 +13,7 @@ SHA-256 of a plain JSON document of everything its result depends on:
 * the lab-data, model and report roots (results name files by path).
 
 An entry is a folder ``<cache>/<stage>/<key>/`` with ``result.pickle`` (the stage's
-:class:`~workbench.pipeline.StageResult`) and ``files/``: every file the stage wrote into the
+:class:`~workbench.stages.base.StageOutput`) and ``files/``: every file the stage wrote into the
 report folder (figures, material card, .tir), restored byte for byte on a hit, so the page and
 ``results.json`` come out as the run wrote them. An entry is written into a temporary folder and
 renamed into place: an interrupted run leaves no half-written entry. The cache of a report

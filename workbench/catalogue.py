@@ -24,13 +24,21 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import hashlib
 import os
+import re
+import shutil
+import tempfile
 from pathlib import Path
 from typing import Any
 
-from .errors import InputError
+import numpy as np
+import tomli_w
+
+from .errors import InputError, WorkbenchError
+from .io import reader_for
+from .records import Provenance, Record, sha256_file, write_atomic
 from .tomlfile import read_toml, table, value
-from .records import Provenance, Record, sha256_file
 
 REQUIRED_KEYS = ("title", "synthetic", "source", "format")
 _REPOSITORY = Path(__file__).resolve().parent.parent
@@ -160,9 +168,6 @@ class FileCheck(Record):
 
 def check_dataset(ds: Dataset) -> list[FileCheck]:
     """For each file: does its SHA-256 match dataset.toml, and does its reader parse it?"""
-    from .errors import WorkbenchError
-    from .io import reader_for
-
     results = []
     for f in ds.files:
         p = ds.path(f)
@@ -220,8 +225,6 @@ def write_dataset_toml(folder: str | Path, meta: dict) -> Path:
 
     Used by the generators of synthetic data; raw files themselves are never touched.
     """
-    import tomli_w
-
     folder = Path(folder)
     meta = dict(meta)
     meta["files"] = [dict(f, sha256=sha256_file(folder / f["path"])) for f in meta.get("files", [])]
@@ -248,8 +251,6 @@ def dataset_digest(ds: Dataset) -> str:
     ``workbench datasets add`` records with its own hash. The digest is a cache key
     (:mod:`workbench.cache`): any edit of the metadata or the data changes it.
     """
-    import hashlib
-
     h = hashlib.sha256(Path(ds.root, "dataset.toml").read_bytes())
     for f in ds.files:
         p = ds.path(f)
@@ -287,8 +288,6 @@ def _split_meta(meta: dict[str, str]) -> tuple[dict[str, str], dict[str, dict[st
 
 def _parsed_summary(record) -> dict[str, Any]:
     """What the reader made of a file, SI with units in the names, for its [[files]] entry."""
-    import numpy as np
-
     out: dict[str, Any] = {"record": type(record).__name__}
     for f in dataclasses.fields(record):
         v = getattr(record, f.name)
@@ -316,16 +315,6 @@ def add_files(kind: str, files, tire: str, meta: dict[str, str] | None = None,
     ``synthetic`` is false unless the files declare themselves generated (a tensile header
     ``Synthetic,true``, a TTC title saying SYNTHETIC): the dataset then says so, honestly.
     """
-    import datetime
-    import shutil
-    import tempfile
-
-    import tomli_w
-
-    from .errors import WorkbenchError
-    from .io import reader_for
-    from .records import write_atomic
-
     if kind not in KINDS:
         raise InputError(f"unknown dataset kind '{kind}' (known: {', '.join(KINDS)})")
     base = lab_data_root(root)
@@ -438,8 +427,6 @@ def _mark_estimates(text: str, name: str, template: str) -> str:
     """The template's tire.toml with every value of the tire marked ESTIMATE (a value of another
     tire is an estimate for this one) and ``[tire] name`` set; the template's header comment
     dropped."""
-    import re
-
     lines = text.splitlines()
     start = next((i for i, line in enumerate(lines) if line.strip() and not line.startswith("#")), 0)
     out = [f"# {name}: the FE tire model definition, scaffolded by `workbench datasets new-tire` from",
@@ -492,10 +479,6 @@ def new_tire(name: str, lab_data: str | Path | None = None, fe_models: str | Pat
     root is :func:`lab_data_root`'s and the models sit in ``fe_models`` beside it. Nothing is
     overwritten: an existing tire of that name is an InputError. Returns the two folders.
     """
-    import re
-    import shutil
-    import tempfile
-
     if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]*", name):
         raise InputError(f"tire name '{name}': letters, digits, '_', '-', '.' (a folder name)")
     if lab_data is not None:

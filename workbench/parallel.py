@@ -30,9 +30,16 @@ from __future__ import annotations
 import abc
 import contextlib
 import dataclasses
+import multiprocessing
 import os
 import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, Callable, Iterable
+
+from threadpoolctl import threadpool_info, threadpool_limits
+from tqdm import tqdm
+
+from .errors import InputError
 
 #: environment variables that size the thread pools of the numerical libraries at their import
 _THREAD_VARS = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMBA_NUM_THREADS")
@@ -44,8 +51,6 @@ SCHEDULER_TIMEOUT_S = 10.0
 def thread_budget(threads: int = 1) -> None:
     """Limit this process's numerical libraries to ``threads`` threads: the environment for
     libraries not yet imported, numba's pool and threadpoolctl's limits for those already loaded."""
-    from threadpoolctl import threadpool_limits
-
     for var in _THREAD_VARS:
         if var != "NUMBA_NUM_THREADS" or "numba" not in sys.modules:   # numba's pool is sized once
             os.environ[var] = str(threads)
@@ -63,7 +68,6 @@ def _budget_here(threads: int):
     environment and are set back with the others at the end; numba is imported first, because its
     pool is sized once, at import."""
     import numba
-    from threadpoolctl import threadpool_info, threadpool_limits
 
     env = {v: os.environ.get(v) for v in _THREAD_VARS}
     apis = {i["user_api"]: i["num_threads"] for i in threadpool_info()}
@@ -113,10 +117,6 @@ class Executor(abc.ABC):
 
 def _bar(desc: str | None, total: int):
     """A tqdm bar on stderr named ``desc`` (disabled without one)."""
-    import sys
-
-    from tqdm import tqdm
-
     return tqdm(total=total, desc=desc, unit=" run", disable=not desc, file=sys.stderr)
 
 
@@ -142,9 +142,6 @@ class ProcessExecutor(Executor):
     kind = "local"
 
     def __init__(self, workers: int, threads_per_worker: int):
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
         super().__init__(workers, threads_per_worker)
         # spawned, not forked: a fork of a process that has run GNU OpenMP (numba, MKL) aborts
         self._pool = ProcessPoolExecutor(max_workers=workers, initializer=thread_budget,
@@ -152,8 +149,6 @@ class ProcessExecutor(Executor):
                                          mp_context=multiprocessing.get_context("spawn"))
 
     def map(self, fn, *iterables, progress=None):
-        from concurrent.futures import as_completed
-
         futures = [self._pool.submit(fn, *args) for args in zip(*iterables)]
         with _bar(progress, len(futures)) as bar:
             for _ in as_completed(futures):
@@ -187,8 +182,6 @@ class DaskExecutor(Executor):
             try:
                 self._client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
             except (OSError, TimeoutError) as exc:
-                from .errors import InputError
-
                 raise InputError(f"--scheduler {scheduler}: no Dask scheduler answers ({exc})") from None
             self.workers = len(self._client.scheduler_info()["workers"])
         if processes or scheduler is not None:       # threads of this process keep its own budget
@@ -237,8 +230,6 @@ def executor(kind: str = "local", workers: int | None = None, threads_per_worker
     ``scheduler`` address implies "dask". ``workers`` defaults to the number of cores;
     ``processes=False`` runs a LocalCluster's workers as threads of this process (tests; only
     for functions that release no numba parallel region concurrently)."""
-    from .errors import InputError
-
     if scheduler is not None:
         kind = "dask"
     if kind not in KINDS:

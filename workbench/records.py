@@ -18,8 +18,10 @@ from pathlib import Path
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
+import pandas as pd
 
 from . import __version__
+from .errors import InputError
 
 R = TypeVar("R", bound="Record")
 
@@ -77,7 +79,6 @@ def _from_plain(value: Any, hint: Any) -> Any:
         hints = typing.get_type_hints(hint)
         return hint(**{k: _from_plain(v, hints.get(k, Any)) for k, v in value.items()})
     if getattr(hint, "__name__", "") == "DataFrame":
-        import pandas as pd
         return pd.DataFrame({k: np.asarray(v) for k, v in value.items()})
     if origin is dict:
         vh = args[1] if len(args) == 2 else Any
@@ -160,8 +161,6 @@ def check_output_path(path: str | Path, folder: bool = False) -> Path:
     parent may not exist yet); an InputError naming it if it is a folder (``folder``: a file)
     or lies under an existing file. Commands call it before their work, so a bad ``--out``
     costs nothing and leaves nothing."""
-    from .errors import InputError
-
     path = Path(path)
     if not folder and path.is_dir():
         raise InputError("is a folder, expected an output file name", path=path)

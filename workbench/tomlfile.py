@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import InputError
-from .io.text import read_text
+from .textfile import read_text
 
 #: Python type -> the TOML words a user knows
 _TYPE_NAMES = {str: "a string", int: "an integer", float: "a number", bool: "true or false",

@@ -7,6 +7,8 @@ import json
 import sys
 from typing import Any, Callable
 
+from ..errors import InputError
+from ..parallel import SweepOptions
 from ..records import to_plain
 
 
@@ -27,9 +29,6 @@ def add_sweep_flags(parser: argparse.ArgumentParser) -> None:
 
 def sweep_options(args: argparse.Namespace):
     """The SweepOptions of :func:`add_sweep_flags`'s flags."""
-    from ..errors import InputError
-    from ..parallel import SweepOptions
-
     if args.workers < 1:
         raise InputError(f"--workers must be >= 1, got {args.workers}")
     return SweepOptions(workers=args.workers, scheduler=args.scheduler, serial=args.serial)

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..catalogue import fe_models_root, find_dataset, lab_data_root
+from ..coupon.inverse import fit_cord_modulus, predict, prediction_fits, read_curves, read_models
+from ..coupon.model import read_coupon
+from ..coupon.virtual import simulate
 from ..fe.model import FEModel
+from ..records import write_atomic
+from ..report.coupon import plot_curves
 from ..units import parse_quantity
 from . import add_json_flag, add_sweep_flags, emit, sweep_options, table
 
@@ -59,8 +65,6 @@ def _data_options(a) -> None:
 def _sources(args) -> tuple[Path, Path]:
     """(dataset folder, model folder): --data as a folder, else a catalogue id; --models, else
     the catalogue's fe_models/coupons (never the working directory)."""
-    from ..catalogue import fe_models_root, find_dataset, lab_data_root
-
     data = Path(args.data)
     if not data.is_dir():
         data = Path(find_dataset(args.data, lab_data_root(args.lab_data)).root)
@@ -69,15 +73,10 @@ def _sources(args) -> tuple[Path, Path]:
 
 
 def _simulate(args) -> int:
-    from ..coupon.model import read_coupon
-    from ..coupon.virtual import simulate
-
     model = read_coupon(args.model).refined(args.refine)
     E = parse_quantity(args.cord_modulus, "pressure") if args.cord_modulus else None
     result = simulate(model, E, progress=True, vtu_path=args.vtu, engine=args.engine)
     if args.surface_field:
-        from ..records import write_atomic
-
         write_atomic(args.surface_field, result.surface_field().to_json())
     out = {"coupon": result.coupon, "test": result.test, "engine": result.engine,
            "cord_modulus_Pa": result.cord_modulus_Pa,
@@ -93,9 +92,6 @@ def _simulate(args) -> int:
 
 
 def _invert(args) -> int:
-    from ..coupon.inverse import (fit_cord_modulus, predict, prediction_fits, read_curves,
-                                  read_models)
-
     data, model_dir = _sources(args)
     models = {k: m.refined(args.refine) for k, m in read_models(model_dir).items()}
     curves = read_curves(data)
@@ -138,10 +134,6 @@ def _invert(args) -> int:
 
 
 def _plot(args) -> int:
-    from ..coupon.inverse import read_curves, read_models
-    from ..coupon.virtual import simulate
-    from ..report.coupon import plot_curves
-
     data, model_dir = _sources(args)
     curves = read_curves(data)
     sims = {}

@@ -2,13 +2,28 @@
 
 from __future__ import annotations
 
+import datetime
+import json
+import math
 import time
 from pathlib import Path
 
 import numpy as np
 
+from ..catalogue import load_dataset, write_dataset_toml
+from ..dic.analysis import analyse_pair, field_from_truth, scale_from_length
+from ..dic.compare import FESurfaceField, ImageFrame, compare_with_fe, sensor_readings
+from ..dic.correlate import CorrelationSettings
+from ..dic.images import read_image, read_mask, sequence_files, write_image
+from ..dic.plot import plot_comparison, plot_field
+from ..dic.sequence import track_sequence
+from ..dic.speckle import AffineMotion, SpecklePattern
+from ..dic.strain import check_window
 from ..errors import InputError
-from ..records import check_output_path
+from ..io.dicexport import read_dic_export, write_fields_csv
+from ..records import Provenance, check_output_path, sha256_file
+from ..textfile import read_text
+from ..units import parse_positive, parse_quantity
 from . import add_json_flag, emit, table
 
 
@@ -111,17 +126,11 @@ def _numbers(text: str, count: int, what: str, kind=float) -> list:
 
 
 def _settings(args):
-    from ..dic.correlate import CorrelationSettings
-    from ..dic.strain import check_window
-
     check_window(args.strain_window)   # before the correlation, not after it
     return CorrelationSettings(subset_px=args.subset, step_px=args.step, min_corr=args.min_corr)
 
 
 def _scale_m(args) -> float | None:
-    from ..dic.analysis import scale_from_length
-    from ..units import parse_positive, parse_quantity
-
     known = getattr(args, "known_length", None)
     if known is not None:
         if args.scale is not None:
@@ -138,9 +147,6 @@ def _scale_m(args) -> float | None:
 
 
 def _common(args, shape, paths):
-    from ..dic.images import read_mask
-    from ..records import Provenance
-
     roi = tuple(_numbers(args.roi, 4, "--roi", int)) if args.roi else None
     mask = read_mask(args.mask, shape) if args.mask else None
     seeds = [tuple(_numbers(s, 2, "--seed-point")) for s in args.seed_point or []]
@@ -154,16 +160,12 @@ def _common(args, shape, paths):
 
 def _image_dataset(image: Path):
     """The dataset whose folder holds the image (its dataset.toml), or None."""
-    from ..catalogue import load_dataset
-
     toml_path = Path(image).resolve().parent / "dataset.toml"
     return load_dataset(toml_path) if toml_path.is_file() else None
 
 
 def _metadata_scale(dataset) -> float:
     """``[test] length_per_px = "0.05 mm"`` of a dataset: its camera's calibration, in m/px."""
-    from ..units import parse_quantity
-
     toml_path = Path(dataset.root) / "dataset.toml"
     try:
         scale = parse_quantity(dataset.test["length_per_px"], "length")
@@ -186,10 +188,6 @@ def _summary(field) -> dict:
 
 
 def _run(args) -> int:
-    from ..dic.analysis import analyse_pair
-    from ..dic.images import read_image
-    from ..io.dicexport import write_fields_csv
-
     check_output_path(args.out)
     ref_path, def_path = Path(args.reference), Path(args.deformed)
     ref, de = read_image(ref_path), read_image(def_path)
@@ -218,10 +216,6 @@ def _run(args) -> int:
 
 
 def _sequence(args) -> int:
-    from ..dic.images import read_image, sequence_files
-    from ..dic.sequence import track_sequence
-    from ..io.dicexport import write_fields_csv
-
     check_output_path(args.out, folder=True)
     files = sequence_files(args.folder)
     images = [read_image(f) for f in files]
@@ -251,9 +245,6 @@ def _sequence(args) -> int:
 
 
 def _plot(args) -> int:
-    from ..dic.images import read_image
-    from ..dic.plot import plot_field
-
     check_output_path(args.out)
     field = _read_fields(args)
     if args.mm and field.x_m is None:
@@ -266,11 +257,6 @@ def _plot(args) -> int:
 
 
 def _compare(args) -> int:
-    import math
-
-    from ..dic.compare import FESurfaceField, ImageFrame, compare_with_fe, sensor_readings
-    from ..dic.plot import plot_comparison
-
     if args.plot:
         check_output_path(args.plot)
     field = _read_fields(args)
@@ -301,20 +287,12 @@ def _compare(args) -> int:
 
 def _read_fields(args):
     """The FIELDS.csv / export of ``args.fields``, with ``--scale`` applied when given."""
-    from ..io.dicexport import read_dic_export
-
     field = read_dic_export(args.fields)
     scale = _scale_m(args)
     return field if scale is None else field.with_scale(scale)
 
 
 def _read_fe(path: Path):
-    import json
-
-    from ..dic.compare import FESurfaceField
-
-    from ..io.text import read_text
-
     text = read_text(path, "JSON file", "FE field file not found")
     try:
         data = json.loads(text)
@@ -327,15 +305,6 @@ def _read_fe(path: Path):
 
 
 def _synth(args) -> int:
-    import datetime
-
-    from ..catalogue import write_dataset_toml
-    from ..dic.analysis import field_from_truth
-    from ..dic.images import write_image
-    from ..dic.speckle import AffineMotion, SpecklePattern
-    from ..io.dicexport import write_fields_csv
-    from ..records import sha256_file
-
     check_output_path(args.out, folder=True)
     width, height = _numbers(args.size, 2, "--size", int)
     if min(width, height) < 64 or max(width, height) > 8192:
@@ -347,8 +316,6 @@ def _synth(args) -> int:
                          f"{args.seed}")
     translate = _numbers(args.translate, 2, "--translate")
     if args.length_per_px is not None:
-        from ..units import parse_quantity
-
         parse_quantity(args.length_per_px, "length")   # a unit is required, checked here
     ux, uy, vx, vy = _numbers(args.gradient, 4, "--gradient")
     pattern = SpecklePattern(width, height, seed=args.seed)

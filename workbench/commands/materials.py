@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from ..errors import InputError
+from ..io.viscoelastic import DMAData, read_viscoelastic
+from ..materials.card import MaterialCard, write_card
+from ..materials.cyclic import stable_curves
+from ..materials.fit import fit_hyperelastic
+from ..materials.viscoelastic import fit_dma, fit_relaxation, write_table
 from ..records import check_output_path
+from ..report.materials import plot_fits
 from ..units import parse_positive
 from . import add_json_flag, emit, table
 
@@ -66,8 +73,6 @@ def _data_args(p) -> None:
 
 
 def _positive_int(text: str) -> int:
-    import argparse
-
     try:
         n = int(text)
     except ValueError:
@@ -90,8 +95,6 @@ def parse_range(text: str | None, what: str = "--range") -> tuple[float, float] 
 
 
 def _curves(args):
-    from ..materials.cyclic import stable_curves
-
     curves = []
     for flag, mode in MODE_FLAGS:
         for spec in getattr(args, flag):
@@ -102,9 +105,6 @@ def _curves(args):
 
 
 def _fit(args) -> int:
-    from ..materials.card import MaterialCard, write_card
-    from ..materials.fit import fit_hyperelastic
-
     density = parse_positive(args.density, "density", "--density")
     if args.out:
         check_output_path(args.out)
@@ -150,9 +150,6 @@ def _fit(args) -> int:
 
 
 def _prony(args) -> int:
-    from ..io.viscoelastic import DMAData, read_viscoelastic
-    from ..materials.viscoelastic import fit_dma, fit_relaxation, write_table
-
     if args.out:
         check_output_path(args.out)
     data = read_viscoelastic(args.file)
@@ -173,9 +170,6 @@ def _prony(args) -> int:
 
 
 def _plot(args) -> int:
-    from ..materials.fit import fit_hyperelastic
-    from ..report.materials import plot_fits
-
     check_output_path(args.out, folder=True)
     curves = _curves(args)
     models = args.model or ["neo_hookean", "mooney_rivlin", "yeoh"]

@@ -6,7 +6,7 @@ Stages whose inputs are unchanged come from the report folder's cache (workbench
 from __future__ import annotations
 
 from ..errors import InputError
-from ..pipeline import stage_names
+from ..pipeline import reproduce, stage_names
 from . import add_json_flag, add_sweep_flags, emit, sweep_options
 
 
@@ -48,8 +48,6 @@ def _check_stages(option: str, names: list[str] | None) -> None:
 
 
 def _run(args) -> int:
-    from ..pipeline import reproduce
-
     _check_stages("--stages", args.stages)
     _check_stages("--force", args.force)
     stages = args.stages

@@ -4,20 +4,25 @@ cornering, drive/brake). Its sweeps as SlipSweep records: ``validation.fe_valida
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
 
+from ..catalogue import find_dataset, load_dataset
 from ..errors import InputError
+from ..records import write_atomic
+from ..tire.roll import roll, slip_values
 from ..units import parse_quantity
+from ..validation.fe_validation import apparent_mu, flat_track_curves
+from ..validation.flat_track import analyse_dataset
 from . import add_json_flag, emit, table
+from .tire_args import add_model_args, cards_text, tire_of_args
 
 
 def register(tire_actions) -> None:
     """Add ``roll`` to the ``workbench tire`` actions."""
-    from .tire import _add_model_args
-
     a = tire_actions.add_parser("roll", help="steady-state rolling: free rolling, cornering and drive/brake sweeps")
-    _add_model_args(a, engine=True)
+    add_model_args(a, engine=True)
     a.add_argument("--pressure", default="10psi", help="inflation pressure with unit")
     a.add_argument("--load", default="150lbf", help="wheel load with unit")
     a.add_argument("--speed", default="25mph", help="road speed with unit")
@@ -55,12 +60,6 @@ def _mu_from(given: str, pressure_Pa: float) -> tuple[float, str]:
     """mu of a flat-track dataset (a folder with dataset.toml, or a catalogue id): the mean
     apparent peak |F|/Fz of its curves at the inflation pressure, IA 0 (section 4.6), as the
     rolling stage takes it."""
-    from pathlib import Path
-
-    from ..catalogue import find_dataset, load_dataset
-    from ..validation.fe_validation import apparent_mu, flat_track_curves
-    from ..validation.flat_track import analyse_dataset
-
     ds = load_dataset(Path(given) / "dataset.toml") if (Path(given) / "dataset.toml").is_file() \
         else find_dataset(given)
     mu, source = apparent_mu(flat_track_curves(analyse_dataset(ds, fit=False).runs), pressure_Pa)
@@ -68,19 +67,13 @@ def _mu_from(given: str, pressure_Pa: float) -> tuple[float, str]:
 
 
 def _roll(args) -> int:
-    from pathlib import Path
-
-    from ..records import write_atomic
-    from ..tire.roll import roll, slip_values
-    from .tire import _cards_text, _model
-
     pressure = parse_quantity(args.pressure, "pressure")
     mu, source = _mu(args, pressure)
     sa = slip_values(args.slip_angle, "slip-angle") if args.slip_angle else np.zeros(0)
     sr = slip_values(args.slip_ratio, "slip-ratio") if args.slip_ratio else np.zeros(0)
     if not (args.free or sa.size or sr.size):
         raise InputError("nothing to do: give --free, --slip-angle or --slip-ratio")
-    tire = _model(args)
+    tire = tire_of_args(args)
     r = roll(tire, pressure, parse_quantity(args.load, "force"), mu, source,
              speed_m_s=parse_quantity(args.speed, "velocity"), slip_angles_deg=sa, slip_ratios=sr,
              definition=args.definition, inertia=not args.no_inertia, engine=args.engine, out_dir=args.out)
@@ -105,7 +98,7 @@ def _roll(args) -> int:
             if s[key] is not None:
                 lines.append(f"{key.replace('_', ' ').rsplit(' ', 1 + (unit == 'N/deg') * 2)[0]}: {s[key]:.4g} {unit}")
         lines += [f"NOT SOLVED: {f['slip']} {f['value']:+.4g}: {f['message']}" for f in s["failed_points"]]
-        return "\n".join(lines + ["cards:", _cards_text(s["cards"])] + [f"wrote {f}" for f in s["files"]])
+        return "\n".join(lines + ["cards:", cards_text(s["cards"])] + [f"wrote {f}" for f in s["files"]])
 
     return emit(args, summary, text)
 

@@ -10,13 +10,17 @@ alternative (``workbench.uncertainty.crown``): two load-deflection tests side by
 
 from __future__ import annotations
 
+from ..errors import InputError
+from ..tire.deflect import SWEEP_MESH
+from ..tire.model import LBF_N, PSI_PA, read_tire_model
+from ..uncertainty.crown import crown_study
+from ..uncertainty.tire import (COARSE_MESH, OUTPUTS, SectionBuilds, measured_inputs, read_estimates,
+                                tire_sensitivity, with_crown)
 from ..units import parse_quantity
 from . import add_json_flag, add_sweep_flags, emit, sweep_options, table
 
 
 def add_parser(s) -> None:
-    from ..uncertainty.tire import OUTPUTS
-
     a = s.add_parser("sensitivity", help="Morris ranking and 90 % band of a prediction over "
                                          "the declared uncertain inputs (uncertainty.toml)")
     a.add_argument("model", help="model folder with tire.toml and uncertainty.toml")
@@ -62,10 +66,6 @@ def add_parser(s) -> None:
 
 
 def _crown_study(args) -> int:
-    from ..tire.deflect import SWEEP_MESH
-    from ..tire.model import LBF_N, PSI_PA, read_tire_model
-    from ..uncertainty.crown import crown_study
-
     options = sweep_options(args)
     tire = read_tire_model(args.model)
     with options.executor(n_cases=2) as ex:
@@ -103,12 +103,6 @@ def _crown_study(args) -> int:
 
 
 def _sensitivity(args) -> int:
-    from ..errors import InputError
-    from ..tire.deflect import SWEEP_MESH
-    from ..tire.model import read_tire_model
-    from ..uncertainty.tire import (COARSE_MESH, OUTPUTS, SectionBuilds, measured_inputs,
-                                    read_estimates, tire_sensitivity, with_crown)
-
     if min(args.trajectories, args.band_runs) < 1:
         raise InputError("--trajectories and --band-runs must be at least 1")
     options = sweep_options(args)

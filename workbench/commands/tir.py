@@ -21,6 +21,8 @@ import numpy as np
 
 from ..errors import InputError, NotBuiltError
 from ..units import parse_positive, parse_quantity
+from ..validation.magic_formula import combined_forces, family, pure_forces, to_axes
+from ..validation.tir import DIMENSION_KEYS, operating_pressure, ranges_of, read_tir, version_label
 from . import add_json_flag, emit, table
 
 MAX_POINTS = 100_000
@@ -78,8 +80,6 @@ def _values(text: str, dimension: str, default_unit: str, what: str) -> np.ndarr
 
 
 def _read(path):
-    from ..validation.tir import read_tir
-
     params = read_tir(path)
     unconverted = params.provenance.parameters.get("unconverted")
     if unconverted:
@@ -89,9 +89,6 @@ def _read(path):
 
 
 def _show(args) -> int:
-    from ..validation.magic_formula import family
-    from ..validation.tir import DIMENSION_KEYS, operating_pressure, ranges_of, version_label
-
     params = _read(args.file)
     dims = params.sections.get("DIMENSION", {})
     result = {
@@ -127,9 +124,6 @@ def _show(args) -> int:
 
 
 def _eval(args) -> int:
-    from ..validation.magic_formula import combined_forces, pure_forces, to_axes
-    from ..validation.tir import operating_pressure, ranges_of, version_label
-
     params = _read(args.file)
     load = parse_positive(args.load, "force", "--load")
     pressure = (parse_positive(args.pressure, "pressure", "--pressure") if args.pressure

@@ -16,9 +16,20 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..io.ttc import CHANNELS, read_ttc
 from ..records import check_output_path
+from ..report.ttc import run_figures
 from ..units import parse_positive, parse_quantity
+from ..validation.compare import compare, pair_curves, stiffness, summary_row
+from ..validation.fe_validation import flat_track_curves, read_rolling_json, validate
+from ..validation.flat_track import analyse_files, mf_comparisons, run_curves
+from ..validation.magic_formula import violations
+from ..validation.metrics import peak_mu
+from ..validation.mf_fit import model_curve
+from ..validation.segment import Tolerances, all_curves, condition_curves, segment_run
+from ..validation.tir import ranges_of, read_dimensions, read_tir, validity_ranges, version_label, write_tir
 from . import add_json_flag, emit, table
+from .tir import warn_ranges
 
 FILE_AXES_HELP = "tire axes of the file: sae (Calspan, default) or iso-w; results are SAE J670"
 
@@ -111,16 +122,12 @@ def _segment_kw(args) -> dict:
 
 
 def _read(path: str, args):
-    from ..io.ttc import read_ttc
-    from ..validation.segment import segment_run
-
     run = read_ttc(path, file_axes=args.file_axes)
     return run, segment_run(run, **_segment_kw(args))
 
 
 def _inspect(args) -> int:
     run, seg = _read(args.file, args)
-    from ..io.ttc import CHANNELS
 
     result = {
         "file": run.path, "title": run.title, "synthetic": run.provenance.synthetic,
@@ -146,8 +153,6 @@ def _inspect(args) -> int:
 
 
 def _selected(args, seg):
-    from ..validation.segment import Tolerances
-
     tol = Tolerances()
     want = {}
     if args.pressure:
@@ -178,9 +183,6 @@ def _option(text: str, dimension: str, flag: str) -> float:
 
 def curve_json(curve) -> dict:
     """A curve as the ``ttc curves`` JSON: SAE J670 signs, stiffness a positive magnitude."""
-    from ..validation.compare import stiffness
-    from ..validation.metrics import peak_mu
-
     try:
         k = stiffness(curve)[0]
     except ValueError:            # the curve does not reach both sides of zero slip
@@ -196,8 +198,6 @@ def curve_json(curve) -> dict:
 
 
 def _curves(args) -> int:
-    from ..validation.segment import condition_curves
-
     run, seg = _read(args.file, args)
     dirs = ("up", "down", "mean") if args.direction == "all" else (args.direction,)
     slip = args.slip if seg.test == "drive-brake" else None
@@ -225,15 +225,10 @@ def _curves(args) -> int:
 
 
 def _fit(args) -> int:
-    from ..validation.flat_track import analyse_files
-    from ..validation.magic_formula import violations
-    from ..validation.tir import read_dimensions, validity_ranges, write_tir
-
     if args.tir:
         check_output_path(args.tir)
     kw = {}
     if args.start:
-        from ..validation.tir import read_tir
         start = read_tir(args.start)
         if args.fittyp and args.fittyp != start.fittyp:
             raise InputError(f"--fittyp {args.fittyp} but the start file has FITTYP {start.fittyp}",
@@ -281,9 +276,6 @@ def _fit(args) -> int:
 
 
 def _compare(args) -> int:
-    from ..validation.compare import compare, pair_curves, summary_row
-    from ..validation.segment import all_curves
-
     if str(args.reference).lower().endswith(".tir"):
         return _compare_tir(args)
     if _is_json(args.reference):
@@ -309,12 +301,6 @@ def _compare(args) -> int:
 def _compare_tir(args) -> int:
     """Table 6.4 metrics of a .tir's Magic Formula (any version the reader takes, pure slip, SAE
     J670) against every condition of the run, the run being the reference ("test")."""
-    from ..validation.compare import compare, summary_row
-    from ..validation.mf_fit import model_curve
-    from ..validation.segment import all_curves
-    from ..validation.tir import ranges_of, read_tir, version_label
-    from .tir import warn_ranges
-
     params = read_tir(args.reference)
     run, seg = _read(args.file, args)
     curves = [(c, d[args.direction]) for c, d in all_curves(run, seg) if args.direction in d]
@@ -352,10 +338,6 @@ def _compare_rolling(args) -> int:
     against the run's curves of the same pressure, load and camber, the run being the reference
     ("test"); FE sweeps of the other kind of test are listed as skipped, FE sweeps without a
     condition of the run as missing (one line each)."""
-    from ..io.ttc import read_ttc
-    from ..validation.fe_validation import flat_track_curves, read_rolling_json, validate
-    from ..validation.flat_track import run_curves
-
     fe = read_rolling_json(args.reference)
     run = run_curves(read_ttc(args.file, file_axes=args.file_axes), **_segment_kw(args))
     kind = run.segmentation.test
@@ -388,11 +370,6 @@ def _compare_rolling(args) -> int:
 
 
 def _plot(args) -> int:
-    from ..report.ttc import run_figures
-    from ..validation.flat_track import mf_comparisons
-    from ..validation.segment import all_curves
-    from ..validation.tir import read_tir
-
     check_output_path(args.out, folder=True)
     run, seg = _read(args.file, args)
     curves = all_curves(run, seg)

@@ -53,11 +53,16 @@ import dataclasses
 import time
 from pathlib import Path
 
+import lmfit
 import numpy as np
+from scipy.interpolate import CubicSpline
+from scipy.stats import t
 
+from ..catalogue import load_dataset
 from ..errors import InputError
+from ..io.tensile import read_tensile
 from ..records import Provenance, Record
-from .model import CouponModel
+from .model import CouponModel, read_coupon
 from .virtual import CouponResult, simulate
 
 CALIBRATION = ("TC0D", "TC90D")
@@ -115,8 +120,6 @@ class InverseResult(Record):
     def interval95_Pa(self) -> tuple[float, float]:
         """The 95 % interval of the cord modulus with specimen scatter (module docstring):
         E_w +/- t_{0.975, nu} se; NaN when a coupon type has fewer than two specimens."""
-        from scipy.stats import t
-
         half = t.ppf(0.975, self.specimen_dof) * self.specimen_stderr_Pa
         return (self.specimen_modulus_Pa - half, self.specimen_modulus_Pa + half)
 
@@ -141,8 +144,6 @@ class InverseResult(Record):
 
 def model_force(result: CouponResult, displacement_m: np.ndarray, sensitivity: bool = False):
     """L^model at the test displacements (cubic spline through the converged steps)."""
-    from scipy.interpolate import CubicSpline
-
     y = result.dforce_dmodulus_N_per_Pa if sensitivity else result.force_N
     if len(y) != len(result.displacement_m):
         raise ValueError(f"{result.coupon}: virtual test run without sensitivity "
@@ -283,8 +284,6 @@ def fit_cord_modulus(models: dict[str, CouponModel], curves: list[CouponCurve],
 
 def _fit_cord_modulus(models, curves, initial_modulus_Pa, fit_ply_thickness, progress,
                       angle_tolerance_deg, in_parallel) -> InverseResult:
-    import lmfit
-
     t0 = time.perf_counter()
     shown = progress and in_parallel is _in_turn       # workers show no progress of their own
     missing = [c for c in CALIBRATION if c not in models]
@@ -375,9 +374,6 @@ def _fit_cord_modulus(models, curves, initial_modulus_Pa, fit_ply_thickness, pro
 
 def read_curves(folder: str | Path) -> list[CouponCurve]:
     """The coupon curves of a dataset folder (its dataset.toml lists each file's coupon)."""
-    from ..catalogue import load_dataset
-    from ..io.tensile import read_tensile
-
     folder = Path(folder)
     toml_path = folder / "dataset.toml"
     if not toml_path.is_file():
@@ -431,8 +427,6 @@ def prediction_fits(predictions: dict[str, CouponResult], curves,
 
 def read_models(folder: str | Path) -> dict[str, CouponModel]:
     """Every coupon model (``*.toml`` with a [coupon] table) in a folder, keyed by name."""
-    from .model import read_coupon
-
     folder = Path(folder)
     paths = sorted(folder.glob("*.toml"))
     if not paths:

@@ -15,9 +15,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..tomlfile import read_toml, table, value
+from ..fe.body import Body, RebarPly
+from ..fe.mesh import DogboneShape, Layer, dogbone_axis_nodes, graded, layered_box, layered_plan
 from ..materials.card import MaterialCard, read_card
 from ..records import Provenance, Record, sha256_file
+from ..tomlfile import read_toml, table, value
 from ..units import parse_quantity
 
 SHAPES = ("dogbone", "rectangle")
@@ -136,8 +138,6 @@ def read_coupon(path: str | Path) -> CouponModel:
 
 def build_mesh(model: CouponModel):
     """Layered hex mesh: plies at the bottom (z = 0), tread on top; x the pull axis."""
-    from ..fe.mesh import DogboneShape, Layer, dogbone_axis_nodes, graded, layered_box, layered_plan
-
     m = model.mesh
     layers = [Layer(LOWER, model.ply_thickness_m, 1), Layer(UPPER, model.ply_thickness_m, 1),
               Layer(RUBBER, model.tread_thickness_m, m.get("n_tread", 3))]
@@ -153,8 +153,6 @@ def build_mesh(model: CouponModel):
 
 def build_body(model: CouponModel):
     """The FE body: the same rubber in all three layers, a rebar ply in each ply layer."""
-    from ..fe.model import Body, RebarPly
-
     mesh = build_mesh(model)
     plies = []
     for region, angle in zip((LOWER, UPPER), model.ply_angles_deg):

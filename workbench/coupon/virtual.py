@@ -24,7 +24,10 @@ import math
 import time
 
 import numpy as np
+from tqdm import tqdm
 
+from ..dic.compare import FESurfaceField
+from ..fe.model import FEModel
 from ..fe.solver import Dirichlet, LoadPath, NewtonOptions
 from ..records import Provenance, Record
 from .model import CouponModel, build_body
@@ -64,8 +67,6 @@ class CouponResult(Record):
     def surface_field(self):
         """The top-surface field at the last step as the DIC comparison's FESurfaceField
         (FE frame: x along the pull, origin at the gauge centre)."""
-        from ..dic.compare import FESurfaceField
-
         E, U = np.asarray(self.surface_green), np.asarray(self.surface_displacement_m)
         return FESurfaceField(
             x_m=np.asarray(self.surface_x_m), y_m=np.asarray(self.surface_y_m),
@@ -88,8 +89,6 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
     one), else ``dforce_dmodulus_N_per_Pa`` is empty. ``engine``: the FEModel engine, "kernel"
     (compiled, the default) or "sfepy" (SfePy's own terms, the reference: the same forces to
     round-off, several times slower)."""
-    from ..fe.model import FEModel
-
     t0 = time.perf_counter()
     if cord_modulus_Pa is not None:
         model = model.with_changes(cord_modulus_Pa=cord_modulus_Pa)
@@ -111,8 +110,6 @@ def simulate(model: CouponModel, cord_modulus_Pa: float | None = None,
     steps = np.arange(1, model.n_steps + 1) / model.n_steps
     iterator = steps
     if progress:
-        from tqdm import tqdm
-
         iterator = tqdm(steps, desc=f"{model.name} virtual test", unit="step", leave=False)
     for lam in iterator:
         path.advance(float(lam))

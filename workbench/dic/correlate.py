@@ -33,6 +33,8 @@ import dataclasses
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+from scipy.spatial import cKDTree
+from tqdm import tqdm
 
 from ..errors import InputError
 from ..records import Provenance, Record
@@ -407,8 +409,6 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
     ``seeds`` (grid indices) or, by default, valid points from the centre outwards, each with a
     ZNCC integer guess. Returns (p, corr, status, iterations) as grid arrays.
     """
-    from tqdm import tqdm
-
     rows, cols = valid.shape
     ref_spline = ref_spline or BSplineImage(reference)
     def_spline = def_spline or BSplineImage(deformed)
@@ -476,7 +476,6 @@ def correlate_points(reference: np.ndarray, deformed: np.ndarray, cx: np.ndarray
     if rest.size and solved.size:
         # cut off from every seed (e.g. beyond points that left the image): one try from the
         # nearest solved point, so each gets its own reason for failing, or a result
-        from scipy.spatial import cKDTree
 
         _, near = cKDTree(np.column_stack([cxf[solved], cyf[solved]])).query(
             np.column_stack([cxf[rest], cyf[rest]]))

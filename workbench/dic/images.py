@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
-from ..io.text import read_bytes
-from ..records import write_atomic
+from ..records import sha256_file, write_atomic
+from ..textfile import read_bytes
+from ..units import parse_positive
+from .compare import ImageFrame
+from .correlate import CorrelationSettings
 
 #: image suffixes a sequence folder is read from
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".bmp", ".jpg", ".jpeg", ".pgm")
@@ -89,13 +93,6 @@ def dataset_pair(ds) -> ImagePair:
     ``length_per_px`` (with unit), ``origin_mm`` (the FE origin in the image's mm, x right, y
     down), ``rotation_deg``, ``flip_y``, ``[test.dic]`` subset_px / step_px / strain_window,
     ``[specimen] coupon``. Every missing or wrong value is a one-line error naming dataset.toml."""
-    import math
-
-    from ..records import sha256_file
-    from ..units import parse_positive
-    from .compare import ImageFrame
-    from .correlate import CorrelationSettings
-
     toml = Path(ds.root) / "dataset.toml"
     images = ds.extra.get("images")
     if not isinstance(images, list) or len(images) < 2 or not all(

@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 
 import numpy as np
+from scipy import ndimage
 
 
 def worker_count() -> int:
@@ -39,8 +40,6 @@ class BSplineImage:
     """
 
     def __init__(self, image: np.ndarray):
-        from scipy import ndimage
-
         self.image = np.asarray(image, dtype=np.float64)
         self.shape = self.image.shape
         self.coeffs = ndimage.spline_filter(self.image, order=3, mode="mirror").astype(np.float32)
@@ -65,8 +64,6 @@ class BSplineImage:
     def gradients(self) -> tuple[np.ndarray, np.ndarray]:
         """(dI/dx, dI/dy) at every pixel centre, float32, exact for the B-spline interpolant."""
         if self._gradients is None:
-            from scipy import ndimage
-
             c = self.coeffs.astype(np.float64)
             deriv = np.array([-0.5, 0.0, 0.5])
             smooth = np.array([1.0, 4.0, 1.0]) / 6.0

@@ -7,12 +7,14 @@ through where the correlation could not follow the speckle.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
 from ..io.dicexport import DICField
+from ..records import write_atomic
 from .compare import FEComparison
 from .strain import principal
 
@@ -117,11 +119,7 @@ def plot_comparison(comparison: FEComparison, quantity: str, path: str | Path) -
 
 
 def save_figure(fig, path) -> Path:
-    import io
-
     import matplotlib.pyplot as plt
-
-    from ..records import write_atomic
 
     buffer = io.BytesIO()
     fig.tight_layout()

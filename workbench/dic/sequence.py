@@ -19,12 +19,13 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from tqdm import tqdm
 
+from ..errors import InputError
 from ..io.dicexport import DICField
 from ..records import Provenance
 from .analysis import field_from_correlation
-from .correlate import (OK, Correlation, CorrelationSettings, correlate_points,
-                        correlation_record, make_grid)
+from .correlate import OK, Correlation, CorrelationSettings, correlate_points, correlation_record, make_grid
 from .interpolation import BSplineImage
 
 MODES = ("total", "incremental")
@@ -39,10 +40,6 @@ def track_sequence(images: list[np.ndarray], settings: CorrelationSettings = Cor
 
     ``roi_px`` and ``mask`` are those of frame 0 (the material points); later frames need none.
     """
-    from tqdm import tqdm
-
-    from ..errors import InputError
-
     if mode not in MODES:
         raise InputError(f"reference mode must be one of {', '.join(MODES)}, got '{mode}'")
     if len(images) < 2:

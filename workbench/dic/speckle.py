@@ -19,6 +19,7 @@ import dataclasses
 import math
 
 import numpy as np
+from scipy.interpolate import LinearNDInterpolator, NearestNDInterpolator
 
 from ..records import Record
 
@@ -92,8 +93,6 @@ class FieldMotion:
     max_iterations: int = 100
 
     def __post_init__(self):
-        from scipy.interpolate import LinearNDInterpolator, NearestNDInterpolator
-
         points = np.column_stack([self.x_px, self.y_px])
         values = np.column_stack([self.u_px, self.v_px])
         object.__setattr__(self, "_linear", LinearNDInterpolator(points, values))

@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from scipy import ndimage
 
 from ..errors import InputError
 
@@ -49,8 +50,6 @@ def plane_fit_gradients(u: np.ndarray, v: np.ndarray, step_px: float, window: in
     is ``step_px``. A point gets gradients only where it is valid itself and at least
     ``min_fraction`` of its window is (edges use the part of the window inside the grid).
     """
-    from scipy import ndimage
-
     check_window(window)
     u, v = np.asarray(u, float), np.asarray(v, float)
     valid = np.isfinite(u) & np.isfinite(v)

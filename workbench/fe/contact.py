@@ -31,6 +31,9 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import scipy.sparse as sp
+
+from .solver import Extra
 
 
 def smoothed_ramp(h: np.ndarray, delta_m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -91,8 +94,6 @@ class PlaneContact:
 
     def tangent(self, u: np.ndarray, d_m: float, n_dofs: int):
         """dr/du (CSR n_dofs x n_dofs): eps_N A_i phi'(h_i) n n^T per candidate."""
-        import scipy.sparse as sp
-
         _, kd = self._parts(u, d_m)
         nn = np.outer(self.normal, self.normal)
         act = np.flatnonzero(kd > 0)
@@ -153,8 +154,6 @@ class PlaneSystem:
         """The body's tangent with an empty row and column opened at ``plane_dof`` (an index
         shift on its CSR arrays: no re-sort of the body's entries), plus the contact stiffness
         and the bordering."""
-        import scipy.sparse as sp
-
         xb, u, d = self._split(x)
         K = self.system.tangent(xb).tocsr()
         K.sort_indices()
@@ -173,8 +172,6 @@ class PlaneSystem:
 
     def load_extra(self, load_N, then=None):
         """Extra for load control: r_d -= W(lambda) (``load_N`` callable of the load factor)."""
-        from .solver import Extra
-
         def fn(x, lam):
             r = np.zeros(self.n_dofs)
             r[self.plane_dof] = -load_N(lam)

@@ -51,6 +51,7 @@ import dataclasses
 
 import numba
 import numpy as np
+import scipy.sparse as sp
 from numba import njit, prange
 
 # the pressure sweeps fork worker processes after the parent has run the kernel: GNU OpenMP
@@ -384,8 +385,6 @@ class HexKernel:
 
     def tangent(self, x: np.ndarray, cord_scale: float = 1.0):
         """dr/dx (CSR, sorted indices, one pattern for every state)."""
-        import scipy.sparse as sp
-
         _, _, K_e, Kup_e = self._evaluate(x, cord_scale, tangent=True)
         up = Kup_e[self.rubber_cells].ravel()
         data = np.zeros(len(self._indices))

@@ -4,9 +4,15 @@ the element pressures (:class:`CondensedSolver`). Used by :class:`workbench.fe.s
 
 from __future__ import annotations
 
+import glob
+import os
+import sys
 import weakref
 
 import numpy as np
+import scipy.sparse as sp
+
+from .kernel import csr_positions
 
 
 def _same_pattern(cached, A) -> bool:
@@ -25,10 +31,6 @@ class PardisoSolver:
     and memory of the LU of real non-symmetric matrices)."""
 
     def __init__(self, symmetric: bool = False):
-        import glob
-        import os
-        import sys
-
         # pypardiso searches the whole environment for MKL on every construction, one of them
         # at its import (1 s each): look where pip puts it first, then tell the next ones
         if "PYPARDISO_MKL_RT" not in os.environ:
@@ -64,8 +66,6 @@ class PardisoSolver:
 
     def _upper(self, A):
         """The upper triangle (col >= row) of a sorted CSR matrix, its pattern found once."""
-        import scipy.sparse as sp
-
         if not _same_pattern(self._upper_of, A):
             rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
             keep = np.flatnonzero(A.indices >= rows)
@@ -105,10 +105,6 @@ class GrowingPattern:
         self._last = None          # (indptr, indices, positions) of the last matrix's pattern
 
     def __call__(self, A):
-        import scipy.sparse as sp
-
-        from .kernel import csr_positions
-
         A = A.tocsr()
         if not A.has_sorted_indices:
             A = A.sorted_indices()
@@ -141,8 +137,6 @@ class Submatrix:
         self._pattern = None
 
     def __call__(self, A):
-        import scipy.sparse as sp
-
         A = A.tocsr()
         if not A.has_sorted_indices:
             A = A.sorted_indices()
@@ -182,8 +176,6 @@ class CondensedSolver:
         self._whole_solver = self._condensed_solver if symmetric and not len(p) else None
 
     def factor(self, A) -> None:
-        import scipy.sparse as sp
-
         Kpp = self._blocks["pp"](A)
         self._condensed = len(self._p) > 0 and Kpp.nnz == len(self._p) \
             and np.array_equal(Kpp.indices, np.arange(len(self._p)))

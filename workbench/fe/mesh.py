@@ -24,9 +24,11 @@ import hashlib
 from pathlib import Path
 from typing import Callable, Sequence
 
+import meshio
 import numpy as np
 
 from ..errors import InputError
+from .sfepy_env import sfepy_mesh_class
 
 
 @dataclasses.dataclass(frozen=True)
@@ -80,8 +82,6 @@ class HexMesh:
 
     def to_sfepy(self, name: str = "body"):
         """An SfePy ``Mesh`` (cell groups = region id + 1)."""
-        from .sfepy_env import sfepy_mesh_class
-
         Mesh = sfepy_mesh_class()
         return Mesh.from_data(name, self.nodes_m, None, [self.cells.astype(np.int32)],
                               [self.cell_region.astype(np.int32) + 1], ["3_8"])
@@ -89,8 +89,6 @@ class HexMesh:
     def write_vtu(self, path: str | Path, point_data: dict | None = None,
                   cell_data: dict | None = None) -> Path:
         """Write the mesh (and fields: point arrays (n, ...) / cell arrays (m, ...)) to VTU."""
-        import meshio
-
         cd = {"region": [self.cell_region.astype(np.int32)]}
         cd.update({k: [np.asarray(v)] for k, v in (cell_data or {}).items()})
         out = meshio.Mesh(self.nodes_m, [("hexahedron", self.cells)],

@@ -27,6 +27,9 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import scipy.sparse as sp
+
+from .solver import Extra
 
 _GAUSS = np.array([-1.0, 1.0]) / np.sqrt(3.0)
 _CORNERS = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
@@ -85,8 +88,6 @@ class FollowerPressure:
 
     def tangent(self, x: np.ndarray, pressure_Pa: float):
         """K = dr/dx (CSR, n_dofs x n_dofs, non-symmetric)."""
-        import scipy.sparse as sp
-
         N, dxi, deta, x_xi, x_eta = self._geometry(x)
         s_xi, s_eta = _skew(x_xi), _skew(x_eta)                 # (k, g, 3, 3)
         blocks = pressure_Pa * (np.einsum("ga,gb,kgij->kabij", N, deta, s_xi)
@@ -113,8 +114,6 @@ class FollowerPressure:
         callable, or a number ramped as load_factor * p), plus the optional ``then`` Extra.
         ``fixed_nodes``: the nodes the path holds in all directions; if they close the surface
         (:meth:`conservative_with`) the Extra says its stiffness is symmetric on the free DOFs."""
-        from .solver import Extra
-
         p_of = pressure_Pa if callable(pressure_Pa) else (lambda lam: lam * pressure_Pa)
 
         def fn(x, lam):

@@ -69,10 +69,13 @@ import math
 from typing import Callable, Sequence
 
 import numpy as np
+import scipy.sparse as sp
 
+from ..errors import SolverError
 from .contact import PlaneContact, smoothed_ramp
-from .solver import Extra
-
+from .kernel import hex_gauss_gradients
+from .mesh import HexMesh
+from .solver import Extra, LoadPath, NewtonOptions
 
 # ------------------------------------------------------------------- streamline operator
 
@@ -82,8 +85,6 @@ def streamline_operator(ring: np.ndarray, theta_rad: np.ndarray, flow_sign: int)
     ``ring[i]``: the ring (streamline) of node i; ``theta_rad[i]``: its angle; ``flow_sign``:
     the sign of omega (material moving to increasing theta: +1). Nodes alone on their ring
     (on the axle) get an empty row. Two nodes of one ring at the same angle are refused."""
-    import scipy.sparse as sp
-
     ring = np.asarray(ring)
     theta = np.mod(np.asarray(theta_rad, float), 2 * np.pi)
     if flow_sign not in (-1, 1):
@@ -111,8 +112,6 @@ def streamline_operator(ring: np.ndarray, theta_rad: np.ndarray, flow_sign: int)
 def on_dofs(D, n_dofs: int):
     """The node operator D acting on every displacement component of a state vector whose
     first 3 n entries are the node-major displacements (dof 3 i + c): kron(D, I_3), padded."""
-    import scipy.sparse as sp
-
     n = D.shape[0]
     K = sp.kron(D, sp.identity(3), format="csr")
     return sp.block_diag([K, sp.csr_matrix((n_dofs - 3 * n, n_dofs - 3 * n))], format="csr") \
@@ -122,8 +121,6 @@ def on_dofs(D, n_dofs: int):
 def lumped_masses_kg(nodes_m: np.ndarray, cells: np.ndarray, density_kg_per_m3: np.ndarray) -> np.ndarray:
     """Row-sum lumped nodal masses of trilinear hexahedra: rho V_cell / 8 to each corner
     (V_cell by 2 x 2 x 2 Gauss points); ``density_kg_per_m3`` one value per cell."""
-    from .kernel import hex_gauss_gradients
-
     X = np.asarray(nodes_m, float)[cells]
     J = np.einsum("mai,gaj->mgij", X, hex_gauss_gradients())
     volume = np.linalg.det(J).sum(axis=1)
@@ -172,8 +169,6 @@ class SteadyRolling:
     def __init__(self, nodes_m, axle, centre_m, ring, theta_rad, flow_sign: int, n_dofs: int,
                  masses_kg=None, contact: PlaneContact | None = None, plane_dof: int | None = None,
                  plane_advance_m: float = 0.0, radius_m: float = 1.0, inertia: bool = True):
-        import scipy.sparse as sp
-
         self.nodes_m = np.asarray(nodes_m, float)
         e = np.asarray(axle, float)
         self.axle = e / np.linalg.norm(e)
@@ -254,8 +249,6 @@ class SteadyRolling:
 
     def tangent(self, x, state: RollingState):
         """dr/dx (CSR, n_dofs x n_dofs, non-symmetric)."""
-        import scipy.sparse as sp
-
         self._check(state)
         K = sp.csr_matrix((self.n_dofs, self.n_dofs))
         w2 = state.omega_rad_s ** 2
@@ -355,8 +348,6 @@ class RollingPath:
     def __init__(self, system, bcs, rolling: SteadyRolling, start: RollingState, x0,
                  other: Extra | None = None, options=None, volume_m3: float = 1.0,
                  n_u: int | None = None, ties=()):
-        from .solver import LoadPath, NewtonOptions
-
         for bc in bcs:
             if np.any(np.asarray(bc.value_m) != 0):
                 raise ValueError("rolling continuation needs zero Dirichlet values (the load "
@@ -414,8 +405,6 @@ class RollingPath:
         (the law as wide as the step), the step is made there, and F_f is continued down to
         its value in steps of at most ``detour_ratio`` (24 iterations for that first step).
         None: no detour (a failure raises SolverError)."""
-        from ..errors import SolverError
-
         n0 = len(self.path.log)
         start = self.last if restart_from is None else restart_from
         try:
@@ -459,8 +448,6 @@ def free_rolling(path: RollingPath, state_of: Callable[[float], RollingState], o
     the spins ``omega_a``, ``omega_b`` (``state_of(omega)`` the rolling state at a spin), each
     solve a warm start on ``path``. Returns (omega_0, torque at it, Newton iterations per
     solve); raises SolverError if |torque| stays above the tolerance."""
-    from ..errors import SolverError
-
     iterations, pts = [], []
     for omega in (omega_a, omega_b):
         iterations.append(path.solve(state_of(omega)))
@@ -499,8 +486,6 @@ def revolved_ring(inner_radius_m: float, outer_radius_m: float, width_m: float,
                   region: str = "ring") -> RevolvedRing:
     """A closed hexahedral annulus about the Y axle at the node angles ``theta_rad`` (module
     docstring), ``n_radial`` x ``n_axial`` elements in its rectangular section."""
-    from .mesh import HexMesh
-
     theta = np.asarray(theta_rad, float)
     r = np.linspace(inner_radius_m, outer_radius_m, n_radial + 1)
     y = np.linspace(-width_m / 2, width_m / 2, n_axial + 1)

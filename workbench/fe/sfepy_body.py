@@ -17,20 +17,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from .body import genyeoh_coefficients, ply_arrays
+from .sfepy_env import sfepy
+
 INTEGRAL_ORDER = 2   # 2 x 2 x 2 Gauss points on trilinear hexahedra
 
 
 class SfepyBody:
     def __init__(self, body, pressure_cells: np.ndarray):
-        from .sfepy_env import sfepy
-
         sfepy()
-        from sfepy.discrete import (Equation, Equations, FieldVariable, Function, Integral,
-                                    Material, Problem)
+        from sfepy.discrete import Equation, Equations, FieldVariable, Function, Integral, Material, Problem
         from sfepy.discrete.fem import FEDomain, Field
         from sfepy.terms import Term
-
-        from .model import genyeoh_coefficients, ply_arrays
 
         self.cord_scale = 1.0
         mesh = body.mesh

@@ -11,18 +11,19 @@ import contextlib
 import functools
 import io
 
+from . import terms
+
 
 @functools.lru_cache(maxsize=1)
 def sfepy():
     """Import SfePy silently, switch its log off, register our terms; return the module."""
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
         import sfepy as _sfepy
-        from sfepy.base.base import output
-        import sfepy.terms  # noqa: F401  (prints the jax warning)
         import sfepy.discrete  # noqa: F401
         import sfepy.discrete.fem  # noqa: F401
+        import sfepy.terms  # noqa: F401  (prints the jax warning)
+        from sfepy.base.base import output
     output.set_output(quiet=True)
-    from . import terms
 
     terms.register()
     return _sfepy

@@ -52,9 +52,11 @@ import time
 from typing import Callable, Sequence
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..errors import SolverError
 from ..records import Record
+from .kernel import InvertedElementError
 from .linear import CondensedSolver, GrowingPattern, Submatrix
 
 
@@ -166,8 +168,6 @@ class SolveLog(Record):
 
 def _is_inverted(exc: Exception) -> bool:
     """An inverted element: ours (InvertedElementError) or SfePy's "warp" ValueError."""
-    from .kernel import InvertedElementError
-
     return isinstance(exc, InvertedElementError) or (isinstance(exc, ValueError)
                                                       and "warp" in str(exc))
 
@@ -219,7 +219,6 @@ class LoadPath:
         """T (n_free x n_kept): x_free = T z, identity on kept DOFs, ties on dependent ones."""
         if not ties:
             return None
-        import scipy.sparse as sp
 
         pos = -np.ones(self.system.n_dofs, int)
         pos[self.free] = np.arange(len(self.free))

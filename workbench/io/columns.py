@@ -12,8 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..textfile import read_text
 from ..units import UNITS, canonical_unit, to_si
-from .text import read_text
+
 
 def split_unit(column: str) -> tuple[str, str | None]:
     """``"nominal_stress_MPa" -> ("nominal_stress", "MPa")``; ``"stretch" -> ("stretch", None)``."""

@@ -21,8 +21,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record, sha256_file, write_atomic
+from ..textfile import read_text
 from ..units import to_si
-from .text import read_text
 
 FIELD_COLUMNS = ("x_px", "y_px", "u_px", "v_px", "exx", "eyy", "exy", "corr")
 MM_COLUMNS = ("x_mm", "y_mm", "u_mm", "v_mm")

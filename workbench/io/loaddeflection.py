@@ -33,8 +33,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record, sha256_file
+from ..textfile import read_text
 from ..units import canonical_unit, parse_quantity, to_si
-from .text import read_text
 
 CONTROLS = {"DC": "displacement", "LC": "load", "displacement": "displacement", "load": "load"}
 STATIC_SPEEDS = ("static", "manual")

@@ -34,9 +34,9 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record
+from ..textfile import read_bytes
 from ..units import dimension_of, parse_quantity, to_si
 from .columns import split_unit
-from .text import read_bytes
 
 MODES = ("uniaxial", "planar", "equibiaxial")
 

@@ -29,14 +29,17 @@ study eq. 6.4) and ``sx_sae`` = omega R_e / v - 1 (SL, study eq. 6.3).
 from __future__ import annotations
 
 import dataclasses
+import io
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+import scipy.io
 
 from ..errors import InputError
 from ..records import Provenance, Record, sha256_file
+from ..textfile import read_bytes, read_text
 from ..units import canonical_unit, dimension_of, to_si
-from .text import read_bytes, read_text
 
 #: TTC channel -> (record field, physical dimension). Angles stay in degrees (the name says so).
 CHANNELS: dict[str, tuple[str, str]] = {
@@ -180,10 +183,6 @@ def _check_names(path: Path, names: list[str], line: int | None = None) -> None:
 
 
 def _fast_block(text: str, n_fields: int) -> np.ndarray | None:
-    import io
-
-    import pandas as pd
-
     try:
         frame = pd.read_csv(io.StringIO(text), sep="\t", skiprows=3, header=None, dtype=float,
                             skip_blank_lines=True, engine="c")
@@ -221,10 +220,6 @@ def _is_number(text: str) -> bool:
 
 
 def _parse_mat(path: Path) -> tuple[str, dict[str, np.ndarray], dict[str, str]]:
-    import io
-
-    import scipy.io
-
     raw_bytes = read_bytes(path, "MATLAB .mat file")
     try:
         mat = scipy.io.loadmat(io.BytesIO(raw_bytes), squeeze_me=True, struct_as_record=False)

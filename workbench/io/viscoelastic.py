@@ -10,8 +10,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record
+from ..textfile import read_text
 from .columns import read_unit_columns, split_unit
-from .text import read_text
 
 
 @dataclasses.dataclass(frozen=True)

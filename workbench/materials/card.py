@@ -27,10 +27,11 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+import tomli_w
 
 from ..errors import InputError
-from ..tomlfile import read_toml, table, value
 from ..records import Provenance, Record, write_atomic
+from ..tomlfile import read_toml, table, value
 from .hyperelastic import POLYNOMIAL_TERMS, get_model
 
 LINEAR = {"linear_elastic": ("E", "nu"), "rebar": ("E", "area_m2", "spacing_m")}
@@ -147,8 +148,6 @@ def read_card(path: str | Path) -> MaterialCard:
 
 
 def card_toml(card: MaterialCard) -> str:
-    import tomli_w
-
     data = {"material": {"name": card.name, "model": card.model,
                          "density_kg_per_m3": card.density_kg_per_m3,
                          "bulk_to_shear": card.bulk_to_shear,

@@ -40,6 +40,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..catalogue import resolve_input
 from ..errors import InputError
 from ..io.tensile import StressStretch, TensileTest, read_tensile
 from ..records import Provenance, Record
@@ -263,8 +264,6 @@ def stable_curve(test: TensileTest, **options) -> StressStretch:
 
 def stable_curves(spec: str | Path, mode: str | None = None, lab_data=None, **options) -> list[StressStretch]:
     """Stable curves of a file, a dataset folder or a dataset id (every file of it)."""
-    from ..catalogue import resolve_input
-
     curves = []
     for path, ds in resolve_input(str(spec), lab_data):
         if ds is not None and ds.format != "tensile":

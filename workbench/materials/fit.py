@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Sequence
 
+import lmfit
 import numpy as np
 
 from ..errors import InputError
@@ -162,8 +163,6 @@ def fit_hyperelastic(model_name: str, curves: Sequence[StressStretch], error: st
     multimodal); ``check_range`` is where Drucker stability must hold (default: the fitted range,
     widened to at least 0.5..2.0 in stretch, in every mode, tension and compression).
     """
-    import lmfit
-
     model = get_model(model_name)
     if error not in ERRORS:
         raise InputError(f"unknown error measure '{error}' (expected relative or absolute)")

@@ -20,6 +20,7 @@ import csv
 import dataclasses
 from pathlib import Path
 
+import lmfit
 import numpy as np
 
 from ..errors import InputError
@@ -69,8 +70,6 @@ def prony_dma(omega_rad_s, g, tau_s, G0: float = 1.0):
 
 
 def _params(n: int, t_lo: float, t_hi: float):
-    import lmfit
-
     p = lmfit.Parameters()
     logs = np.linspace(np.log(t_lo), np.log(t_hi), n + 2)[1:-1]
     for i in range(n):
@@ -106,8 +105,6 @@ def _check_terms(n: int):
 
 def fit_relaxation(t_s, ratio, terms: int = 3, provenance: Provenance | None = None) -> PronySeries:
     """Fit g_i, tau_i to relaxation data G(t)/G0 (t > 0)."""
-    import lmfit
-
     _check_terms(terms)
     t, y = np.asarray(t_s, float), np.asarray(ratio, float)
     if len(t) < 2 * terms:
@@ -122,8 +119,6 @@ def fit_relaxation(t_s, ratio, terms: int = 3, provenance: Provenance | None = N
 def fit_dma(frequency_Hz, storage_Pa, loss_Pa, terms: int = 3,
             provenance: Provenance | None = None) -> PronySeries:
     """Fit G0, g_i, tau_i to storage and loss moduli against frequency (relative residuals)."""
-    import lmfit
-
     _check_terms(terms)
     w = 2 * np.pi * np.asarray(frequency_Hz, float)
     Gs, Gl = np.asarray(storage_Pa, float), np.asarray(loss_Pa, float)

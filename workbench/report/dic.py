@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..dic.plot import plot_comparison, save_figure
 from . import Figure, Section, escape, html_table
 
 
@@ -17,8 +18,6 @@ def plot_strain_along_pull(comparison, path: str | Path, band_m: float) -> Path:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from ..dic.plot import save_figure
 
     on = np.abs(comparison.y_m) <= band_m
     order = np.argsort(comparison.x_m[on])
@@ -36,8 +35,6 @@ def plot_strain_along_pull(comparison, path: str | Path, band_m: float) -> Path:
 def dic_section(comparison, readings, fe_source: str, dic_summary: dict, figdir: Path,
                 outdir: Path, synthetic: bool, band_m: float, notes: str = "") -> Section:
     """DIC vs FE: summary table per strain component, sensor points, maps and the line."""
-    from ..dic.plot import plot_comparison
-
     figdir.mkdir(parents=True, exist_ok=True)
     maps = plot_comparison(comparison, "exx", figdir / "dic_planar_exx.png")
     line = plot_strain_along_pull(comparison, figdir / "dic_planar_along_pull.png", band_m)

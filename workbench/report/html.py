@@ -8,6 +8,8 @@ import json
 from pathlib import Path
 from typing import Sequence
 
+import jinja2
+
 from .. import __version__
 from ..records import write_atomic
 from . import Section
@@ -96,8 +98,6 @@ def write_report(sections: Sequence[Section], outdir: str | Path, title: str,
     (SI), model, test, difference_percent, basis; :func:`workbench.pipeline.prediction_rows`);
     ``inputs``: per section, the document of its inputs and their hashes (or None).
     """
-    import jinja2
-
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     env = jinja2.Environment(autoescape=False)

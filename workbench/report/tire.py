@@ -11,7 +11,9 @@ from typing import Sequence
 
 import numpy as np
 
-from ..tire.model import LBF_N, PSI_PA
+from ..tire.deflect import deflect_stem
+from ..tire.inflate import inflation_stem
+from ..tire.model import LBF_N, PSI_PA, CardOrigin
 from ..units import from_si
 from . import Figure, Section, escape, html_table
 
@@ -196,16 +198,12 @@ def plot_contact(case, path: str | Path) -> Path:
 
 def inflation_figure(result, out_dir: str | Path) -> Path:
     """:func:`plot_inflation` of an InflationResult, beside its VTU in ``out_dir``."""
-    from ..tire.inflate import inflation_stem
-
     return plot_inflation(result, Path(out_dir) / f"{inflation_stem(result)}.png")
 
 
 def deflection_figures(result, out_dir: str | Path) -> list[Path]:
     """The contact pressure map of each pressure and the load-deflection curves of a
     LoadDeflectionResult, beside its VTU files in ``out_dir``."""
-    from ..tire.deflect import deflect_stem
-
     out = Path(out_dir)
     files = [plot_contact(c, out / f"{deflect_stem(c)}_contact.png") for c in result.cases]
     return files + [plot_model_load_deflection(result, out / "load_deflection.png")]
@@ -213,8 +211,6 @@ def deflection_figures(result, out_dir: str | Path) -> list[Path]:
 
 def cards_table(cards: dict, rule: str = "") -> str:
     """The material card of each region and its origin (``TireModel.card_summary()``)."""
-    from ..tire.model import CardOrigin
-
     rows = [[region, c["card"], c["model"], ", ".join(f"{k} {v:.4g}" for k, v in c["parameters"].items()),
              CardOrigin.from_dict(c["origin"]).describe()] for region, c in cards.items()]
     return html_table(rows, ["region", "card", "model", "parameters (SI)", "origin"],

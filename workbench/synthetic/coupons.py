@@ -21,6 +21,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..catalogue import write_dataset_toml
+from ..coupon.model import read_coupon
+from ..coupon.virtual import simulate
+from ..records import write_atomic
 
 COUPONS = {"TC0D": "tc0d.toml", "TC90D": "tc90d.toml", "TC45D": "tc45d.toml",
            "planar": "planar.toml"}
@@ -61,8 +67,6 @@ def specimen_model(model, specimen: Specimen):
 
 def raw_frame_text(specimen: Specimen, model, displacement_m, force_N, rng, noise: float) -> str:
     """A tensile-frame export of one specimen's curve (resampled, with noise)."""
-    from scipy.interpolate import CubicSpline
-
     ext = np.arange(0.0, model.max_displacement_m + 1e-12, STEP_M)
     load = CubicSpline(displacement_m, force_N)(ext)
     load = load + rng.normal(0.0, noise * np.abs(load) + LOAD_FLOOR_N)
@@ -87,11 +91,6 @@ def generate(outdir: str | Path, seed: int = 20261213, noise: float = 0.01,
              refine: float = 1.0, models_dir: str | Path | None = None,
              coupons: tuple[str, ...] = tuple(COUPONS), progress: bool = True) -> Path:
     """Write the synthetic coupon dataset into ``outdir``; return its dataset.toml path."""
-    from ..catalogue import write_dataset_toml
-    from ..coupon.model import read_coupon
-    from ..coupon.virtual import simulate
-    from ..records import write_atomic
-
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     base = Path(models_dir) if models_dir else Path(__file__).resolve().parents[2] / "fe_models" / "coupons"

@@ -28,6 +28,15 @@ from pathlib import Path
 
 import numpy as np
 
+from ..catalogue import write_dataset_toml
+from ..coupon.model import read_coupon
+from ..coupon.virtual import simulate
+from ..dic.compare import interpolate_linear
+from ..dic.images import write_image
+from ..dic.speckle import FieldMotion, SpecklePattern
+from ..io.dicexport import DICField, write_fields_csv
+from ..records import sha256_file
+
 LENGTH_PER_PX_M = 0.1e-3
 WINDOW_M = (28e-3, 40e-3)          # reference face seen by the camera: along, across the pull
 CORD_MODULUS_PA = 3415e6           # table 4.2
@@ -50,8 +59,6 @@ def fe_to_px(x_m, y_m, width_px: int, height_px: int):
 
 def planar_pair(fe_field, seed: int = 20261217, noise_sd: float = 1.0):
     """(reference, deformed) 8-bit images of the FE surface field's motion (module docstring)."""
-    from ..dic.speckle import FieldMotion, SpecklePattern
-
     width = int(round(WINDOW_M[0] / LENGTH_PER_PX_M))
     height = int(round(WINDOW_M[1] / LENGTH_PER_PX_M))
     x_px, y_px = fe_to_px(fe_field.x_m, fe_field.y_m, width, height)
@@ -65,9 +72,6 @@ def planar_pair(fe_field, seed: int = 20261217, noise_sd: float = 1.0):
 def truth_field(fe_field, width_px: int, height_px: int, step_px: int):
     """The FE field on the DIC grid as a DICField (Green-Lagrange, image axes: FE y up is image
     y down, so E_xy and v change sign)."""
-    from ..dic.compare import interpolate_linear
-    from ..io.dicexport import DICField
-
     ys, xs = np.arange(0, height_px, step_px), np.arange(0, width_px, step_px)
     yy, xx = np.meshgrid(ys.astype(float), xs.astype(float), indexing="ij")
     px = np.column_stack(fe_to_px(fe_field.x_m, fe_field.y_m, width_px, height_px))
@@ -86,13 +90,6 @@ def generate(outdir: str | Path, seed: int = 20261217, noise_sd: float = 1.0,
              refine: float = 2.0, models_dir: str | Path | None = None,
              progress: bool = True) -> Path:
     """Write the synthetic planar DIC dataset into ``outdir``; return its dataset.toml path."""
-    from ..catalogue import write_dataset_toml
-    from ..coupon.model import read_coupon
-    from ..coupon.virtual import simulate
-    from ..dic.images import write_image
-    from ..io.dicexport import write_fields_csv
-    from ..records import sha256_file
-
     outdir = Path(outdir)
     base = Path(models_dir) if models_dir else Path(__file__).resolve().parents[2] / "fe_models" / "coupons"
     model = read_coupon(base / "planar.toml").refined(refine)

@@ -46,7 +46,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from scipy.special import erf
 
+from ..catalogue import write_dataset_toml
 from ..errors import InputError
 from ..materials.hyperelastic import get_model
 
@@ -112,8 +114,6 @@ def yeoh_energy(stretch) -> np.ndarray:
 
 def ogden_roxburgh(W, W_max: float) -> np.ndarray:
     """eta = 1 - erf((W_max - W) / (m W_max)) / r  (Ogden & Roxburgh 1999, beta = 0)."""
-    from scipy.special import erf
-
     return 1.0 - erf((W_max - np.asarray(W)) / (OR_M * W_max)) / OR_R
 
 
@@ -228,8 +228,6 @@ def dataset_meta(runs: list[Run], seed: int) -> dict:
 def generate(outdir: str | Path, seed: int = SEED, force: bool = False) -> list[Path]:
     """Write the raw files and dataset.toml into ``outdir``; existing different files are kept
     unless ``force`` (raw files are never silently rewritten)."""
-    from ..catalogue import write_dataset_toml
-
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     runs = plan(seed)

@@ -17,10 +17,13 @@ Files are written as ``.dat`` (tab-delimited) or ``.mat``, in USCS or SI file un
 from __future__ import annotations
 
 import dataclasses
+import sys
 from pathlib import Path
 
 import numpy as np
+import scipy.io
 
+from ..catalogue import write_dataset_toml
 from ..errors import InputError, NotBuiltError
 from ..io.ttc import CHANNELS, REQUIRED
 from ..records import Record, write_atomic
@@ -213,8 +216,6 @@ def write_mat(run: SyntheticRun, path: str | Path, unit_system: str = "SI",
               names_layout: str = "channel") -> Path:
     """One vector per channel plus names and units: a ``channel`` struct (TTC layout) or, with
     ``names_layout="arrays"``, top-level ``names``/``units`` cell arrays."""
-    import scipy.io
-
     values, units = _file_values(run, unit_system)
     mat = {c: values[c].reshape(-1, 1) for c in ORDER}
     names = np.array(list(ORDER), dtype=object)
@@ -236,8 +237,6 @@ def write_mat(run: SyntheticRun, path: str | Path, unit_system: str = "SI",
 def write_flat_track_dataset(folder: str | Path, seed: int = 20261213) -> Path:
     """A study-shaped flat-track dataset (10 psi, 150 and 200 lbf, IA 0, 25 mph; one cornering
     and one drive/brake run, USCS .dat) with its dataset.toml, labelled synthetic."""
-    from ..catalogue import write_dataset_toml
-
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     specs = {"cornering_run.dat": SyntheticRunSpec(seed=seed),
@@ -260,8 +259,6 @@ def write_flat_track_dataset(folder: str | Path, seed: int = 20261213) -> Path:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m workbench.synthetic.ttc OUTDIR``: write the synthetic flat-track dataset."""
-    import sys
-
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 1:
         print("usage: python -m workbench.synthetic.ttc OUTDIR", file=sys.stderr)

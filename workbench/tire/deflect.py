@@ -78,12 +78,21 @@ import typing
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from ..errors import InputError, SolverError
+from ..fe.contact import PlaneSystem
+from ..fe.mesh import HexMesh
+from ..fe.solver import Dirichlet, LoadPath
+from ..io.loaddeflection import LoadDeflectionTest
 from ..parallel import SweepOptions
 from ..records import Provenance, Record, to_plain
+from ..validation.spring_rate import spring_rate
+from .mass import tire_mass
 from .model import (CONTACT_PENALTY_PA_PER_M, LBF_N, PSI_PA, TireFE, TireModel, advance, build_tire,
-                    inflated_path, iterations_per_step, loose_steps, pressure_load, rim_bcs, road_contact, tire_mesh)
+                    inflated_path, iterations_per_step, loose_steps, pressure_load, rim_bcs, road_contact,
+                    tire_mesh)
+from .section import REGIONS
 
 PRELOAD_N = 3.0 * LBF_N                   # table 5.2, step 3
 FIRST_LOAD_N = 50.0 * LBF_N               # table 5.2, step 4
@@ -245,7 +254,6 @@ def _sidewall_strain(fe: TireFE, x_body: np.ndarray):
     """Max-principal Green strain per cell; the largest over the sidewall per ring position."""
     E = fe.model.green_strain(x_body)
     e1 = np.linalg.eigvalsh(E)[:, -1]
-    from .section import REGIONS
 
     side = np.isin(fe.mesh.cell_region, [REGIONS.index(r) for r in SIDEWALL_REGIONS])
     by_pos = np.full(int(fe.mesh.cell_position.max()) + 1, np.nan)
@@ -269,8 +277,6 @@ def regression_range_N(max_load_N: float) -> tuple[float, float]:
 
 def _loading_test(pressure_Pa: float, control: str, load_N, deflection_m):
     """The loading path as a LoadDeflectionTest (virtual, static) for the spring-rate regression."""
-    from ..io.loaddeflection import LoadDeflectionTest
-
     return LoadDeflectionTest(session="virtual", pressure_Pa=float(pressure_Pa), control=control,
                               condition="static", speed_m_per_s=float("nan"),
                               deflection_m=np.asarray(deflection_m), load_N=np.asarray(load_N),
@@ -281,8 +287,6 @@ def deflect_spring_rate(test, max_load_N: float, load_range_N: tuple[float, floa
     """SpringRate of a virtual loading path: over ``load_range_N`` if given (the like-for-like
     comparison of two paths); else the linear region of figure 5.5, and where the automatic
     test finds no straight upper range, :func:`regression_range_N` (``method = "fixed"``)."""
-    from ..validation.spring_rate import spring_rate
-
     if load_range_N is not None:
         return spring_rate(test, load_range_N=load_range_N)
     try:
@@ -382,11 +386,6 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
     """One pressure of :func:`deflect` (module docstring) on the record ``tire``; with
     ``fields`` also the arrays for the VTU (mesh, displacement, strain) as a second return
     value. Progress on stderr."""
-    from tqdm import tqdm
-
-    from ..fe.contact import PlaneSystem
-    from ..fe.solver import Dirichlet, LoadPath
-
     if mode not in ("load", "displacement"):
         raise InputError(f"mode must be 'load' or 'displacement', got '{mode}'")
     t0 = time.perf_counter()
@@ -497,8 +496,6 @@ def deflect(tire: TireModel, pressures_Pa, max_load_N: float, mode: str = "load"
     default; :class:`~workbench.parallel.SweepOptions`); spring rates. With ``out_dir``, the
     deformed tire at the maximum load as VTU per pressure (the figures:
     ``workbench.report.tire``)."""
-    from .mass import tire_mass
-
     pressures = [float(p) for p in np.atleast_1d(pressures_Pa)]
     if not pressures:
         raise InputError("no inflation pressure given")
@@ -515,8 +512,6 @@ def deflect(tire: TireModel, pressures_Pa, max_load_N: float, mode: str = "load"
             "mesh_overrides": to_plain(dict(mesh_overrides or {}))})))
     if out_dir is None:
         return result
-    from ..fe.mesh import HexMesh
-    from .section import REGIONS
 
     out = Path(out_dir)
     _, mesh = tire_mesh(tire, "3d", mesh_overrides)
@@ -568,8 +563,6 @@ class RateComparison(Record):
 def compare_rates(case: LoadDeflectionCase, tests, rates) -> RateComparison:
     """:class:`RateComparison` of one FE ``case`` with the static ``tests`` at its pressure and
     their automatic ``rates`` (SpringRate records, same order)."""
-    from ..validation.spring_rate import spring_rate
-
     if not tests:
         raise InputError(f"no static test at {case.pressure_Pa / PSI_PA:.3g} psi to compare with")
     max_load = float(case.load_N[-1])

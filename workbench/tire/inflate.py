@@ -22,6 +22,8 @@ import numpy as np
 from ..errors import InputError
 from ..records import Provenance, Record, to_plain
 from .model import PSI_PA, TireFE, TireModel, build_tire, inflated_path, loose_steps
+from .profile import phb_contour
+from .section import SEGMENTS
 
 PHB_SEGMENTS = ("tread", "sidewall_top", "sidewall_middle")
 
@@ -71,8 +73,6 @@ def _section_grid(section_mesh):
 
 def midsurface(fe: TireFE, x: np.ndarray, position: int = 0):
     """Carcass mid-surface (r, z) of the half section at ring ``position``, and the PHB mask."""
-    from .section import SEGMENTS
-
     sm = fe.mesh.section
     grid = _section_grid(sm)
     rows = fe.spec.rows["carcass"]
@@ -93,8 +93,6 @@ def midsurface(fe: TireFE, x: np.ndarray, position: int = 0):
 def phb_difference(r_m, z_m, compared, beta_c_rad: float):
     """Largest distance of the compared mid-surface nodes to the PHB contour through their
     crown radius and radius of maximum width, over the contour's half width; and the contour."""
-    from .profile import phb_contour
-
     r, z = np.asarray(r_m)[compared], np.asarray(z_m)[compared]
     i = int(np.argmax(z))
     lo, hi = max(i - 2, 0), min(i + 3, len(r))

@@ -37,6 +37,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import meshio
 import numpy as np
 
 from ..errors import InputError
@@ -165,8 +166,6 @@ class SectionMesh(_Cells):
         return vol
 
     def write_vtu(self, path: str | Path) -> Path:
-        import meshio
-
         pts = np.column_stack([self.nodes_m, np.zeros(self.n_nodes)])
         cd, pd = self._vtu_data()
         cd["band"] = [self.cell_band.astype(np.int32)]
@@ -367,8 +366,6 @@ class RevolvedMesh(_Cells):
         return vol
 
     def write_vtu(self, path: str | Path) -> Path:
-        import meshio
-
         cd, pd = self._vtu_data()
         pd["ring"] = self.node_ring.astype(np.int32)
         pd["upstream"] = self.upstream_node.astype(np.int32)

@@ -42,10 +42,18 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, NotBuiltError, SolverError
+from ..fe.axisym import wedge_ties
+from ..fe.body import Body, RebarPly
+from ..fe.contact import PlaneContact, tributary_areas_m2
+from ..fe.mesh import HexMesh
+from ..fe.model import FEModel
+from ..fe.pressure import FollowerPressure
+from ..fe.solver import Dirichlet, LoadPath, NewtonOptions
 from ..materials.card import MaterialCard, read_card
 from ..records import Provenance, Record, sha256_file
-from .mesh import MeshSpec, mesh_spec_from_toml
-from .section import REGIONS, TireSection, read_tire_toml, section_from_toml
+from ..units import parse_quantity, parse_quantity_list
+from .mesh import MeshSpec, mesh_spec_from_toml, revolve, ring_angles, section_mesh, wedge_mesh
+from .section import BANDS, REGIONS, TireSection, read_tire_toml, section_from_toml
 
 LBF_N = 4.4482216152605
 PSI_PA = 6894.757293168
@@ -99,8 +107,6 @@ class StudyTests(Record):
 
 
 def _study_tests(table: dict, where: Path) -> StudyTests:
-    from ..units import parse_quantity, parse_quantity_list
-
     known = {"inflation_pressure", "pressures", "max_load", "published_pressures", "ring",
              "rolling_slip_angles", "rolling_slip_ratios"}
     unknown = sorted(set(table) - known)
@@ -290,10 +296,6 @@ def _ply_spec(spec: MeshSpec, overrides: dict | None) -> MeshSpec:
 
 def _fe_body(mesh, tire: TireModel, spec: MeshSpec):
     """Body with regions ``<region>/<ply>`` for the host row of each ply; the record's cards."""
-    from ..fe.mesh import HexMesh
-    from ..fe.model import Body, RebarPly
-    from .section import BANDS
-
     section = tire.section
     sm = mesh.section
     n_rows = len(sm.node_sets["centre_plane"]) - 1
@@ -324,8 +326,6 @@ def _fe_body(mesh, tire: TireModel, spec: MeshSpec):
 
 def tire_mesh(tire: TireModel, kind: str = "wedge", mesh_overrides: dict | None = None):
     """(mesh spec, RevolvedMesh) of :func:`build_tire`, without the FE model."""
-    from .mesh import revolve, ring_angles, section_mesh, wedge_mesh
-
     if kind not in ("wedge", "3d"):
         raise InputError(f"kind must be 'wedge' or '3d', got '{kind}'")
     spec = _ply_spec(tire.mesh_spec, mesh_overrides)
@@ -339,8 +339,6 @@ def build_tire(tire: TireModel, kind: str = "wedge", mesh_overrides: dict | None
     """The FE tire of the record ``tire``: ``kind`` "wedge" (axisymmetric) or "3d" (revolved
     ring); ``mesh_overrides`` replace MeshSpec fields (e.g. a coarser ring for sweeps);
     ``engine`` "kernel" or "sfepy"."""
-    from ..fe.model import FEModel
-
     if engine not in ENGINES:
         raise InputError(f"engine must be one of {', '.join(ENGINES)}, got '{engine}'")
     spec, mesh = tire_mesh(tire, kind, mesh_overrides)
@@ -349,15 +347,11 @@ def build_tire(tire: TireModel, kind: str = "wedge", mesh_overrides: dict | None
 
 def rim_bcs(fe: TireFE) -> list:
     """The bead nodes tied to the rigid, fixed rim: all three components held at zero."""
-    from ..fe.solver import Dirichlet
-
     return [Dirichlet(fe.rim_nodes, c) for c in range(3)]
 
 
 def ties(fe: TireFE):
     """The wedge's hoop-DOF elimination (axisymmetry); none for the 3D ring."""
-    from ..fe.axisym import wedge_ties
-
     if fe.kind != "wedge":
         return ()
     fixed = (3 * fe.rim_nodes[:, None] + np.arange(3)).ravel()
@@ -367,8 +361,6 @@ def ties(fe: TireFE):
 
 def pressure_load(fe: TireFE, n_dofs: int):
     """Follower pressure on the inner surface, on a state vector of ``n_dofs``."""
-    from ..fe.pressure import FollowerPressure
-
     return FollowerPressure(fe.mesh.nodes_m, fe.mesh.face_sets["inner_surface"], n_dofs)
 
 
@@ -383,8 +375,6 @@ def advance(path, lam: float, step_name: str, describe) -> None:
 def inflated_path(fe: TireFE, pressure_Pa: float, steps: int, options=None):
     """Newton path of step 1 (inflation in ``steps`` equal load steps), converged: its ``.x``
     is the inflated state (displacements, then the rubber cells' pressures)."""
-    from ..fe.solver import LoadPath, NewtonOptions
-
     if pressure_Pa <= 0:
         raise InputError(f"inflation pressure must be positive, got {pressure_Pa} Pa")
     pressure = pressure_load(fe, fe.model.n_dofs).extra(pressure_Pa, fixed_nodes=fe.rim_nodes)
@@ -399,8 +389,6 @@ def inflated_path(fe: TireFE, pressure_Pa: float, steps: int, options=None):
 def road_contact(fe: TireFE, x_inflated: np.ndarray):
     """Penalty contact of the tread surface with the road plane Z = Z_touch (SAE: Z down),
     Z_touch the lowest inflated tread node: d = 0 is first touch."""
-    from ..fe.contact import PlaneContact, tributary_areas_m2
-
     nodes = fe.mesh.node_sets["tread_surface"]
     areas = tributary_areas_m2(fe.mesh.nodes_m, fe.mesh.face_sets["tread_surface"], fe.mesh.n_nodes)[nodes]
     z = fe.mesh.nodes_m[nodes, 2] + np.asarray(x_inflated[: fe.model.n_u]).reshape(-1, 3)[nodes, 2]

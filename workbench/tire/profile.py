@@ -37,9 +37,14 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+from threadpoolctl import threadpool_limits
 
 from ..errors import InputError
-from ..records import Provenance, Record
+from ..io.columns import split_unit
+from ..records import Provenance, Record, write_atomic
+from ..units import to_si
 
 XI_NODES = np.array([-1.0, -1.0 / 3.0, 1.0 / 3.0, 1.0])
 
@@ -137,9 +142,6 @@ class Profile(Record):
 
 def read_profile_csv(path: str | Path) -> ProfileSamples:
     """Read ``profile,piece,r_<unit>,z_<unit>`` rows (see the module docstring)."""
-    from ..io.columns import split_unit
-    from ..units import to_si
-
     path = Path(path)
     try:
         text = path.read_text().splitlines()
@@ -186,8 +188,6 @@ def read_profile_csv(path: str | Path) -> ProfileSamples:
 
 
 def write_profile_csv(samples: ProfileSamples, path: str | Path) -> Path:
-    from ..records import write_atomic
-
     rows = ["profile,piece,r_mm,z_mm"]
     for which in ("outer", "inner"):
         for k, pts in enumerate(getattr(samples, which), start=1):
@@ -206,8 +206,6 @@ def _chord_parameters(pts: np.ndarray) -> np.ndarray:
 def fit_profile(samples: ProfileSamples) -> Profile:
     """Least-squares fit of the profile chains (see :func:`_fit_profile`), on one BLAS thread:
     the matrices are small, and threaded BLAS on a shared 2-core machine is 50x slower here."""
-    from threadpoolctl import threadpool_limits
-
     with threadpool_limits(limits=1, user_api="blas"):
         return _fit_profile(samples)
 
@@ -403,8 +401,6 @@ def phb_contour(r_c_m: float, r_w_m: float, beta_c_rad: float, r_end_m: float,
     Raises InputError when the contour turns back (cos(theta) reaches -1) before r_end: no PHB
     shape with these r_c, r_w, beta_c reaches the bead.
     """
-    from scipy.integrate import solve_ivp
-
     if not 0 < r_end_m < r_w_m < r_c_m:
         raise InputError(f"PHB needs 0 < r_end < r_w < r_c, got {r_end_m:.4g}, {r_w_m:.4g}, {r_c_m:.4g} m")
 
@@ -439,8 +435,6 @@ def solve_r_w(r_c_m: float, beta_c_rad: float, r_end_m: float, *, z_end_m: float
               cord_length_m: float | None = None, half_width_m: float | None = None) -> float:
     """r_w of the PHB contour from one condition: the bead point (r_end, z_end), the cord length
     from crown to r_end, or the maximum half width of the carcass line."""
-    from scipy.optimize import brentq
-
     given = [(n, v) for n, v in (("z_end", z_end_m), ("cord_length", cord_length_m),
                                  ("half_width", half_width_m)) if v is not None]
     if len(given) != 1:
@@ -568,8 +562,6 @@ def carcass_line(est: SectionEstimates, n_points: int = 400) -> tuple[np.ndarray
         line, _ = build(r_w)
         s, n, h = _offset_frame(line, est)
         return float(np.max(line[:, 1] + (h - est.carcass_thickness_m / 2) * n[:, 1]))
-
-    from scipy.optimize import brentq
 
     target = est.section_width_m / 2
     grid = np.linspace(est.blend_radius_m * 1.001, r_c * 0.999, 16)

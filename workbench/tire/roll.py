@@ -49,10 +49,19 @@ import time
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from ..errors import InputError, SolverError
+from ..fe.contact import PlaneSystem
+from ..fe.mesh import HexMesh
+from ..fe.rolling import (RollingPath, RollingState, SteadyRolling, free_rolling, lumped_masses_kg,
+                          road_velocity)
+from ..fe.solver import Dirichlet, LoadPath
 from ..records import Provenance, Record
-from .model import LBF_N, PSI_PA, TireModel
+from .deflect import INITIAL_CONTACT_M
+from .model import (LBF_N, PSI_PA, TireModel, advance, build_tire, inflated_path, pressure_load, rim_bcs,
+                    road_contact)
+from .section import REGIONS
 
 MPH_M_S = 0.44704
 ROAD_SPEED_M_S = 25 * MPH_M_S                # the flat-track tests' 25 mph (section 6.2)
@@ -246,12 +255,6 @@ class _Roller:
     def __init__(self, tire: TireModel, pressure_Pa: float, load_N: float, speed_m_s: float, mu: float,
                  inertia: bool, mesh_overrides: dict | None, slip_tolerance: float, engine: str,
                  note=lambda text: None):
-        from ..fe.contact import PlaneSystem
-        from ..fe.rolling import RollingPath, RollingState, SteadyRolling, lumped_masses_kg, road_velocity
-        from ..fe.solver import Dirichlet, LoadPath
-        from .deflect import INITIAL_CONTACT_M
-        from .model import advance, build_tire, inflated_path, pressure_load, rim_bcs, road_contact
-
         t0 = time.perf_counter()
         self.V, self.mu, self.Ff, self.W = speed_m_s, mu, slip_tolerance, load_N
         fe = self.fe = build_tire(tire, "3d", mesh_overrides, engine=engine)
@@ -353,10 +356,6 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
          engine: str = "kernel", out_dir: str | Path | None = None, progress: bool = True) -> RollingResult:
     """Free rolling, then the cornering sweep ``slip_angles_deg`` and the drive/brake sweep
     ``slip_ratios`` (of ``definition``) at one pressure, load and speed (module docstring)."""
-    from tqdm import tqdm
-
-    from ..fe.rolling import free_rolling
-
     if definition not in ("loaded", "sae"):
         raise InputError(f"slip ratio definition must be 'loaded' or 'sae', got '{definition}'")
     if not mu > 0:
@@ -468,9 +467,6 @@ def _split(path) -> dict[str, float]:
 
 def _write_vtu(r: _Roller, states: dict, out: Path) -> list[str]:
     """The deformed tire of each point: displacement, contact pressure, slip velocity."""
-    from ..fe.mesh import HexMesh
-    from .section import REGIONS
-
     mesh = r.fe.mesh
     hexes = HexMesh(mesh.nodes_m, mesh.cells, mesh.cell_region, REGIONS, {})
     c = r.system.contact

@@ -37,12 +37,13 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..errors import InputError
-from ..tomlfile import read_toml, table, value
 from ..records import Provenance, Record, sha256_file
+from ..tomlfile import read_toml, table, value
 from ..units import parse_quantity
-from .profile import (Profile, SectionEstimates, fit_profile, generate_profile_samples,
+from .profile import (Profile, SectionEstimates, cord_angle, fit_profile, generate_profile_samples,
                       read_profile_csv, samples_from_photo)
 
 BANDS = ("carcass", "filler", "turnup", "cover")
@@ -93,8 +94,6 @@ class TireSection(Record):
     # -- geometry of thickness lines
     def lines(self, t) -> tuple[np.ndarray, np.ndarray]:
         """Inner and outer end points (n, 2) of the thickness lines at ``t``."""
-        from scipy.spatial import cKDTree
-
         t = np.atleast_1d(np.asarray(t, dtype=float))
         inner = self.profile.inner
         outer = self.profile.outer
@@ -149,8 +148,6 @@ class TireSection(Record):
     def cord_directions(self, r_m, meridian_tangent, sign: int) -> np.ndarray:
         """Unit cord directions (n, 3) as (d_r, d_z, d_theta): d = cos(beta) m + sign sin(beta) e_theta,
         sin(beta) = r sin(beta_c) / r_c (section 5.1)."""
-        from .profile import cord_angle
-
         beta = cord_angle(r_m, self.crown_radius_m, self.estimates.beta_c_rad)
         m = np.asarray(meridian_tangent, dtype=float)
         m = m / np.linalg.norm(m, axis=1)[:, None]

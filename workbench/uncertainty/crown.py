@@ -23,10 +23,16 @@ generated crown over 100-250 lbf).
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 
+from ..errors import InputError
+from ..parallel import executor as make_executor
 from ..records import Record, to_plain
+from ..tire.deflect import LOAD_STEP_N, deflect_case, deflect_spring_rate, regression_range_N
+from ..tire.mass import tire_mass
+from ..validation.spring_rate import spring_rate
 from .tire import with_crown
 
 
@@ -89,11 +95,6 @@ def crown_case(tire, crown: str, pressure_Pa: float, rate_to_N: float,
                path_to_N: float | None = None, mesh_overrides: dict | None = None) -> CrownCase:
     """The virtual load-deflection test of ``tire`` with ``crown`` to ``path_to_N``, its spring
     rate over table 5.2's range to ``rate_to_N`` (module docstring)."""
-    from ..errors import InputError
-    from ..tire.deflect import LOAD_STEP_N, deflect_case, deflect_spring_rate, regression_range_N
-    from ..tire.mass import tire_mass
-    from ..validation.spring_rate import spring_rate
-
     model = with_crown(tire, crown)
     path_to_N = max(path_to_N or rate_to_N, rate_to_N)
     case = deflect_case(model, pressure_Pa, path_to_N, mesh_overrides=mesh_overrides)
@@ -136,11 +137,6 @@ def crown_study(tire, pressure_Pa: float, rate_to_N: float, mesh_overrides: dict
                 executor=None, path_to_N: float = PATH_TO_N) -> CrownStudy:
     """Both crowns (in parallel on ``executor``): paths to ``path_to_N``, spring rates over
     table 5.2's range to ``rate_to_N``."""
-    import time
-
-    from ..parallel import executor as make_executor
-    from ..tire.deflect import regression_range_N
-
     t0 = time.perf_counter()
     ex = executor or make_executor("serial")
     cases = ex.map(_Case(tire, pressure_Pa, rate_to_N, max(path_to_N, rate_to_N), mesh_overrides),

@@ -38,8 +38,10 @@ import time
 from typing import Callable
 
 import numpy as np
+from scipy import stats
 
 from ..errors import InputError
+from ..parallel import Executor
 from ..records import Record
 
 DISTRIBUTIONS = {"uniform": 2, "normal": 2, "student_t": 3}
@@ -80,7 +82,6 @@ class UncertainInput(Record):
         if self.distribution == "uniform":
             lo, hi = self.parameters
             return lo + u * (hi - lo)
-        from scipy import stats
 
         q = TAIL + (1 - 2 * TAIL) * u
         if self.distribution == "normal":
@@ -162,8 +163,6 @@ def evaluate(fn: Callable[[dict], float], inputs: list[UncertainInput], X: np.nd
     """f at every row of X (input values; ``fixed`` the inputs held) through
     ``executor.map`` (the builtin map if None); a :class:`workbench.parallel.Executor` shows
     a bar named ``progress``."""
-    from ..parallel import Executor
-
     call = _Call(fn, [i.name for i in inputs], dict(fixed or {}))
     if isinstance(executor, Executor):
         Y = executor.map(call, list(X), progress=progress)

@@ -25,15 +25,24 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import time
 from pathlib import Path
 
 import numpy as np
 
+from ..coupon.inverse import fit_cord_modulus, read_curves, read_models
 from ..errors import InputError
+from ..io.loaddeflection import LoadDeflectionTest
+from ..materials.cyclic import stable_curves
+from ..materials.fit import fit_hyperelastic
 from ..records import Record
+from ..tire.deflect import deflect_case, deflect_spring_rate, regression_range_N
+from ..tire.mesh import mesh_spec_from_toml
+from ..tire.model import tire_mesh
+from ..tire.section import CROWNS, ESTIMATE_KEYS, crown_of, read_tire_toml, section_from_toml
 from ..tomlfile import read_toml
 from ..units import parse_quantity
-from .sensitivity import Band, Sensitivity, UncertainInput
+from .sensitivity import Band, Sensitivity, UncertainInput, combined, lhs_band, morris, ranked_names, sobol
 
 FILE = "uncertainty.toml"
 CORD_E = "cord_modulus"
@@ -41,8 +50,6 @@ RUBBER_PARAMETERS = ("C10", "C20", "C30")
 
 
 def _dimension(table: str, key: str) -> str:
-    from ..tire.section import ESTIMATE_KEYS
-
     for name, k, dim in ESTIMATE_KEYS.values():
         if (name, k) == (table, key):
             return dim
@@ -55,8 +62,6 @@ def read_estimates(model_dir: str | Path, crown: str | None = None) -> list[Unce
     """The ``[[estimate]]`` entries of ``uncertainty.toml`` as uniform inputs (SI); an entry
     with ``crown = "generated"`` or ``"slick"`` applies only to a model of that crown (``crown``
     overrides the model's own ``[profile] crown``, as :func:`with_crown`)."""
-    from ..tire.section import CROWNS, crown_of
-
     where = Path(model_dir) / FILE
     data = read_toml(where, f"no {FILE} in the model folder")
     tire = read_toml(Path(model_dir) / "tire.toml", "no tire.toml in the model folder")
@@ -142,9 +147,6 @@ def rubber_inputs(fit) -> tuple[list[UncertainInput], np.ndarray]:
 def _rebuilt(tire, edit):
     """The TireModel with its section and mesh spec re-read from tire.toml's parsed tables after
     ``edit(data)``, the model's own crown kept (it may differ from the file's: :func:`with_crown`)."""
-    from ..tire.mesh import mesh_spec_from_toml
-    from ..tire.section import read_tire_toml, section_from_toml
-
     data = copy.deepcopy(read_tire_toml(tire.model_dir))
     data.setdefault("profile", {})["crown"] = crown_of_model(tire)
     edit(data)
@@ -207,9 +209,6 @@ class SpringRate:
     engine: str = "kernel"
 
     def __call__(self, values: dict) -> float:
-        from ..io.loaddeflection import LoadDeflectionTest
-        from ..tire.deflect import deflect_case, deflect_spring_rate, regression_range_N
-
         model = perturbed(self.tire, values, self.rubber_factor)
         case = deflect_case(model, self.pressure_Pa, self.max_load_N,
                             mesh_overrides=self.mesh_overrides, progress=False, engine=self.engine)
@@ -238,8 +237,6 @@ class SectionBuilds:
     rubber_factor: np.ndarray | None = None
 
     def __call__(self, values: dict) -> bool:
-        from ..tire.model import tire_mesh
-
         try:
             tire_mesh(perturbed(self.tire, values, self.rubber_factor), "wedge", self.mesh_overrides)
         except InputError:
@@ -264,17 +261,12 @@ def measured_inputs(model_dir: str | Path, progress: bool = False, given: dict |
     sources = measured_sources(model_dir)
     inputs, factor, fits = [], None, dict(given or {})
     if CORD_E in sources:
-        from ..coupon.inverse import fit_cord_modulus, read_curves, read_models
-
         src = sources[CORD_E]
         if fits.get(CORD_E) is None:
             fits[CORD_E] = fit_cord_modulus(read_models(src["models"]),
                                             read_curves(src["coupons"]), progress=progress)
         inputs.append(cord_modulus_input(fits[CORD_E]))
     if "rubber" in sources:
-        from ..materials.cyclic import stable_curves
-        from ..materials.fit import fit_hyperelastic
-
         if fits.get("rubber") is None:
             curves = [c for c in stable_curves(sources["rubber"]["tensile"], mode="uniaxial")
                       if c.stretch.max() > 1.3]      # the rubber stage's large-strain sessions
@@ -326,10 +318,6 @@ def tire_sensitivity(fn, inputs: list[UncertainInput], output: str, unit: str,
     (the rest at their medians; ``sobol_base`` (m + 2) runs); ``feasible`` the inputs' joint
     constraint (e.g. :class:`SectionBuilds`), applied by rejection (workbench.uncertainty.
     sensitivity)."""
-    import time
-
-    from .sensitivity import combined, lhs_band, morris, ranked_names, sobol
-
     t0 = time.perf_counter()
     screen = morris(fn, inputs, trajectories=trajectories, seed=seed, executor=executor,
                     output=output, unit=unit, feasible=feasible)

@@ -17,8 +17,8 @@ import numpy as np
 from ..errors import InputError
 from ..records import Record
 from .curves import SlipSweep
-from .metrics import (area_error_percent, cornering_stiffness_N_per_deg, longitudinal_stiffness_N,
-                      peak_mu, pull_forces, residual_stats, residuals)
+from .metrics import (area_error_percent, cornering_stiffness_N_per_deg, longitudinal_stiffness_N, peak_mu,
+                      pull_forces, residual_stats, residuals)
 
 
 @dataclasses.dataclass(frozen=True)

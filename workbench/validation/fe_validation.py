@@ -40,9 +40,15 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record
+from ..textfile import read_bytes
+from ..tire.roll import RollingResult
 from .compare import Comparison, compare, pair_curves, summary_row
 from .curves import SlipSweep
-from .metrics import area_error_percent, residual_stats, residuals, slope_at_zero
+from .magic_formula import violations
+from .metrics import area_error_percent, peak_mu, residual_stats, residuals, slope_at_zero
+from .mf_fit import fit_magic_formula
+from .segment import all_curves
+from .tir import validity_ranges, write_tir
 
 #: keys by which a rolling summary (``workbench tire roll --json``) is recognised
 SUMMARY_KEYS = frozenset({"free_rolling", "sweep", "mu", "pressure_Pa", "load_N"})
@@ -66,8 +72,6 @@ def rolling_summary(result: Any, path: str | Path | None = None) -> dict:
     if isinstance(result, dict) and SUMMARY_KEYS <= result.keys():
         return result
     if isinstance(result, dict) and RECORD_KEYS <= result.keys():
-        from ..tire.roll import RollingResult
-
         return RollingResult.from_dict(result).summary()
     raise InputError("not a rolling result: expected the JSON of `workbench tire roll --json` "
                      f"(keys {', '.join(sorted(SUMMARY_KEYS))}) or its roll.json", path=path)
@@ -75,8 +79,6 @@ def rolling_summary(result: Any, path: str | Path | None = None) -> dict:
 
 def read_rolling_json(path: str | Path) -> list[SlipSweep]:
     """The FE sweeps of a rolling JSON file (one result or a list of them)."""
-    from ..io.text import read_bytes
-
     try:
         doc = json.loads(read_bytes(path).decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -133,8 +135,6 @@ def apparent_mu(tests: Sequence[SlipSweep], pressure_Pa: float, rtol: float = 0.
     peak Fx/Fz of the drive/brake curves) of the test curves at ``pressure_Pa``, IA = 0 and
     SA = 0 for drive/brake, with a sentence saying so (its source). A drive/brake curve also
     given on S_X counts once (on SR: the same forces)."""
-    from .metrics import peak_mu
-
     chosen = [c for c in tests if abs(c.pressure_Pa - pressure_Pa) <= rtol * pressure_Pa
               and abs(c.ia_deg) < 0.5 and abs(c.slip_angle_deg) < 0.5 and c.slip_quantity != "sx_sae"]
     if not chosen:
@@ -272,8 +272,6 @@ def fe_magic_formula(fe: Sequence[SlipSweep], dimensions=None, fittyp: int = 61,
     """MF fit (:func:`~workbench.validation.mf_fit.fit_magic_formula`) of the FE sweeps, with
     UNLOADED_RADIUS R0 = RIM_RADIUS + ASPECT_RATIO x WIDTH of the tire's ``dimensions``
     (:func:`~workbench.validation.tir.read_dimensions`; the generator's 9 in when None)."""
-    from .mf_fit import fit_magic_formula
-
     curves = fe_fit_curves(fe)
     if not curves:
         raise InputError("no FE sweep to fit")
@@ -299,9 +297,6 @@ def write_fe_tir(fit, fe: Sequence[SlipSweep], path: str | Path, model: str, dim
     """The ``.tir`` of an MF fit of FE sweeps, labelled in its comments as derived from the FE
     model (not test-fitted), with mu and its source, the FE sweeps' ranges and, when finite,
     the FE's ``vertical_stiffness`` [N/m] as [VERTICAL] VERTICAL_STIFFNESS."""
-    from .magic_formula import violations
-    from .tir import validity_ranges, write_tir
-
     params = fit.parameters
     if np.isfinite(vertical_stiffness):
         params = dataclasses.replace(params, sections={**params.sections, "VERTICAL": {
@@ -325,8 +320,6 @@ def flat_track_curves(runs, direction: str = "study") -> tuple[SlipSweep, ...]:
     (:class:`~workbench.validation.flat_track.RunCurves`, e.g. ``FlatTrack.runs``): each
     condition's ``direction`` curve on the machine's slip, and for drive/brake runs with an SL
     channel also on S_X (sx_sae)."""
-    from .segment import all_curves
-
     out = []
     for r in runs:
         out += [d[direction] for _, d in r.curves if direction in d]

@@ -23,13 +23,16 @@ import sys
 import types
 from typing import Callable, Sequence
 
+import lmfit
 import numpy as np
+from threadpoolctl import threadpool_limits
+from tqdm import tqdm
 
 from ..errors import InputError
 from ..records import Provenance, Record
 from .curves import SlipSweep
-from .magic_formula import (MFParameters, OperatingRange, admissibility, coefficient_keys, family,
-                            sae_fx, sae_fy, sae_mz, violations)
+from .magic_formula import (MFParameters, OperatingRange, admissibility, coefficient_keys, family, sae_fx,
+                            sae_fy, sae_mz, violations)
 from .metrics import peak_mu, slope_at_zero
 
 PENALTY_WEIGHT = 100.0
@@ -176,16 +179,11 @@ def fit_magic_formula(curves: Sequence[SlipSweep], start: MFParameters | None = 
     shows the stages on stderr (tqdm). BLAS runs single-threaded here: the Jacobians are a few
     hundred by a few tens, where threads cost more than they give (20 ms against 1.4 ms per SVD
     measured on this 2-core machine under load)."""
-    from threadpoolctl import threadpool_limits
-
     with threadpool_limits(limits=1, user_api="blas"):
         return _fit(curves, start, fittyp, progress, **start_kw)
 
 
 def _fit(curves, start, fittyp, progress, **start_kw) -> MFFit:
-    import lmfit
-    from tqdm import tqdm
-
     curves = list(curves)
     if not curves:
         raise InputError("no curves to fit")

@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 from ..errors import InputError
 from ..io.ttc import TTCRun
@@ -227,8 +228,6 @@ def segment_run(run: TTCRun, tolerances: Tolerances = Tolerances(), min_dwell_s:
 
 def _locally_steady(x: np.ndarray, tol: float, window: int) -> np.ndarray:
     """Samples whose centred moving range over ``window`` samples is within 2 ``tol``."""
-    from scipy.ndimage import maximum_filter1d, minimum_filter1d
-
     return maximum_filter1d(x, window) - minimum_filter1d(x, window) <= 2 * tol
 
 

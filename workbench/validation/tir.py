@@ -48,8 +48,9 @@ from typing import Sequence
 
 from .. import __version__
 from ..errors import InputError
-from ..io.text import read_bytes
 from ..records import Provenance, Record, sha256_file, write_atomic
+from ..textfile import read_bytes
+from ..tomlfile import read_toml
 from ..units import parse_quantity, to_si
 from .magic_formula import (COMBINED_KEYS_61, FX_COMBINED_KEYS, FX_KEYS, FX_KEYS_61, FY_COMBINED_KEYS,
                             FY_KEYS, FY_KEYS_52, FY_KEYS_61, MZ_COMBINED_KEYS, MZ_KEYS, MZ_KEYS_61,
@@ -150,8 +151,6 @@ def read_dimensions(model_dir: str | Path) -> TireDimensions:
     """[DIMENSION] of a tire model folder's ``tire.toml`` ``[dimensions]``: WIDTH =
     section_width, ASPECT_RATIO = (overall_diameter - rim_diameter) / 2 / section_width,
     RIM_RADIUS = rim_diameter / 2, RIM_WIDTH = rim_width."""
-    from ..tomlfile import read_toml
-
     where = Path(model_dir) / "tire.toml"
     dims = read_toml(where, "no tire.toml in the model folder").get("dimensions")
     if not isinstance(dims, dict):

@@ -10,6 +10,10 @@ import numpy as np
 import pytest
 
 from workbench import pipeline
+from workbench.stages import Context, Stage
+from workbench.stages import uncertainty as uncertainty_stage
+from workbench.stages.static_tire import StaticTireOutput
+from workbench.tire.deflect import RateComparison
 from workbench.parallel import SweepOptions
 from workbench.report import Section
 from workbench.uncertainty import crown as uc
@@ -62,27 +66,27 @@ def stage(monkeypatch, tmp_path):
         asked.append(given)
         return [cord], None, {}
 
-    monkeypatch.setattr(ut, "measured_inputs", measured)
-    monkeypatch.setattr(ut, "SpringRate", Cheap)
-    monkeypatch.setattr(ut, "SectionBuilds", always)
-    monkeypatch.setattr(uc, "crown_study", fake_crown_study)
-    ctx = pipeline.Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models",
+    monkeypatch.setattr(uncertainty_stage, "measured_inputs", measured)
+    monkeypatch.setattr(uncertainty_stage, "SpringRate", Cheap)
+    monkeypatch.setattr(uncertainty_stage, "SectionBuilds", always)
+    monkeypatch.setattr(uncertainty_stage, "crown_study", fake_crown_study)
+    ctx = Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models",
                            SweepOptions(serial=True))
-    static = pipeline.StageResult("static_tire", Section("static", "", synthetic=True), {
-        "model_vs_static_test": [{"pressure_Pa": 10 * PSI, "model_N_per_m": 79e3,
-                                  "test_N_per_m": 95e3, "error_percent": -16.8,
-                                  "fixed_range": {"test_N_per_m": 83e3, "model_N_per_m": 80e3}}]})
-    return ctx, {"static_tire": static}, asked
+    at_10 = RateComparison(pressure_Pa=10 * PSI, sessions=("S1",), test_ranges_N=((300.0, 1100.0),),
+                           test_N_per_m=95e3, model_N_per_m=79e3, fixed_range_N=(222.4, 1112.1),
+                           test_fixed_N_per_m=83e3, model_fixed_N_per_m=80e3)
+    static = StaticTireOutput(Section("static", "", synthetic=True), {}, comparisons=(at_10,))
+    return ctx, static, asked
 
 
 def test_uncertainty_stage_bands_the_spring_rate_beside_the_test(stage):
-    ctx, done, asked = stage
-    r = pipeline.uncertainty_stage(ctx, done)
+    ctx, static, asked = stage
+    r = uncertainty_stage.run(ctx, None, None, static)
     # no specimen stage ran here: the measured inputs' fits run from uncertainty.toml's sources
     assert asked == [{"cord_modulus": None, "rubber": None}]
     s = r.summary["spring_rate"]
     k = len(ut.read_estimates(ROOT / "fe_models" / "hoosier_lc0")) + 1
-    assert s["runs"] == pipeline.UNCERTAINTY_TRAJECTORIES * (k + 1) + 1 + pipeline.UNCERTAINTY_BAND_RUNS
+    assert s["runs"] == uncertainty_stage.TRAJECTORIES * (k + 1) + 1 + uncertainty_stage.BAND_RUNS
     assert [x["input"] for x in s["ranking"][:2]] == ["thickness.crown", "cord_modulus"]
     assert all(x["mu_star"] == 0 for x in s["ranking"][2:])
     b = s["band"]
@@ -101,14 +105,13 @@ def test_reproduce_runs_the_uncertainty_stage_only_when_asked(stage, monkeypatch
     ctx, _, _ = stage
     ran = []
 
-    def flat(ctx, done):
-        ran.append("flat_track")
+    def runner(name):
+        return lambda ctx, **upstream: ran.append(name)
 
-    def uncertainty(ctx, done):
-        ran.append("uncertainty")
-
-    flat.__name__, uncertainty.__name__ = "flat_track_stage", "uncertainty_stage"
-    monkeypatch.setattr(pipeline, "STAGES", [flat, uncertainty])
+    inputs = {s.name: s.inputs for s in pipeline.STAGES}
+    monkeypatch.setattr(pipeline, "STAGES", (
+        Stage("flat_track", runner("flat_track"), inputs["flat_track"]),
+        Stage("uncertainty", runner("uncertainty"), inputs["uncertainty"], on_request=True)))
     pipeline.reproduce("hoosier_lc0", ctx.outdir, ROOT / "lab_data", ROOT / "fe_models",
                        progress=False, cache=False)
     assert ran == ["flat_track"]

@@ -12,6 +12,9 @@ import pytest
 
 from test_fe_validation import mf_summary, rolling_record
 from workbench import pipeline
+from workbench.stages import Context
+from workbench.stages import rolling as rolling_stage
+from workbench.stages.flat_track import FlatTrackOutput
 from workbench.catalogue import find_dataset
 from workbench.errors import InputError
 from workbench.report import Section
@@ -43,10 +46,10 @@ def fake_roll_cases(calls):
 
 def test_rolling_stage_plumbing(tests_curves, tmp_path, monkeypatch):
     calls = []
-    monkeypatch.setattr(pipeline, "roll_cases", fake_roll_cases(calls))
-    ctx = pipeline.Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
-    done = {"flat_track": pipeline.StageResult("flat_track", Section("flat track", ""), {}, tests_curves)}
-    r = pipeline.rolling_stage(ctx, done)
+    monkeypatch.setattr(rolling_stage, "roll_cases", fake_roll_cases(calls))
+    ctx = Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
+    flat = FlatTrackOutput(Section("flat track", ""), {}, curves=tests_curves)
+    r = rolling_stage.run(ctx, None, None, flat)
     (tire, conditions, mu, source, sweep), = calls
     assert sweep is ctx.sweep
     # the flat-track loads at tire.toml's 10 psi, IA 0; mu their mean apparent peak |F|/Fz
@@ -88,13 +91,13 @@ def test_rolling_stage_plumbing(tests_curves, tmp_path, monkeypatch):
 
 
 def test_rolling_stage_needs_flat_track(tests_curves, tmp_path, monkeypatch):
-    monkeypatch.setattr(pipeline, "roll_cases", lambda *a: pytest.fail("must not roll"))
-    ctx = pipeline.Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
-    assert pipeline.rolling_stage(ctx, {}) is None
+    monkeypatch.setattr(rolling_stage, "roll_cases", lambda *a: pytest.fail("must not roll"))
+    ctx = Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
+    assert rolling_stage.run(ctx, None, None, None) is None
     at_14 = tuple(dataclasses.replace(c, pressure_Pa=14 * PSI) for c in tests_curves)
-    done = {"flat_track": pipeline.StageResult("flat_track", Section("flat track", ""), {}, at_14)}
+    flat = FlatTrackOutput(Section("flat track", ""), {}, curves=at_14)
     with pytest.raises(InputError, match="no flat-track curve at 68.9 kPa"):
-        pipeline.rolling_stage(ctx, done)
+        rolling_stage.run(ctx, None, None, flat)
 
 
 def test_rolling_stage_keeps_the_validation_when_the_fit_refuses(tests_curves, tmp_path, monkeypatch):
@@ -105,10 +108,10 @@ def test_rolling_stage_keeps_the_validation_when_the_fit_refuses(tests_curves, t
         keep = [p for p in rec.cornering if abs(p.slip_angle_deg) in (0.0, 4.0)]
         return [dataclasses.replace(rec, cornering=tuple(keep), drive_brake=())]
 
-    monkeypatch.setattr(pipeline, "roll_cases", coarse)
-    ctx = pipeline.Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
-    done = {"flat_track": pipeline.StageResult("flat_track", Section("flat track", ""), {}, tests_curves)}
-    s = pipeline.rolling_stage(ctx, done).summary
+    monkeypatch.setattr(rolling_stage, "roll_cases", coarse)
+    ctx = Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models")
+    flat = FlatTrackOutput(Section("flat track", ""), {}, curves=tests_curves)
+    s = rolling_stage.run(ctx, None, None, flat).summary
     assert s["tir"] is None and "too coarse for a Magic Formula fit" in s["tir_refused"]
     assert s["validation"]["table_6_4"] == [] and len(s["validation"]["missing"]) == 1
     assert "not comparable" in s["validation"]["missing"][0] and s["vertical_stiffness_N_per_m"] is None

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError
+from .errors import InputError
 
 
 def read_bytes(path: str | Path, what: str = "file", missing: str = "file not found") -> bytes:
