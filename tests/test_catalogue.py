@@ -5,12 +5,11 @@ import shutil
 from pathlib import Path
 
 import pytest
-
-from workbench.catalogue import (check_dataset, find_dataset, list_datasets, load_dataset,
-                                 resolve_input, write_dataset_toml)
-from workbench.cli import main
-
 from conftest import ROOT, TRELOAR_FILES
+
+from workbench.catalogue import (check_dataset, find_dataset, list_datasets, load_dataset, resolve_input,
+                                 write_dataset_toml)
+from workbench.cli import main
 
 MALFORMED = Path(__file__).parent / "data" / "malformed"
 SOURCE = ROOT / "lab_data" / "hoosier_lc0" / "tensile" / "TR-1_session2.csv"

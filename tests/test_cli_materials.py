@@ -3,11 +3,10 @@
 import json
 
 import pytest
+from conftest import TRELOAR_FILES
 
 from workbench.cli import main
 from workbench.materials.card import read_card
-
-from conftest import TRELOAR_FILES
 
 
 def run(capsys, *argv):

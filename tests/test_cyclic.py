@@ -5,6 +5,7 @@ import tomllib
 
 import numpy as np
 import pytest
+from conftest import ROOT, TRELOAR_FILES
 
 from workbench.catalogue import find_dataset
 from workbench.errors import InputError
@@ -12,8 +13,6 @@ from workbench.io.tensile import StressStretch, TensileTest, read_tensile
 from workbench.materials.cyclic import (CyclicAnalysis, analyse_cycles, remove_set, session_scatter,
                                         stable_curve, stable_curves, turning_points, zero_stress_strain)
 from workbench.synthetic.tensile import yeoh_stress
-
-from conftest import ROOT, TRELOAR_FILES
 
 LAB = ROOT / "lab_data"
 TENSILE = LAB / "hoosier_lc0" / "tensile"

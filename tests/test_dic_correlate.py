@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 from workbench.dic.analysis import analyse_pair
-from workbench.dic.correlate import (MASKED, OK, TEXTURELESS, CorrelationSettings, correlate,
-                                     make_grid)
+from workbench.dic.correlate import MASKED, OK, TEXTURELESS, CorrelationSettings, correlate, make_grid
 from workbench.dic.interpolation import BSplineImage
 from workbench.dic.speckle import AffineMotion, ShearWave, SpecklePattern
 from workbench.dic.strain import plane_fit_gradients, strain_tensor

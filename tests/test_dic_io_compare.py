@@ -5,8 +5,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from workbench.dic.compare import (TABLE_4_3_SENSORS_M, FESurfaceField, ImageFrame,
-                                   compare_with_fe, dic_in_fe_frame, sensor_readings)
+from workbench.dic.compare import (TABLE_4_3_SENSORS_M, FESurfaceField, ImageFrame, compare_with_fe,
+                                   dic_in_fe_frame, sensor_readings)
 from workbench.errors import InputError
 from workbench.io import reader_for
 from workbench.io.dicexport import DICField, read_dic_export, write_fields_csv

@@ -21,8 +21,8 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from workbench.fe.axisym import radial_ties, wedge_ties
-from workbench.fe.mesh import HexMesh
 from workbench.fe.body import Body
+from workbench.fe.mesh import HexMesh
 from workbench.fe.model import FEModel
 from workbench.fe.pressure import FollowerPressure
 from workbench.fe.solver import Dirichlet, LoadPath, NewtonOptions

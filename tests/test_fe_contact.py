@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from workbench.fe.body import Body
 from workbench.fe.contact import PlaneContact, PlaneSystem, smoothed_ramp, tributary_areas_m2
 from workbench.fe.mesh import Layer, layered_box
-from workbench.fe.body import Body
 from workbench.fe.model import FEModel
 from workbench.fe.solver import Dirichlet, LoadPath
 from workbench.materials.card import MaterialCard

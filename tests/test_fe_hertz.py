@@ -44,9 +44,9 @@ import dataclasses
 import numpy as np
 import pytest
 
+from workbench.fe.body import Body
 from workbench.fe.contact import PlaneContact, PlaneSystem, tributary_areas_m2
 from workbench.fe.mesh import HexMesh, Layer, layered_plan
-from workbench.fe.body import Body
 from workbench.fe.model import FEModel
 from workbench.fe.solver import Dirichlet, LoadPath
 from workbench.materials.card import MaterialCard

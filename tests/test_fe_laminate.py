@@ -14,9 +14,9 @@ geometric effect that CLT (small strain) does not have.
 import numpy as np
 import pytest
 
+from workbench.fe.body import Body, RebarPly
 from workbench.fe.laminate import laminate_A, ply_stiffness, uniaxial_modulus_Pa
 from workbench.fe.mesh import Layer, layered_box
-from workbench.fe.body import Body, RebarPly
 from workbench.fe.model import FEModel
 from workbench.fe.solver import Dirichlet, LoadPath, Tie
 from workbench.materials.card import MaterialCard

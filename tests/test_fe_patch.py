@@ -10,8 +10,8 @@ P = lambda E (lambda^2 - 1) / 2; Yeoh + rebar cords along x: P_Yeoh + lambda k (
 import numpy as np
 import pytest
 
-from workbench.fe.mesh import Layer, layered_box
 from workbench.fe.body import Body, RebarPly
+from workbench.fe.mesh import Layer, layered_box
 from workbench.fe.model import FEModel
 from workbench.fe.solver import Dirichlet, LoadPath
 from workbench.materials.card import MaterialCard

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from workbench.fe.kernel import InvertedElementError
-from workbench.fe.mesh import Layer, layered_box
 from workbench.fe.body import Body
-from workbench.fe.model import FEModel
+from workbench.fe.kernel import InvertedElementError
 from workbench.fe.linear import CondensedSolver, PardisoSolver
+from workbench.fe.mesh import Layer, layered_box
+from workbench.fe.model import FEModel
 from workbench.fe.solver import Dirichlet, LoadPath
 from workbench.materials.card import MaterialCard
 

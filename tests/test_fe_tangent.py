@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from workbench.errors import SolverError
-from workbench.fe.mesh import Layer, layered_box
 from workbench.fe.body import Body, RebarPly
+from workbench.fe.mesh import Layer, layered_box
 from workbench.fe.model import FEModel
 from workbench.fe.solver import Dirichlet, LoadPath, NewtonOptions
 from workbench.materials.card import MaterialCard

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from workbench.errors import InputError
+from workbench.metrics.curves import SlipSweep
 from workbench.synthetic.ttc import synthetic_tire
 from workbench.units import parse_quantity
-from workbench.validation.curves import SlipSweep
 from workbench.validation.fe_validation import (FE_TIR_LABEL, apparent_mu, fe_magic_formula, fe_sweeps,
                                                 is_rolling_json, read_rolling_json, validate, write_fe_tir)
 from workbench.validation.magic_formula import sae_fx, sae_fy, sae_mz

@@ -2,13 +2,12 @@
 
 import numpy as np
 import pytest
+from conftest import HOOSIER_YEOH
 
 from workbench.errors import InputError
 from workbench.io.tensile import StressStretch
 from workbench.materials.fit import fit_hyperelastic
 from workbench.materials.hyperelastic import MODES, get_model
-
-from conftest import HOOSIER_YEOH
 
 OGDEN3 = {"mu1": 0.63e6, "alpha1": 1.3, "mu2": 0.0012e6, "alpha2": 5.0, "mu3": -0.01e6, "alpha3": -2.0}
 

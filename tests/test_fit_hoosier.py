@@ -5,12 +5,11 @@ import tomllib
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from workbench.catalogue import find_dataset
 from workbench.materials.cyclic import stable_curves
 from workbench.materials.fit import fit_hyperelastic
-
-from conftest import ROOT
 
 
 @pytest.fixture(scope="module")

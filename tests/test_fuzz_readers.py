@@ -341,13 +341,13 @@ def test_load_deflection_reader_refuses_in_one_line(case, tmp_path):
 @pytest.mark.parametrize("kind", READERS)
 def test_the_templates_are_valid(kind, tmp_path, templates):
     """The unmutated files read: every failure above comes from its mutation."""
+    from workbench.catalogue import load_dataset
     from workbench.coupon.model import read_coupon
     from workbench.io.dicexport import read_dic_export
     from workbench.io.tensile import read_tensile
     from workbench.io.ttc import read_ttc
     from workbench.io.viscoelastic import read_viscoelastic
     from workbench.materials.card import read_card
-    from workbench.catalogue import load_dataset
 
     folder = tmp_path
     readers = {"tensile": (read_tensile, _tensile_template, "a.csv"),

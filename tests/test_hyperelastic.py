@@ -2,11 +2,10 @@
 
 import numpy as np
 import pytest
+from conftest import HOOSIER_YEOH
 
 from workbench.errors import InputError
 from workbench.materials.hyperelastic import MODELS, MODES, get_model, youngs_modulus
-
-from conftest import HOOSIER_YEOH
 
 PARAMS = {
     "neo_hookean": {"C10": 0.3e6},

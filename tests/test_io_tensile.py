@@ -6,14 +6,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import ROOT, TRELOAR_FILES
 
 from workbench.catalogue import load_dataset, write_dataset_toml
 from workbench.cli import main
 from workbench.errors import InputError
 from workbench.io import reader_for
 from workbench.io.tensile import TensileTest, read_tensile
-
-from conftest import ROOT, TRELOAR_FILES
 
 MALFORMED = Path(__file__).parent / "data" / "malformed"
 IN, LBF = 0.0254, 4.4482216152605

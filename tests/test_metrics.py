@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from workbench.errors import InputError
+from workbench.metrics.curves import SlipSweep
+from workbench.metrics.slip import (area_error_percent, cornering_stiffness_N_per_deg, enclosed_area,
+                                    longitudinal_stiffness_N, peak_mu, pull_forces, residual_stats,
+                                    slope_at_zero)
 from workbench.validation.compare import compare, pair_curves
-from workbench.validation.curves import SlipSweep
-from workbench.validation.metrics import (area_error_percent, cornering_stiffness_N_per_deg,
-                                          enclosed_area, longitudinal_stiffness_N, peak_mu,
-                                          pull_forces, residual_stats, slope_at_zero)
 
 SA = np.linspace(-12, 12, 97)
 

@@ -3,10 +3,9 @@
 import json
 
 import pytest
+from conftest import HOOSIER_YEOH, ROOT
 
 from workbench.cli import main
-
-from conftest import HOOSIER_YEOH, ROOT
 
 
 def yeoh_values(fit_summary):

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from workbench.errors import InputError
-from workbench.tire.profile import (LagrangeCurve, ProfileSamples, XI_NODES, fit_profile,
-                                    lagrange_shape, lagrange_shape_derivative,
-                                    lower_sidewall_envelope, read_profile_csv, write_profile_csv)
+from workbench.tire.profile import (XI_NODES, LagrangeCurve, ProfileSamples, fit_profile, lagrange_shape,
+                                    lagrange_shape_derivative, lower_sidewall_envelope, read_profile_csv,
+                                    write_profile_csv)
 
 
 def test_shape_functions_interpolate_and_sum_to_one():

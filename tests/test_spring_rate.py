@@ -8,9 +8,9 @@ import pytest
 from workbench.catalogue import load_dataset
 from workbench.errors import InputError
 from workbench.io.loaddeflection import LoadDeflectionTest, read_load_deflection_dataset
-from workbench.synthetic.load_deflection import (IN, LBF, loading_deflection, loading_load,
-                                                 make_runs, write_dataset)
-from workbench.validation.spring_rate import spring_rate
+from workbench.metrics.spring_rate import spring_rate
+from workbench.synthetic.load_deflection import (IN, LBF, loading_deflection, loading_load, make_runs,
+                                                 write_dataset)
 
 LBF_PER_IN = LBF / IN
 

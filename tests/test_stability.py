@@ -1,12 +1,10 @@
 """Drucker stability: known stable and unstable parameter sets."""
 
 import numpy as np
-import pytest
+from conftest import HOOSIER_YEOH
 
 from workbench.materials.hyperelastic import get_model
 from workbench.materials.stability import drucker_check
-
-from conftest import HOOSIER_YEOH
 
 
 def test_hoosier_yeoh_is_stable():

@@ -9,15 +9,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from test_fe_validation import mf_summary, rolling_record
+
 from workbench import pipeline
-from workbench.stages import Context
-from workbench.stages import rolling as rolling_stage
-from workbench.stages.flat_track import FlatTrackOutput
 from workbench.catalogue import find_dataset
 from workbench.errors import InputError
 from workbench.report import Section
+from workbench.stages import Context
+from workbench.stages import rolling as rolling_stage
+from workbench.stages.flat_track import FlatTrackOutput
 from workbench.units import parse_quantity
 from workbench.validation.fe_validation import flat_track_curves
 from workbench.validation.flat_track import analyse_dataset

@@ -2,13 +2,12 @@
 
 import numpy as np
 import pytest
+from conftest import HOOSIER_YEOH
 
 from workbench.io.tensile import StressStretch
 from workbench.materials.fit import fit_hyperelastic
 from workbench.materials.hyperelastic import get_model
 from workbench.stages.rubber import CARD_RULE, fe_card
-
-from conftest import HOOSIER_YEOH
 
 
 def test_an_unstable_yeoh_fit_hands_on_no_card():

@@ -1,14 +1,13 @@
 """The static-tire stage: table 5.3 of the FE model against the load-deflection tests."""
 
 import pytest
+from conftest import ROOT
 from test_tire_deflect import stiffening_case
 
 from workbench.report import Section
 from workbench.stages import Context, static_tire
 from workbench.stages.tire_model import TireModelOutput
 from workbench.tire.deflect import LoadDeflectionResult
-
-from conftest import ROOT
 
 
 def test_static_tire_stage_compares_the_model_like_for_like(tmp_path):

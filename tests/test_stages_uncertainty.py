@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from workbench import pipeline
+from workbench.parallel import SweepOptions
+from workbench.report import Section
 from workbench.stages import Context, Stage
 from workbench.stages import uncertainty as uncertainty_stage
 from workbench.stages.static_tire import StaticTireOutput
 from workbench.tire.deflect import RateComparison
-from workbench.parallel import SweepOptions
-from workbench.report import Section
 from workbench.uncertainty import crown as uc
 from workbench.uncertainty import tire as ut
 from workbench.uncertainty.sensitivity import UncertainInput

@@ -4,14 +4,13 @@ import tomllib
 
 import numpy as np
 import pytest
+from conftest import HOOSIER_YEOH, ROOT
 
 from workbench.catalogue import check_dataset, find_dataset
 from workbench.errors import InputError
 from workbench.materials.cyclic import remove_set
 from workbench.synthetic.tensile import (CYCLES, SAMPLES_PER_BRANCH, YEOH_PA, crosshead_strain, generate,
                                          main, nominal_stress, plan, yeoh_stress)
-
-from conftest import HOOSIER_YEOH, ROOT
 
 TENSILE = ROOT / "lab_data" / "hoosier_lc0" / "tensile"
 

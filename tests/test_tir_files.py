@@ -16,8 +16,8 @@ import pytest
 
 from workbench import __version__
 from workbench.errors import InputError, NotBuiltError
+from workbench.metrics.curves import SlipSweep
 from workbench.synthetic.ttc import synthetic_tire
-from workbench.validation.curves import SlipSweep
 from workbench.validation.magic_formula import combined_forces, fx0, fy0, mz0, pure_forces
 from workbench.validation.tir import (TireDimensions, ValidityRanges, parse_tir, ranges_of, read_dimensions,
                                       read_tir, validity_ranges, write_tir)

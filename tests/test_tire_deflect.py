@@ -16,8 +16,8 @@ import pytest
 
 from workbench.errors import InputError, SolverError
 from workbench.tire.deflect import (LANDING_TOLERANCE_N, PRELOAD_N, SWEEP_MESH, _load_levels,
-                                    _plane_stiffness_N_per_m, deflect, deflect_case,
-                                    deflect_spring_rate, land_on_load, regression_range_N)
+                                    _plane_stiffness_N_per_m, deflect, deflect_case, deflect_spring_rate,
+                                    land_on_load, regression_range_N)
 from workbench.tire.model import LBF_N, PSI_PA, read_tire_model
 
 MODEL = "fe_models/hoosier_lc0"
@@ -197,9 +197,9 @@ def test_table_5_3_compares_like_for_like():
     50-250 lbf in it) and both over the fixed 50-250 lbf range; the regressions are the closed
     form least-squares slopes of the points inside each range."""
     from workbench.io.loaddeflection import LoadDeflectionTest
+    from workbench.metrics.spring_rate import linear_fit, spring_rate
     from workbench.report.tire import table_5_3
     from workbench.tire.deflect import compare_rates
-    from workbench.validation.spring_rate import linear_fit, spring_rate
 
     case = stiffening_case(10 * PSI_PA)
     W = np.arange(0, 251, 25) * LBF_N                    # a static test: held points every 25 lbf

@@ -16,6 +16,7 @@ from workbench.fe.solver import NewtonOptions
 from workbench.tire.inflate import inflate
 from workbench.tire.model import PSI_PA, read_tire_model
 
+
 @pytest.fixture(scope="module")
 def tire():
     return read_tire_model("fe_models/hoosier_lc0")

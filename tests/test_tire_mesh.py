@@ -7,8 +7,7 @@ import meshio
 import numpy as np
 import pytest
 
-from workbench.tire.mesh import (read_mesh_spec, ring_angles, section_mesh, tire_mesh_3d,
-                                 wedge_mesh)
+from workbench.tire.mesh import read_mesh_spec, ring_angles, section_mesh, tire_mesh_3d, wedge_mesh
 from workbench.tire.section import REGIONS, load_section
 
 MODEL = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"

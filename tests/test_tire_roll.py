@@ -218,10 +218,9 @@ class _FakeRoller:
 
 
 def test_a_point_that_fails_is_listed_with_those_beyond_it_and_the_sweep_goes_on(monkeypatch):
-    import workbench.tire.roll as roll_module
-
     import types
 
+    import workbench.tire.roll as roll_module
     from workbench.records import Provenance
 
     monkeypatch.setattr(roll_module, "_Roller", _FakeRoller)

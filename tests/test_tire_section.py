@@ -8,7 +8,7 @@ import pytest
 
 from workbench.errors import InputError
 from workbench.tire.profile import carcass_line
-from workbench.tire.section import BANDS, SEGMENTS, load_section
+from workbench.tire.section import SEGMENTS, load_section
 
 MODEL = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"
 IN = 0.0254

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from workbench.io.ttc import read_ttc
+from workbench.metrics.slip import cornering_stiffness_N_per_deg, longitudinal_stiffness_N, peak_mu
 from workbench.synthetic.ttc import SyntheticRunSpec, generate_run, write_dat, write_mat
 from workbench.units import parse_quantity
 from workbench.validation.magic_formula import sae_fx, sae_fy
-from workbench.validation.metrics import cornering_stiffness_N_per_deg, longitudinal_stiffness_N, peak_mu
 from workbench.validation.segment import all_curves, segment_run
 
 PSI = parse_quantity("1 psi", "pressure")

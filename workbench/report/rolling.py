@@ -6,7 +6,7 @@ the stick fraction of the contact at each point, the footprint's contact pressur
 sweeps (a ``.tir`` from specimen tests alone).
 
 Renders records only: :class:`~workbench.validation.fe_validation.FEValidation`, the FE and test
-:class:`~workbench.validation.curves.SlipSweep` records and the rolling summaries
+:class:`~workbench.metrics.curves.SlipSweep` records and the rolling summaries
 (:meth:`~workbench.tire.roll.RollingResult.summary`). The heading and every figure say SYNTHETIC
 where the test data are synthetic; the section states mu and its source.
 """

@@ -7,7 +7,8 @@ from __future__ import annotations
 import dataclasses
 
 from ..catalogue import dataset_digest
-from ..coupon.inverse import InverseResult, fit_cord_modulus, predict, prediction_fits, read_curves, read_models
+from ..coupon.inverse import (InverseResult, fit_cord_modulus, predict, prediction_fits, read_curves,
+                              read_models)
 from ..materials.card import MaterialCard
 from ..records import to_plain
 from ..report.coupon import coupon_section

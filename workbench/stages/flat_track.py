@@ -7,10 +7,10 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+from ..metrics.curves import SlipSweep
 from ..records import to_plain
 from ..report.ttc import ttc_section
 from ..validation.compare import summary_row
-from ..validation.curves import SlipSweep
 from ..validation.fe_validation import flat_track_curves
 from ..validation.flat_track import analyse_dataset
 from ..validation.tir import read_dimensions, validity_ranges, write_tir

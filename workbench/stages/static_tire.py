@@ -8,9 +8,9 @@ from __future__ import annotations
 import dataclasses
 
 from ..io.loaddeflection import read_load_deflection_dataset
+from ..metrics.spring_rate import SpringRate, spring_rate
 from ..report.tire import static_section
 from ..tire.deflect import RateComparison, compare_rates
-from ..validation.spring_rate import SpringRate, spring_rate
 from .base import Context, Inputs, Stage, StageOutput
 from .tire_model import TireModelOutput
 

@@ -13,7 +13,7 @@ hyperelastic, static: the path does not matter), and any spring-rate regression 
 points in both; the like-for-like comparison is :func:`deflect_spring_rate` of both loading paths
 over one explicit load range. The wheel centre (rim) is fixed, so the deflection is the plane's
 advance from first touch. Spring rate (:func:`deflect_spring_rate`): the regression over the
-linear region of ``workbench.validation.spring_rate`` (figure 5.5); where its automatic test finds
+linear region of ``workbench.metrics.spring_rate`` (figure 5.5); where its automatic test finds
 no straight upper range, the regression over table 5.2's load-control range, 50 lbf to the
 maximum (:func:`regression_range_N`, ``regression = "fixed"``). Also the contact pressure map
 and footprint (figure 5.10; centre pressure: mean over contact nodes within a quarter of the
@@ -85,9 +85,9 @@ from ..fe.contact import PlaneSystem
 from ..fe.mesh import HexMesh
 from ..fe.solver import Dirichlet, LoadPath
 from ..io.loaddeflection import LoadDeflectionTest
+from ..metrics.spring_rate import spring_rate
 from ..parallel import SweepOptions
 from ..records import Provenance, Record, to_plain
-from ..validation.spring_rate import spring_rate
 from .mass import tire_mass
 from .model import (CONTACT_PENALTY_PA_PER_M, LBF_N, PSI_PA, TireFE, TireModel, advance, build_tire,
                     inflated_path, iterations_per_step, loose_steps, pressure_load, rim_bcs, road_contact,

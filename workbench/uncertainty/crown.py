@@ -10,7 +10,7 @@ the footprint, p A / W (the study: the structure carries 10-15 %, section 7.0.2)
 whole path the spring rate over table 5.2's fixed range (50 lbf to the maximum, the same range
 for both, so the change between the crowns compares like with like), the slopes of each 50 lbf
 interval, and the fig. 5.5 test: whether the automatic linear-region search
-(``workbench.validation.spring_rate``) finds a straight upper range, and which. That search
+(``workbench.metrics.spring_rate``) finds a straight upper range, and which. That search
 needs six points in its range: the path runs on past the rate's range (to ``path_to_N``,
 400 lbf by default; a hyperelastic static path, so the points up to the range are the same).
 The footprint's extent is resolved inside the elements (:func:`workbench.tire.deflect.
@@ -28,11 +28,11 @@ import time
 import numpy as np
 
 from ..errors import InputError
+from ..metrics.spring_rate import spring_rate
 from ..parallel import executor as make_executor
 from ..records import Record, to_plain
 from ..tire.deflect import LOAD_STEP_N, deflect_case, deflect_spring_rate, regression_range_N
 from ..tire.mass import tire_mass
-from ..validation.spring_rate import spring_rate
 from .tire import with_crown
 
 

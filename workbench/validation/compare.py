@@ -15,10 +15,10 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import InputError
+from ..metrics.curves import SlipSweep
+from ..metrics.slip import (area_error_percent, cornering_stiffness_N_per_deg, longitudinal_stiffness_N,
+                            peak_mu, pull_forces, residual_stats, residuals)
 from ..records import Record
-from .curves import SlipSweep
-from .metrics import (area_error_percent, cornering_stiffness_N_per_deg, longitudinal_stiffness_N, peak_mu,
-                      pull_forces, residual_stats, residuals)
 
 
 @dataclasses.dataclass(frozen=True)

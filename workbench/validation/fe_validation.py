@@ -39,13 +39,13 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..errors import InputError
+from ..metrics.curves import SlipSweep
+from ..metrics.slip import area_error_percent, peak_mu, residual_stats, residuals, slope_at_zero
 from ..records import Provenance, Record
 from ..textfile import read_bytes
 from ..tire.roll import RollingResult
 from .compare import Comparison, compare, pair_curves, summary_row
-from .curves import SlipSweep
 from .magic_formula import violations
-from .metrics import area_error_percent, peak_mu, residual_stats, residuals, slope_at_zero
 from .mf_fit import fit_magic_formula
 from .segment import all_curves
 from .tir import validity_ranges, write_tir

@@ -20,8 +20,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.ttc import TTCRun, read_ttc
+from ..metrics.curves import SlipSweep
 from .compare import Comparison, compare
-from .curves import SlipSweep
 from .magic_formula import MFParameters
 from .mf_fit import MFFit, fit_magic_formula, model_curve
 from .segment import Condition, Segmentation, all_curves, segment_run

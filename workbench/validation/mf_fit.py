@@ -8,7 +8,7 @@ then (5) all freed coefficients together on all curves. Stages (1)-(2) use the c
 inclination and nominal pressure. A dependence is fitted only if the data spans it (two or more
 levels; quadratic terms three or more); otherwise its coefficients keep their start values (0).
 
-The curves are :class:`~workbench.validation.curves.SlipSweep` records (SAE J670), measured or
+The curves are :class:`~workbench.metrics.curves.SlipSweep` records (SAE J670), measured or
 simulated; drive/brake curves must use the SAE slip ratio ``sx_sae`` (the MF's kappa). Residuals
 are normalised by the load (by load x R0 for Mz). The physical-admissibility constraints of
 :func:`~workbench.validation.magic_formula.admissibility` (c <= 0) enter as penalties
@@ -29,11 +29,11 @@ from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from ..errors import InputError
+from ..metrics.curves import SlipSweep
+from ..metrics.slip import peak_mu, slope_at_zero
 from ..records import Provenance, Record
-from .curves import SlipSweep
 from .magic_formula import (MFParameters, OperatingRange, admissibility, coefficient_keys, family, sae_fx,
                             sae_fy, sae_mz, violations)
-from .metrics import peak_mu, slope_at_zero
 
 PENALTY_WEIGHT = 100.0
 

@@ -29,8 +29,8 @@ from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 from ..errors import InputError
 from ..io.ttc import TTCRun
+from ..metrics.curves import SlipSweep
 from ..records import Provenance, Record
-from .curves import SlipSweep
 
 
 @dataclasses.dataclass(frozen=True)

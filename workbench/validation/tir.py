@@ -170,7 +170,7 @@ def read_dimensions(model_dir: str | Path) -> TireDimensions:
 
 def validity_ranges(curves: Sequence) -> ValidityRanges:
     """Ranges of the data a fit used, from its SAE J670 curves
-    (:class:`~workbench.validation.curves.SlipSweep`), in ISO-W: alpha_iso = -alpha_sae; the
+    (:class:`~workbench.metrics.curves.SlipSweep`), in ISO-W: alpha_iso = -alpha_sae; the
     slip ratio from drive/brake curves (0 when there are none), the slip angle from cornering
     curves (0 when there are none)."""
     if not curves:

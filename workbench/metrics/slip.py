@@ -1,6 +1,6 @@
 """Validation metrics of the study (sections 6.4-6.6): small pure functions of curves.
 
-Each takes arrays (slip, force) or :class:`~workbench.validation.curves.SlipSweep` records, so a
+Each takes arrays (slip, force) or :class:`~workbench.metrics.curves.SlipSweep` records, so a
 measured curve and a simulated one are treated alike. SAE J670 signs: a cornering curve has Fy
 opposite to the slip angle, so the cornering stiffness C_alpha = -dFy/dalpha is positive.
 """
