@@ -11,6 +11,19 @@ from ..errors import InputError
 from ..parallel import SweepOptions
 from ..records import to_plain
 
+#: the commands (modules of this package), in the order of the workflow, with the one-line help
+#: each module's ``register`` gives its parser
+COMMANDS = {
+    "datasets": "list, show and check datasets in lab_data/",
+    "materials": "fit hyperelastic and viscoelastic rubber models",
+    "dic": "2D digital image correlation: displacement and strain fields",
+    "coupon": "coupon virtual tests and inverse cord-modulus estimation",
+    "tire": "tire model: section mesh, 3D mesh, mass, virtual tests",
+    "ttc": "flat-track (TTC/Calspan) runs: conditions, curves, MF fit, .tir",
+    "tir": "Magic Formula .tir property files: show, evaluate",
+    "reproduce": "run a study's whole workflow and write its HTML report",
+}
+
 
 def add_json_flag(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
