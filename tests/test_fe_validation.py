@@ -99,20 +99,20 @@ def test_linear_curves_hand_computed():
     assert r.missing == () and len(r.comparisons) == 1
     row = r.comparisons[0].summary()
     assert row["area_error_percent"] == pytest.approx(10.0, abs=1e-9)
-    assert row["stiffness_other"] == pytest.approx(110.0, rel=1e-9)
-    assert row["stiffness_reference"] == pytest.approx(100.0, rel=1e-9)
+    assert row["stiffness_model"] == pytest.approx(110.0, rel=1e-9)
+    assert row["stiffness_test"] == pytest.approx(100.0, rel=1e-9)
     assert row["stiffness_ratio"] == pytest.approx(1.1, rel=1e-9)
     assert row["residual_mean_N"] == pytest.approx(0.0, abs=1e-9)
     assert row["residual_sd_N"] == pytest.approx(10.0 * np.std(test.slip, ddof=1), rel=1e-9)
-    assert row["peak_force_other_N"] == pytest.approx(1320.0) and row["peak_force_reference_N"] == pytest.approx(1200.0)
-    assert row["peak_mu_other"] == pytest.approx(1320.0 / (150 * LBF))
-    assert row["slip_range_other"] == row["slip_range_reference"] == [-12.0, 12.0]
+    assert row["peak_force_model_N"] == pytest.approx(1320.0) and row["peak_force_test_N"] == pytest.approx(1200.0)
+    assert row["peak_mu_model"] == pytest.approx(1320.0 / (150 * LBF))
+    assert row["slip_range_model"] == row["slip_range_test"] == [-12.0, 12.0]
     a = row["aligning"]      # Mz = 2 SA (FE) against 2 SA / 1.1 (test)
     assert a["area_error_percent"] == pytest.approx(10.0, abs=1e-9)
-    assert a["aligning_stiffness_other_Nm_per_deg"] == pytest.approx(2.0, rel=1e-9)
-    assert a["aligning_stiffness_reference_Nm_per_deg"] == pytest.approx(2.0 / 1.1, rel=1e-9)
+    assert a["aligning_stiffness_model_Nm_per_deg"] == pytest.approx(2.0, rel=1e-9)
+    assert a["aligning_stiffness_test_Nm_per_deg"] == pytest.approx(2.0 / 1.1, rel=1e-9)
     assert r.summary()["mu"] == {"value": 2.5, "source": "command line (--mu)"}
-    assert r.reference_synthetic is True
+    assert r.test_synthetic is True
     json.dumps(r.summary(), allow_nan=False)
 
 
@@ -123,16 +123,16 @@ def test_magic_formula_sweeps_scaled(scale):
     fe = fe_sweeps(mf_summary(150 * LBF, scale=scale))
     tests = [as_test(s, scale=1.0 / scale) for s in fe]
     r = validate(fe, tests)
-    assert r.missing == () and [c.comparison.reference.slip_quantity for c in r.comparisons] == \
+    assert r.missing == () and [c.comparison.test.slip_quantity for c in r.comparisons] == \
         ["slip_angle_deg", "sr_loaded", "sx_sae"]
     for c in r.comparisons:
-        row, ref = c.summary(), c.comparison.reference.force_N
+        row, ref = c.summary(), c.comparison.test.force_N
         assert row["area_error_percent"] == pytest.approx(100 * (scale - 1), abs=1e-9)
         assert row["stiffness_ratio"] == pytest.approx(scale, rel=1e-9)
-        assert row["peak_mu_other"] / row["peak_mu_reference"] == pytest.approx(scale, rel=1e-12)
+        assert row["peak_mu_model"] / row["peak_mu_test"] == pytest.approx(scale, rel=1e-12)
         assert row["residual_mean_N"] == pytest.approx((scale - 1) * np.mean(ref), abs=1e-9)
         assert row["residual_sd_N"] == pytest.approx((scale - 1) * np.std(ref, ddof=1), abs=1e-9)
-    k = r.comparisons[0].summary()["stiffness_reference"]      # the MF's own C_alpha at SA = 0
+    k = r.comparisons[0].summary()["stiffness_test"]      # the MF's own C_alpha at SA = 0
     p = synthetic_tire().values()
     truth = -(sae_fy(p, 61, 150 * LBF, 1e-4, 0, 10 * PSI) - sae_fy(p, 61, 150 * LBF, -1e-4, 0, 10 * PSI)) / 2e-4
     assert k == pytest.approx(truth, rel=0.01)

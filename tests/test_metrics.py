@@ -8,6 +8,7 @@ from workbench.metrics.curves import SlipSweep
 from workbench.metrics.slip import (area_error_percent, cornering_stiffness_N_per_deg, enclosed_area,
                                     longitudinal_stiffness_N, peak_mu, pull_forces, residual_stats,
                                     slope_at_zero)
+from workbench.metrics.vertical import loaded_radius_line
 from workbench.validation.compare import compare, pair_curves
 
 SA = np.linspace(-12, 12, 97)
@@ -52,7 +53,7 @@ def test_compare_needs_the_same_condition():
     f = -1500 * np.tanh(SA / 4)
     c = compare(_curve(f * 1.02, source="simulated"), _curve(f))
     assert c.area_error_percent == pytest.approx(2.0) and c.stiffness_unit == "N/deg"
-    assert c.stiffness_other / c.stiffness_reference == pytest.approx(1.02)
+    assert c.stiffness_model / c.stiffness_test == pytest.approx(1.02)
     with pytest.raises(InputError, match="not on the same condition"):
         compare(_curve(f, load=890.0), _curve(f))
     a, b = _curve(f, load=890.0), _curve(f)
@@ -73,3 +74,10 @@ def test_curve_and_comparison_records_round_trip_json():
     with pytest.raises(ValueError, match="direction"):
         SlipSweep(test="cornering", pressure_Pa=1.0, load_N=1.0, ia_deg=0.0, direction="sideways",
                   slip_quantity="slip_angle_deg", slip=SA, force_N=f)
+
+
+def test_loaded_radius_line_gives_r0_and_kz():
+    load = np.array([400.0, 700.0, 1000.0, 1300.0])
+    r0, kz = loaded_radius_line(load, 0.2286 - load / 1.2e5)
+    assert r0 == pytest.approx(0.2286, rel=1e-12) and kz == pytest.approx(1.2e5, rel=1e-9)
+    assert all(np.isnan(loaded_radius_line([667.0, 667.0], [0.22, 0.221])))     # one load: unknown

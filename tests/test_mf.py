@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from workbench.errors import InputError
-from workbench.validation.magic_formula import (MFParameters, OperatingRange, admissibility, fx0, fy0,
-                                                fy0_terms, mz0, sae_fy, violations)
+from workbench.validation.magic_formula import MFParameters, fx0, fy0, fy0_terms, mz0, sae_fy
+from workbench.validation.mf_admissibility import OperatingRange, admissibility, violations
 
 MF61 = dict(
     PCX1=1.5482, PDX1=1.1632, PDX2=-0.11154, PDX3=0.94173, PEX1=0.27, PEX2=0.011693,

@@ -10,7 +10,8 @@ from workbench.units import parse_quantity
 from workbench.validation.magic_formula import sae_fx, sae_fy, sae_mz
 from workbench.validation.mf_fit import fit_magic_formula, model_curve
 from workbench.validation.segment import all_curves
-from workbench.validation.tir import read_tir, write_tir
+from workbench.validation.tir import read_tir
+from workbench.validation.tir_writer import write_tir
 
 PSI = parse_quantity("1 psi", "pressure")
 

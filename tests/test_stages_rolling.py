@@ -65,7 +65,7 @@ def test_rolling_stage_plumbing(tests_curves, tmp_path, monkeypatch):
         [("cornering", "slip_angle_deg")] * 2 + [("drive-brake", "sr_loaded")] * 2 + [("drive-brake", "sx_sae")] * 2)
     for x in rows:   # the FE is the generator's tire: the errors are the data's noise and hysteresis
         assert abs(x["area_error_percent"]) < 5, x
-        assert abs(x["peak_mu_other"] - x["peak_mu_reference"]) < 0.1
+        assert abs(x["peak_mu_model"] - x["peak_mu_test"]) < 0.1
     corner = [x for x in rows if x["test"] == "cornering"]
     assert all(x["stiffness_ratio"] == pytest.approx(1, abs=0.05) for x in corner)
     assert s["synthetic_tests"] is True and r.section.synthetic and "SYNTHETIC" in r.section.title

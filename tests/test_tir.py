@@ -8,7 +8,8 @@ import pytest
 from workbench.errors import InputError
 from workbench.synthetic.ttc import synthetic_tire
 from workbench.validation.magic_formula import MFParameters, fx0, fy0, mz0
-from workbench.validation.tir import parse_tir, read_tir, tir_text, write_tir
+from workbench.validation.tir import parse_tir, read_tir
+from workbench.validation.tir_writer import tir_text, write_tir
 
 ALPHA = np.radians(np.linspace(-15, 15, 61))
 KAPPA = np.linspace(-0.3, 0.3, 61)

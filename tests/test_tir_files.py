@@ -20,7 +20,8 @@ from workbench.metrics.curves import SlipSweep
 from workbench.synthetic.ttc import synthetic_tire
 from workbench.validation.magic_formula import combined_forces, fx0, fy0, mz0, pure_forces
 from workbench.validation.tir import (TireDimensions, ValidityRanges, parse_tir, ranges_of, read_dimensions,
-                                      read_tir, validity_ranges, write_tir)
+                                      read_tir)
+from workbench.validation.tir_writer import validity_ranges, write_tir
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "tir_chrono"
 HMMWV = DATA / "HMMWV_Pac02Tire.tir"

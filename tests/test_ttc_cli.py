@@ -10,7 +10,8 @@ from workbench.cli import main
 from workbench.synthetic.ttc import SyntheticRunSpec, generate_run, write_dat, write_mat
 from workbench.units import parse_quantity
 from workbench.validation.magic_formula import sae_fy
-from workbench.validation.tir import ranges_of, read_tir, write_tir
+from workbench.validation.tir import ranges_of, read_tir
+from workbench.validation.tir_writer import write_tir
 
 MODEL_DIR = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"
 HMMWV = Path(__file__).resolve().parents[2] / "shared" / "data" / "tir_chrono" / "HMMWV_Pac02Tire.tir"
@@ -133,7 +134,7 @@ def test_compare_run_with_tir(files, capsys, tmp_path):
     r = _json(capsys, ["ttc", "compare", str(corner), str(truth), "--json"])
     assert r["version"].startswith("MF 6.1") and len(r["comparisons"]) == 8
     assert all(abs(c["area_error_percent"]) < 1.0 for c in r["comparisons"])
-    assert all(c["stiffness_other"] == pytest.approx(c["stiffness_reference"], rel=0.05) for c in r["comparisons"])
+    assert all(c["stiffness_model"] == pytest.approx(c["stiffness_test"], rel=0.05) for c in r["comparisons"])
     if HMMWV.is_file():
         r = _json(capsys, ["ttc", "compare", str(corner), str(HMMWV), "--json"])
         assert all(abs(c["area_error_percent"]) > 30 for c in r["comparisons"])
@@ -204,7 +205,7 @@ def test_compare_run_with_fe_rolling_json(files, capsys, tmp_path):
     assert [x["test"] for x in rows] == ["cornering"] * 2
     assert [x["load_N"] for x in rows] == pytest.approx([150 * LBF, 200 * LBF], rel=0.01)
     assert r["skipped"] == [f"drive-brake sweeps: {corner} is a cornering run"] and r["missing"] == []
-    assert r["reference_synthetic"] is True and r["mu"] == {"value": 2.5, "source": "command line (--mu)"}
+    assert r["test_synthetic"] is True and r["mu"] == {"value": 2.5, "source": "command line (--mu)"}
     assert all(abs(x["area_error_percent"]) < 1.5 and x["stiffness_ratio"] == pytest.approx(1, abs=0.03)
                and abs(x["aligning"]["area_error_percent"]) < 5 for x in rows)
     r = _json(capsys, ["ttc", "compare", str(corner), str(scaled), "--json"])

@@ -30,7 +30,7 @@ def test_section_from_records(tmp_path):
     for f in sec.figures:
         assert (tmp_path / "report" / f.path).stat().st_size > 10_000
         assert f.caption.startswith("SYNTHETIC")
-    assert np.isclose(comps[0].reference.load_N, 667.2, atol=10)
+    assert np.isclose(comps[0].test.load_N, 667.2, atol=10)
 
 
 def test_section_from_a_catalogue_dataset(tmp_path):

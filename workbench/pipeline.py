@@ -28,6 +28,7 @@ from .records import to_plain, write_atomic
 from .report.html import write_report
 from .stages import STAGES, Context, Stage, StageOutput
 from .units import from_si
+from .validation.compare import difference_percent
 
 
 def stage_names() -> list[str]:
@@ -70,8 +71,8 @@ def prediction_rows(summaries: dict[str, dict]) -> list[dict]:
     rows = []
 
     def row(stage, quantity, unit, model, test, basis, difference=None):
-        if difference is None and model is not None and test:
-            difference = 100.0 * (model / test - 1.0)
+        if difference is None:
+            difference = difference_percent(model, test)
         rows.append({"stage": stage, "quantity": quantity, "unit": unit, "model": model, "test": test,
                      "difference_percent": difference, "basis": basis})
 
@@ -89,10 +90,10 @@ def prediction_rows(summaries: dict[str, dict]) -> list[dict]:
                      "difference_percent": None, "basis": f"blind prediction, residual SD {f['residual_sd_N']:.3g} N"})
     for c in summaries.get("flat_track", {}).get("comparisons", ()):
         at = f"{c['test']} at {c['load_N']:.0f} N"
-        row("flat_track", f"{at}: slip stiffness", c["stiffness_unit"], c["stiffness_other"],
-            c["stiffness_reference"], "Magic Formula fit")
-        row("flat_track", f"{at}: peak friction coefficient", "1", c["peak_mu_other"],
-            c["peak_mu_reference"], "Magic Formula fit")
+        row("flat_track", f"{at}: slip stiffness", c["stiffness_unit"], c["stiffness_model"],
+            c["stiffness_test"], "Magic Formula fit")
+        row("flat_track", f"{at}: peak friction coefficient", "1", c["peak_mu_model"],
+            c["peak_mu_test"], "Magic Formula fit")
     for name, s in summaries.items():
         rows.extend(dict(r, stage=name) for r in s.get("predictions_vs_tests", ()))
     return rows

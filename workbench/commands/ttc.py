@@ -24,10 +24,11 @@ from ..units import parse_positive, parse_quantity
 from ..validation.compare import compare, pair_curves, stiffness, summary_row
 from ..validation.fe_validation import flat_track_curves, read_rolling_json, validate
 from ..validation.flat_track import analyse_files, mf_comparisons, run_curves
-from ..validation.magic_formula import violations
+from ..validation.mf_admissibility import violations
 from ..validation.mf_fit import model_curve
 from ..validation.segment import Tolerances, all_curves, condition_curves, segment_run
-from ..validation.tir import ranges_of, read_dimensions, read_tir, validity_ranges, version_label, write_tir
+from ..validation.tir import ranges_of, read_dimensions, read_tir, version_label
+from ..validation.tir_writer import validity_ranges, write_tir
 from . import add_json_flag, emit, table
 from .tir import warn_ranges
 
@@ -288,11 +289,11 @@ def _compare(args) -> int:
     pairs = pair_curves(curves(args.file), curves(args.reference))
     if not pairs:
         raise InputError(f"no condition of {args.reference} is in {args.file}")
-    rows = [summary_row(compare(o, r)) for o, r in pairs]
+    rows = [summary_row(compare(model, test)) for model, test in pairs]
     result = {"comparisons": rows}
     return emit(args, result, lambda r: table(
         [[x["test"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"], x["area_error_percent"],
-          x["residual_mean_N"], x["residual_sd_N"], x["stiffness_other"], x["stiffness_reference"]]
+          x["residual_mean_N"], x["residual_sd_N"], x["stiffness_model"], x["stiffness_test"]]
          for x in r["comparisons"]],
         ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", "stiffness",
          "stiffness ref"]))
@@ -315,7 +316,7 @@ def _compare_tir(args) -> int:
     result = {"tir": str(args.reference), "version": version_label(params), "comparisons": rows}
     return emit(args, result, lambda r: f"{r['tir']}: {r['version']} against {args.file}\n" + table(
         [[x["test"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"], x["area_error_percent"],
-          x["residual_mean_N"], x["residual_sd_N"], x["stiffness_other"], x["stiffness_reference"]]
+          x["residual_mean_N"], x["residual_sd_N"], x["stiffness_model"], x["stiffness_test"]]
          for x in r["comparisons"]],
         ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", "stiffness MF",
          "stiffness run"]))
@@ -355,10 +356,10 @@ def _compare_rolling(args) -> int:
 
     def text(r):
         rows = [[x["test"], x["slip_quantity"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"],
-                 x["area_error_percent"], x["residual_mean_N"], x["residual_sd_N"], x["stiffness_other"],
-                 x["stiffness_reference"], x["stiffness_unit"], x["peak_mu_other"], x["peak_mu_reference"]]
+                 x["area_error_percent"], x["residual_mean_N"], x["residual_sd_N"], x["stiffness_model"],
+                 x["stiffness_test"], x["stiffness_unit"], x["peak_mu_model"], x["peak_mu_test"]]
                 for x in r["table_6_4"]]
-        tag = " (SYNTHETIC test data)" if r["reference_synthetic"] else ""
+        tag = " (SYNTHETIC test data)" if r["test_synthetic"] else ""
         return "\n".join([f"{r['rolling']}: FE model against {r['run']}{tag}; mu {r['mu']['value']:g} "
                           f"({r['mu']['source']})",
                           table(rows, ["test", "slip", "P kPa", "Fz N", "IA deg", "error %", "resid mean N",

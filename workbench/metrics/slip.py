@@ -76,9 +76,24 @@ def longitudinal_stiffness_N(curve: SlipSweep, window: float = 0.03) -> float:
     return slope_at_zero(curve.slip, curve.force_N, window)[0]
 
 
+def aligning_stiffness_Nm_per_deg(curve: SlipSweep, window_deg: float = 2.0) -> float:
+    """dMz/dalpha at SA = 0 [N m/deg] of a cornering curve's aligning moment (SAE J670 sign)."""
+    return slope_at_zero(curve.slip, curve.mz_Nm, window_deg)[0]
+
+
+def peak_magnitude(values: np.ndarray) -> float:
+    """max |value| over a curve: its peak force [N] or aligning moment [N m]."""
+    return float(np.max(np.abs(values)))
+
+
 def peak_mu(curve: SlipSweep) -> float:
     """max |F| / Fz over the curve: the apparent friction coefficient (section 6.2.3)."""
-    return float(np.max(np.abs(curve.force_N)) / curve.load_N)
+    return peak_magnitude(curve.force_N) / curve.load_N
+
+
+def rms(values: np.ndarray) -> float:
+    """sqrt(mean(value^2)): the root mean square of residuals [N or N m]."""
+    return float(np.sqrt(np.mean(np.asarray(values) ** 2)))
 
 
 def pull_forces(curve: SlipSweep, window: float | None = None) -> dict[str, float]:

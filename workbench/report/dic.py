@@ -9,16 +9,13 @@ import numpy as np
 
 from ..dic.plot import plot_comparison, save_figure
 from . import Figure, Section, escape, html_table
+from .figures import pyplot
 
 
 def plot_strain_along_pull(comparison, path: str | Path, band_m: float) -> Path:
     """Figure 4.23(a) as a line: E_xx of DIC and FE at the DIC points within ``band_m`` of the
     specimen axis y = 0, against x."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     on = np.abs(comparison.y_m) <= band_m
     order = np.argsort(comparison.x_m[on])
     x = comparison.x_m[on][order] * 1e3

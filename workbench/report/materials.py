@@ -10,6 +10,7 @@ import numpy as np
 
 from ..materials.fit import MaterialFit
 from . import Figure, Section, escape, html_table
+from .figures import pyplot
 
 MODE_STYLE = {"uniaxial": "C0", "planar": "C1", "equibiaxial": "C2"}
 
@@ -17,11 +18,7 @@ MODE_STYLE = {"uniaxial": "C0", "planar": "C1", "equibiaxial": "C2"}
 @contextlib.contextmanager
 def _axes(path: Path, xlabel: str, ylabel: str, height: float = 4.4, legend_size: int = 8):
     """A figure with one axes; labelled, gridded and saved to ``path`` on exit."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, height))
     try:
         yield ax

@@ -20,43 +20,11 @@ import numpy as np
 
 from ..units import from_si
 from . import Figure, Section, escape, html_table
-from .ttc import _LABEL, _plt, _save, _tag, comparison_figures, fit_table
+from .comparison import comparison_figures, table_6_4
+from .figures import SLIP_AXIS_LABEL, load_text, pyplot, save_figure, synthetic_tag
+from .ttc import fit_table
 
 TITLE = "FE model vs flat-track tests"
-
-
-def _lbf(load_N: float) -> str:
-    return f"{from_si(load_N, 'lbf'):.0f} lbf"
-
-
-def table_6_4(validation) -> str:
-    """Table 6.4: one column per condition (test, slip, load), FE against test."""
-    cols = [c.summary() for c in validation.comparisons]
-    header = ["statistic"] + [f"{r['test']} ({r['slip_quantity']}) L = {_lbf(r['load_N'])}" for r in cols]
-    rows = [["error % (eq. 6.1)"] + [r["area_error_percent"] for r in cols],
-            ["mean of residual (FE - test) [N]"] + [r["residual_mean_N"] for r in cols],
-            ["standard deviation of residual [N]"] + [r["residual_sd_N"] for r in cols],
-            ["stiffness at zero slip, FE"] + [f"{r['stiffness_other']:.4g} {r['stiffness_unit']}" for r in cols],
-            ["stiffness at zero slip, test"] + [f"{r['stiffness_reference']:.4g} {r['stiffness_unit']}" for r in cols],
-            ["stiffness FE / test"] + [r["stiffness_ratio"] for r in cols],
-            ["peak |F| FE / test [N]"] + [f"{r['peak_force_other_N']:.4g} / {r['peak_force_reference_N']:.4g}" for r in cols],
-            ["apparent mu FE / test"] + [f"{r['peak_mu_other']:.3f} / {r['peak_mu_reference']:.3f}" for r in cols],
-            ["slip range FE / test (peaks over these)"] + [
-                "{:.3g}..{:.3g} / {:.3g}..{:.3g}".format(*r["slip_range_other"], *r["slip_range_reference"]) for r in cols],
-            ["pull force at zero slip, test [N]"] + [r["pull_force_reference_N"] for r in cols]]
-    if any("aligning" in r for r in cols):
-        def mz(key, fmt="{:.4g}"):
-            return [fmt.format(r["aligning"][key]) if "aligning" in r else "-" for r in cols]
-        rows += [["Mz error % (eq. 6.1)"] + mz("area_error_percent"),
-                 ["Mz residual mean / SD [N m]"] + [f"{r['aligning']['residual_mean_Nm']:.3g} / "
-                                                    f"{r['aligning']['residual_sd_Nm']:.3g}" if "aligning" in r else "-"
-                                                    for r in cols],
-                 ["aligning stiffness FE / test [N m/deg]"] + [
-                     f"{r['aligning']['aligning_stiffness_other_Nm_per_deg']:.3g} / "
-                     f"{r['aligning']['aligning_stiffness_reference_Nm_per_deg']:.3g}" if "aligning" in r else "-"
-                     for r in cols]]
-    return html_table(rows, header, caption="Table 6.4: the FE tire's steady-state response against the "
-                                            "flat-track tests (FE is the study's simulation, the test curve its test)")
 
 
 def free_rolling_table(rolling: Sequence[dict]) -> str:
@@ -65,7 +33,7 @@ def free_rolling_table(rolling: Sequence[dict]) -> str:
     for s in rolling:
         f = s["free_rolling"]
         static = [m for m in s.get("contact_maps", ()) if m["label"] == "static"]
-        rows.append([from_si(s["pressure_Pa"], "psi"), _lbf(s["load_N"]), f["omega_rad_s"],
+        rows.append([from_si(s["pressure_Pa"], "psi"), load_text(s["load_N"]), f["omega_rad_s"],
                      f["effective_radius_m"] * 1e3, from_si(f["effective_radius_m"], "in"),
                      f["loaded_radius_m"] * 1e3, f["torque_Nm"],
                      static[0]["centre_pressure_Pa"] / 1e3 if static else "-",
@@ -84,7 +52,7 @@ def overlay_figures(fe: Sequence, tests: Sequence, out_dir: str | Path, syntheti
                     stem: str = "rolling") -> list[Figure]:
     """Per load: Fy and Mz against SA, Fx against SR (and S_X), FE points and line over the
     matching test curves (figs. 6.8(b), 6.9(a, b), 6.10, 6.11(a, b) style)."""
-    plt = _plt()
+    plt = pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figures = []
@@ -99,17 +67,17 @@ def overlay_figures(fe: Sequence, tests: Sequence, out_dir: str | Path, syntheti
             if match is not None and (what == "force" or len(match.mz_Nm) == len(match.slip)):
                 ax.plot(match.slip, y(match), "k.-", ms=3, lw=1, label=f"test ({match.source}, {match.direction})")
             ax.plot(s.slip, y(s), "mo-", ms=4, lw=1.2, label="FE (steady state)")
-            ax.set_xlabel(_LABEL[s.slip_quantity])
+            ax.set_xlabel(SLIP_AXIS_LABEL[s.slip_quantity])
             ax.set_ylabel("Mz [N m] (SAE J670)" if what == "mz" else f"{s.force_quantity[:2].upper()} [N] (SAE J670)")
-            ax.set_title(f"{s.test}, L = {_lbf(s.load_N)}" + ("" if match is not None else ": NO TEST CURVE"), fontsize=9)
+            ax.set_title(f"{s.test}, L = {load_text(s.load_N)}" + ("" if match is not None else ": NO TEST CURVE"), fontsize=9)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
-        fig.suptitle(f"{_tag(synthetic)}FE model vs flat-track tests at P = "
-                     f"{from_si(at[0].pressure_Pa, 'psi'):.1f} psi, L = {_lbf(load)}, IA = 0", fontsize=10)
+        fig.suptitle(f"{synthetic_tag(synthetic)}FE model vs flat-track tests at P = "
+                     f"{from_si(at[0].pressure_Pa, 'psi'):.1f} psi, L = {load_text(load)}, IA = 0", fontsize=10)
         fig.tight_layout()
-        figures.append(_save(fig, out, f"{stem}_{from_si(load, 'lbf'):.0f}lbf.png",
-                             f"{_tag(synthetic)}Fy and Mz against the slip angle, Fx against the slip ratio "
-                             f"at L = {_lbf(load)}: FE and test overlaid (figs. 6.8-6.11 style)."))
+        figures.append(save_figure(fig, out, f"{stem}_{from_si(load, 'lbf'):.0f}lbf.png",
+                             f"{synthetic_tag(synthetic)}Fy and Mz against the slip angle, Fx against the slip ratio "
+                             f"at L = {load_text(load)}: FE and test overlaid (figs. 6.8-6.11 style)."))
         plt.close(fig)
     return figures
 
@@ -118,18 +86,18 @@ def stick_figure(rolling: Sequence[dict], out_dir: str | Path, stem: str = "roll
     """The fraction of contact nodes that stick against the slip (the stick/slip of fig. 6.12)."""
     if not any(s["sweep"] for s in rolling):
         return None
-    plt = _plt()
+    plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
     for s in rolling:
         omega0 = s["free_rolling"]["omega_rad_s"]
         corner = sorted((p for p in s["sweep"] if p["omega_rad_s"] == omega0), key=lambda p: p["slip_angle_deg"])
         drive = sorted((p for p in s["sweep"] if p["slip_angle_deg"] == 0.0), key=lambda p: p["sx_sae"])
         a1.plot([p["slip_angle_deg"] for p in corner], [p["sticking_fraction"] for p in corner], "o-",
-                label=f"L = {_lbf(s['load_N'])}")
+                label=f"L = {load_text(s['load_N'])}")
         a2.plot([p["sx_sae"] for p in drive], [p["sticking_fraction"] for p in drive], "o-",
-                label=f"L = {_lbf(s['load_N'])}")
-    a1.set_xlabel(_LABEL["slip_angle_deg"])
-    a2.set_xlabel(_LABEL["sx_sae"])
+                label=f"L = {load_text(s['load_N'])}")
+    a1.set_xlabel(SLIP_AXIS_LABEL["slip_angle_deg"])
+    a2.set_xlabel(SLIP_AXIS_LABEL["sx_sae"])
     for ax in (a1, a2):
         ax.set_ylabel("sticking fraction of the contact")
         ax.set_ylim(-0.02, 1.02)
@@ -146,8 +114,8 @@ def stick_figure(rolling: Sequence[dict], out_dir: str | Path, stem: str = "roll
 def _finish(fig, out_dir, name: str, title: str, caption: str) -> Figure:
     """Title, save and close a figure of this section."""
     fig.suptitle(title, fontsize=9)
-    figure = _save(fig, Path(out_dir), name, caption)
-    _plt().close(fig)
+    figure = save_figure(fig, Path(out_dir), name, caption)
+    pyplot().close(fig)
     return figure
 
 
@@ -157,7 +125,7 @@ def contact_map_figure(rolling: Sequence[dict], out_dir: str | Path, stem: str =
     rows = [s for s in rolling if s.get("contact_maps")]
     if not rows:
         return None
-    plt = _plt()
+    plt = pyplot()
     n = max(len(s["contact_maps"]) for s in rows)
     fig, axes = plt.subplots(len(rows), n, figsize=(2.6 * n + 1.0, 2.9 * len(rows)), squeeze=False)
     for row, s in zip(axes, rows):
@@ -169,7 +137,7 @@ def contact_map_figure(rolling: Sequence[dict], out_dir: str | Path, stem: str =
             ax.scatter(y[stick], x[stick], s=26, facecolors="none", edgecolors="k", linewidths=0.5)
             slip = f"SA {m['slip_angle_deg']:+g} deg" if m["label"] == "cornering" else \
                 (f"S_X {m['sx_sae']:+.3g}" if m["label"] == "drive" else "")
-            ax.set_title(f"{m['label']} {slip}\nL = {_lbf(s['load_N'])}, centre "
+            ax.set_title(f"{m['label']} {slip}\nL = {load_text(s['load_N'])}, centre "
                          f"{m['centre_pressure_Pa'] / 1e3:.0f} kPa", fontsize=7)
             ax.set_aspect("equal")
             ax.set_xlabel("Y (mm)", fontsize=7)
@@ -191,8 +159,8 @@ def rolling_section(validation, fe: Sequence, tests: Sequence, out_dir: str | Pa
     """The section (module docstring). ``rolling``: the rolling summaries; ``fit`` / ``tir``: the
     MF fit of the FE sweeps and its file; ``figure_prefix``: prepended to the figures' paths
     (the figures folder relative to the report)."""
-    synthetic = validation.reference_synthetic or any(s.provenance.synthetic for s in fe)
-    tests_synthetic = validation.reference_synthetic or any(t.source == "synthetic" or t.provenance.synthetic
+    synthetic = validation.test_synthetic or any(s.provenance.synthetic for s in fe)
+    tests_synthetic = validation.test_synthetic or any(t.source == "synthetic" or t.provenance.synthetic
                                                             for t in tests)
     parts = [f"<p>The FE tire rolled at steady state (section 6.5: inflation, static footprint at the "
              f"load with mu = 0, friction ramped to mu, free rolling, then continuation in slip angle "
@@ -207,7 +175,9 @@ def rolling_section(validation, fe: Sequence, tests: Sequence, out_dir: str | Pa
     if rolling:
         parts.append(free_rolling_table(rolling))
     if validation.comparisons:
-        parts.append(table_6_4(validation))
+        parts.append(table_6_4([c.summary() for c in validation.comparisons], model="FE", test="test",
+                               caption="Table 6.4: the FE tire's steady-state response against the flat-track "
+                                       "tests (FE is the study's simulation, the test curve its test)"))
     if validation.missing:
         parts.append("<p class=\"warn\">Not compared:</p><ul>"
                      + "".join(f"<li>{escape(m)}</li>" for m in validation.missing) + "</ul>")

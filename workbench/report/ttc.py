@@ -15,39 +15,22 @@ from typing import Sequence
 
 import numpy as np
 
-from ..units import from_si
+from ..validation.compare import summary_row
 from . import Figure, Section, escape, html_table
-
-_LABEL = {"slip_angle_deg": "slip angle SA [deg]", "sr_loaded": "slip ratio SR (R_loaded)",
-          "sx_sae": "slip ratio S_X (R_e, SAE)"}
-
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def _tag(synthetic: bool) -> str:
-    return "SYNTHETIC data: " if synthetic else ""
-
-
-def _cond_title(c) -> str:
-    return (f"P = {from_si(c.pressure_Pa, 'psi'):.1f} psi, L = {from_si(c.load_N, 'lbf'):.0f} lbf, "
-            f"IA = {c.ia_deg:.1f} deg")
+from .comparison import comparison_figures, table_6_4
+from .figures import SLIP_AXIS_LABEL, condition_title, pyplot, save_figure, synthetic_tag
 
 
 def run_figures(run, seg, curves, out_dir: str | Path, comparisons: Sequence = (),
                 stem: str | None = None) -> list[Figure]:
     """Figures of one run: the raw sweeps of every condition with the study's single curve
-    (figs. 6.8(a) / 6.10) and the other curve of each comparison on that condition (e.g. the
+    (figs. 6.8(a) / 6.10) and the model curve of each comparison on that condition (e.g. the
     Magic Formula), then each comparison as in figs. 6.9 / 6.11.
 
     ``curves`` is :func:`workbench.validation.segment.all_curves` output; ``comparisons`` are
-    :class:`~workbench.validation.compare.Comparison` records whose reference is one of them.
+    :class:`~workbench.validation.compare.Comparison` records whose test curve is one of them.
     """
-    plt = _plt()
+    plt = pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     stem = stem or Path(run.path).stem
@@ -69,95 +52,33 @@ def run_figures(run, seg, curves, out_dir: str | Path, comparisons: Sequence = (
         if "study" in d:
             ax.plot(d["study"].slip, d["study"].force_N, "k-", lw=1.5, label="study's single curve")
             for c in comparisons:
-                if c.reference.same_condition(d["study"]):
-                    ax.plot(c.other.slip, c.other.force_N, "m-", lw=1.0, label=c.other.label or c.other.source)
+                if c.test.same_condition(d["study"]):
+                    ax.plot(c.model.slip, c.model.force_N, "m-", lw=1.0, label=c.model.label or c.model.source)
         if "mean" in d:
             ax.plot(d["mean"].slip, d["mean"].force_N, "g--", lw=1.0, label="direction-averaged")
-        ax.set_title(_cond_title(cond), fontsize=9)
-        ax.set_xlabel(_LABEL[slip_q])
+        ax.set_title(condition_title(cond), fontsize=9)
+        ax.set_xlabel(SLIP_AXIS_LABEL[slip_q])
         ax.set_ylabel(f"{force_ch[:2].upper()} [N] (SAE J670)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
-    fig.suptitle(f"{_tag(synthetic)}{Path(run.path).name}: raw sweeps by direction", fontsize=10)
+    fig.suptitle(f"{synthetic_tag(synthetic)}{Path(run.path).name}: raw sweeps by direction", fontsize=10)
     fig.tight_layout()
-    figures = [_save(fig, out, f"{stem}_raw_sweeps.png",
-                     f"{_tag(synthetic)}Raw {seg.test} sweeps of {Path(run.path).name} by sweep "
-                     "direction, with the study's single curve (figs. 6.8(a), 6.10 style).")]
+    figures = [save_figure(fig, out, f"{stem}_raw_sweeps.png",
+                           f"{synthetic_tag(synthetic)}Raw {seg.test} sweeps of {Path(run.path).name} by "
+                           "sweep direction, with the study's single curve (figs. 6.8(a), 6.10 style).")]
     plt.close(fig)
     return figures + comparison_figures(comparisons, out, stem, synthetic)
 
 
-def comparison_figures(comparisons: Sequence, out_dir: str | Path, stem: str,
-                       synthetic: bool = False) -> list[Figure]:
-    """Per comparison: (a) both curves with the reference's stiffness line at zero slip, (c) the
-    residuals (figs. 6.9 / 6.11 style)."""
-    plt = _plt()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    figures = []
-    for i, c in enumerate(comparisons):
-        ref, other = c.reference, c.other
-        fig, (ax, axr) = plt.subplots(2, 1, figsize=(6, 6), sharex=True,
-                                      gridspec_kw={"height_ratios": [2, 1]})
-        ax.plot(ref.slip, ref.force_N, "k.-", ms=3, lw=1, label=f"{ref.source} ({ref.direction})")
-        ax.plot(other.slip, other.force_N, "m-", lw=1.2, label=f"{other.source} ({other.direction})")
-        # SAE J670: Fy = F0 - C_alpha alpha near zero; Fx = F0 + C_x kappa
-        slope = -c.stiffness_reference if ref.test == "cornering" else c.stiffness_reference
-        f0 = c.pull_reference["force_at_zero_slip_N"]
-        half = 5.0 if ref.test == "cornering" else 0.075
-        xs = np.array([-half, half])
-        ax.plot(xs, f0 + slope * xs, "r-", lw=1, label=f"stiffness at 0: {abs(c.stiffness_reference):.4g} {c.stiffness_unit}")
-        ax.set_ylabel(f"{ref.force_quantity[:2].upper()} [N] (SAE J670)")
-        ax.set_title(f"{_tag(synthetic or ref.provenance.synthetic)}{_cond_title(ref)}: "
-                     f"error {c.area_error_percent:.2f} % (eq. 6.1)", fontsize=9)
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-        axr.plot(c.residual_slip, c.residual_N, "b.", ms=3)
-        axr.axhline(c.residual_mean_N, color="r", lw=1, label=f"mean {c.residual_mean_N:.3g} N, SD {c.residual_sd_N:.3g} N")
-        axr.set_xlabel(_LABEL[ref.slip_quantity])
-        axr.set_ylabel("residual [N]")
-        axr.legend(fontsize=7)
-        axr.grid(alpha=0.3)
-        fig.tight_layout()
-        figures.append(_save(fig, out, f"{stem}_comparison_{i}.png",
-                             f"{_tag(synthetic)}{ref.test.capitalize()} {_cond_title(ref)}: {other.source} "
-                             f"against {ref.source} with the stiffness at zero slip and the residuals "
-                             "(figs. 6.9 / 6.11 style)."))
-        plt.close(fig)
-    return figures
-
-
-def _save(fig, out: Path, name: str, caption: str) -> Figure:
-    fig.savefig(out / name, dpi=110)
-    return Figure(path=name, caption=caption)
-
-
 def is_goodness_of_fit(comparison, fit) -> bool:
     """Whether ``comparison`` is a Magic Formula curve against data the MF ``fit`` was fitted to
-    (every input file of its reference curve is an input of the fit)."""
-    if fit is None or comparison.other.source != "magic-formula":
+    (every input file of its test curve is an input of the fit)."""
+    if fit is None or comparison.model.source != "magic-formula":
         return False
     used = set(fit.parameters.provenance.inputs)
-    return bool(used) and set(comparison.reference.provenance.inputs) <= used
-
-
-def table_6_4(comparisons: Sequence, goodness_of_fit: bool = False) -> str:
-    """Table 6.4 layout: one column per comparison (test, load), rows error %, residual mean, SD.
-    ``goodness_of_fit``: the comparisons are a fit against its own data, and the caption says so."""
-    header = ["statistic"] + [f"{c.reference.test} L = {from_si(c.reference.load_N, 'lbf'):.0f} lbf" for c in comparisons]
-    rows = [["error % (eq. 6.1)"] + [c.area_error_percent for c in comparisons],
-            ["mean of residual [N]"] + [c.residual_mean_N for c in comparisons],
-            ["standard deviation of residual [N]"] + [c.residual_sd_N for c in comparisons],
-            ["stiffness at zero slip, other"] + [f"{c.stiffness_other:.4g} {c.stiffness_unit}" for c in comparisons],
-            ["stiffness at zero slip, reference"] + [f"{c.stiffness_reference:.4g} {c.stiffness_unit}" for c in comparisons],
-            ["peak mu, other / reference"] + [f"{c.peak_mu_other:.3f} / {c.peak_mu_reference:.3f}" for c in comparisons],
-            ["pull force at zero slip, reference [N]"] + [c.pull_reference["force_at_zero_slip_N"] for c in comparisons]]
-    caption = ("Goodness of fit: the Magic Formula against the curves it was fitted to (table 6.4 "
-               "layout; not a validation)" if goodness_of_fit else
-               "Statistics of the steady-state response (table 6.4 layout)")
-    return html_table(rows, header, caption=caption)
+    return bool(used) and set(comparison.test.provenance.inputs) <= used
 
 
 def fit_table(fit) -> str:
@@ -185,7 +106,7 @@ def ttc_section(out_dir: str | Path, runs: Sequence = (), comparisons: Sequence 
         fit = fit if fit is not None else flat_track.fit
     every = [c for *_, comps in runs for c in comps] + list(comparisons)
     synthetic = (any(r.provenance.synthetic for r, *_ in runs)
-                 or any(c.reference.provenance.synthetic or c.other.provenance.synthetic for c in every)
+                 or any(c.test.provenance.synthetic or c.model.provenance.synthetic for c in every)
                  or bool(fit is not None and fit.parameters.provenance.synthetic))
     parts, figures = [], []
     for run, seg, curves, comps in runs:
@@ -206,7 +127,9 @@ def ttc_section(out_dir: str | Path, runs: Sequence = (), comparisons: Sequence 
                         "statistics measure how well the fit reproduces its own data (goodness of "
                         "fit), not whether a model predicts the tire.</p>")
     if every:
-        parts.append(table_6_4(every, goodness_of_fit=self_fit))
+        parts.append(table_6_4([summary_row(c) for c in every], caption=(
+            "Goodness of fit: the Magic Formula against the curves it was fitted to (table 6.4 "
+            "layout; not a validation)" if self_fit else "Statistics of the steady-state response (table 6.4 layout)")))
     if comparisons:
         figures += comparison_figures(comparisons, out_dir, "comparison", synthetic)
     if fit is not None:

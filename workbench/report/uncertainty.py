@@ -14,7 +14,7 @@ import numpy as np
 
 from ..units import from_si
 from . import Figure, Section, html_table
-from .ttc import _plt, _save, _tag
+from .figures import pyplot, save_figure, synthetic_tag
 
 TITLE = "Uncertainty of the FE tire's predictions"
 #: display units of the outputs (SI inside)
@@ -30,7 +30,7 @@ def tornado_figure(sensitivity: dict, out_dir: str | Path, name: str, synthetic:
     """The inputs ranked by Morris mu* (bars, output units per unit probability: the whole
     range of a uniform input spans 1) with sigma (whiskers: the spread of the elementary
     effects, interactions or non-linearity); the top ``top`` inputs, largest on top."""
-    plt = _plt()
+    plt = pyplot()
     unit, k = _display(sensitivity["unit"])
     ranking = sensitivity["ranking"][:top][::-1]
     mu = np.array([r["mu_star"] or 0.0 for r in ranking]) * k
@@ -43,10 +43,10 @@ def tornado_figure(sensitivity: dict, out_dir: str | Path, name: str, synthetic:
     ax.set_xlabel(f"{sensitivity['output']} effect [{unit}] per unit probability of the input")
     ax.legend(fontsize=7, loc="lower right")
     ax.grid(axis="x", alpha=0.3)
-    fig.suptitle(f"{_tag(synthetic)}Morris ranking of the {sensitivity['output']} "
+    fig.suptitle(f"{synthetic_tag(synthetic)}Morris ranking of the {sensitivity['output']} "
                  f"({sensitivity['runs']} FE runs)", fontsize=9)
     fig.tight_layout()
-    out = _save(fig, Path(out_dir), name, f"Tornado chart: the inputs that drive the "
+    out = save_figure(fig, Path(out_dir), name, f"Tornado chart: the inputs that drive the "
                                           f"{sensitivity['output']} (Morris mu* and sigma)")
     plt.close(fig)
     return out
@@ -56,7 +56,7 @@ def crown_figure(crown: dict, out_dir: str | Path, name: str, synthetic: bool) -
     """The crown study: load against deflection, footprint half width against load, and the
     centre and shoulder contact pressures against load beside the inflation pressure, both
     crowns."""
-    plt = _plt()
+    plt = pyplot()
     fig, (a, b, p) = plt.subplots(1, 3, figsize=(12, 3.6))
     for c, colour in zip(crown["cases"], ("tab:blue", "tab:orange")):
         W = from_si(np.asarray(c["load_N"], float), "lbf")
@@ -77,10 +77,10 @@ def crown_figure(crown: dict, out_dir: str | Path, name: str, synthetic: bool) -
     for ax in (a, b, p):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle(f"{_tag(synthetic)}Crown study at {from_si(crown['pressure_Pa'], 'psi'):.3g} psi",
+    fig.suptitle(f"{synthetic_tag(synthetic)}Crown study at {from_si(crown['pressure_Pa'], 'psi'):.3g} psi",
                  fontsize=9)
     fig.tight_layout()
-    out = _save(fig, Path(out_dir), name, "Generated against slick crown: load-deflection, "
+    out = save_figure(fig, Path(out_dir), name, "Generated against slick crown: load-deflection, "
                                           "footprint width, centre and shoulder pressure")
     plt.close(fig)
     return out

@@ -13,7 +13,8 @@ from ..report.ttc import ttc_section
 from ..validation.compare import summary_row
 from ..validation.fe_validation import flat_track_curves
 from ..validation.flat_track import analyse_dataset
-from ..validation.tir import read_dimensions, validity_ranges, write_tir
+from ..validation.tir import read_dimensions
+from ..validation.tir_writer import validity_ranges, write_tir
 from .base import Context, Inputs, Stage, StageOutput
 
 

@@ -15,13 +15,15 @@ from __future__ import annotations
 import dataclasses
 
 from ..errors import InputError
+from ..metrics.vertical import loaded_radius_line
 from ..parallel import SweepOptions
 from ..records import to_plain
 from ..report.rolling import rolling_section
 from ..tire.model import TireModel
 from ..tire.roll import ROAD_SPEED_M_S, RollingResult, roll
 from ..validation.fe_validation import (FEValidation, apparent_mu, fe_magic_formula, fe_sweeps, validate,
-                                        vertical_stiffness_N_per_m, write_fe_tir)
+                                        write_fe_tir)
+from ..validation.compare import difference_percent
 from ..validation.mf_fit import MFFit
 from ..validation.tir import read_dimensions
 from .base import Context, Inputs, Stage, StageOutput
@@ -87,7 +89,7 @@ def run(ctx: Context, rubber: RubberOutput | None, coupon: CouponOutput | None,
     fe = [s for r in results for s in fe_sweeps(r)]
     validation = validate(fe, tests)
     dims = read_dimensions(ctx.model_dir)
-    kz = vertical_stiffness_N_per_m([r.load_N for r in results], [r.free.loaded_radius_m for r in results])
+    _, kz = loaded_radius_line([r.load_N for r in results], [r.free.loaded_radius_m for r in results])
     try:      # after minutes of FE, a fit the sweeps cannot carry leaves the validation standing
         fit, no_fit = fe_magic_formula(fe, dims), None
         tir = write_fe_tir(fit, fe, ctx.outdir / "rolling" / f"{ctx.study}_fe.tir", ctx.study, dims, kz)
@@ -105,11 +107,11 @@ def run(ctx: Context, rubber: RubberOutput | None, coupon: CouponOutput | None,
                               notes=steps, figure_prefix=f"{ctx.figdir.name}/")
     rows = [{"stage": "rolling", "quantity": f"{x['test']} ({x['slip_quantity']}) at {x['load_N']:.0f} N: "
                                              f"{what}", "unit": unit, "model": x[m], "test": x[t],
-             "difference_percent": None if x[t] in (None, 0) else 100.0 * (x[m] / x[t] - 1.0),
+             "difference_percent": difference_percent(x[m], x[t]),
              "basis": "FE tire from the specimen cards; mu from the flat-track peaks"}
             for x in validation.summary()["table_6_4"]
-            for what, unit, m, t in (("slip stiffness", x["stiffness_unit"], "stiffness_other", "stiffness_reference"),
-                                     ("peak force", "N", "peak_force_other_N", "peak_force_reference_N"))]
+            for what, unit, m, t in (("slip stiffness", x["stiffness_unit"], "stiffness_model", "stiffness_test"),
+                                     ("peak force", "N", "peak_force_model_N", "peak_force_test_N"))]
     summary = {"conditions": [{"pressure_Pa": p, "load_N": w} for p, w in conditions],
                "slip_angles_deg": list(plan.rolling_slip_angles_deg), "slip_ratios": list(plan.rolling_slip_ratios),
                "slip_ratio_definition": DEFINITION, "mu": {"value": mu, "source": mu_source},
@@ -119,7 +121,7 @@ def run(ctx: Context, rubber: RubberOutput | None, coupon: CouponOutput | None,
                "vertical_stiffness_N_per_m": kz,
                "mf_admissible": None if fit is None else fit.admissible,
                "mf_curve_errors": [] if fit is None else [to_plain(e) for e in fit.curve_errors],
-               "synthetic_tests": validation.reference_synthetic, "predictions_vs_tests": rows}
+               "synthetic_tests": validation.test_synthetic, "predictions_vs_tests": rows}
     return RollingOutput(section, to_plain(summary), results=tuple(results), validation=validation, fit=fit)
 
 

@@ -40,15 +40,16 @@ import numpy as np
 
 from ..errors import InputError
 from ..metrics.curves import SlipSweep
-from ..metrics.slip import area_error_percent, peak_mu, residual_stats, residuals, slope_at_zero
+from ..metrics.slip import (aligning_stiffness_Nm_per_deg, area_error_percent, peak_magnitude, peak_mu,
+                            residual_stats, residuals)
 from ..records import Provenance, Record
 from ..textfile import read_bytes
 from ..tire.roll import RollingResult
 from .compare import Comparison, compare, pair_curves, summary_row
-from .magic_formula import violations
+from .mf_admissibility import violations
 from .mf_fit import fit_magic_formula
 from .segment import all_curves
-from .tir import validity_ranges, write_tir
+from .tir_writer import validity_ranges, write_tir
 
 #: keys by which a rolling summary (``workbench tire roll --json``) is recognised
 SUMMARY_KEYS = frozenset({"free_rolling", "sweep", "mu", "pressure_Pa", "load_N"})
@@ -159,37 +160,37 @@ class AligningComparison(Record):
     residual_sd_Nm: float
     residual_slip: np.ndarray
     residual_Nm: np.ndarray
-    aligning_stiffness_other_Nm_per_deg: float
-    aligning_stiffness_reference_Nm_per_deg: float
-    peak_other_Nm: float
-    peak_reference_Nm: float
+    aligning_stiffness_model_Nm_per_deg: float
+    aligning_stiffness_test_Nm_per_deg: float
+    peak_model_Nm: float
+    peak_test_Nm: float
 
 
 @dataclasses.dataclass(frozen=True)
-class FEComparison(Record):
-    """One condition of table 6.4: the FE sweep (``comparison.other``) against the test curve
-    (``comparison.reference``), and, for cornering, its aligning moment."""
+class SweepComparison(Record):
+    """One condition of table 6.4: the FE sweep (``comparison.model``) against the test curve
+    (``comparison.test``), and, for cornering, its aligning moment."""
 
     comparison: Comparison
     aligning: AligningComparison | None = None
 
     def summary(self) -> dict:
         c = self.comparison
-        row = dict(summary_row(c), slip_quantity=c.reference.slip_quantity,
-                   stiffness_ratio=c.stiffness_other / c.stiffness_reference,
-                   peak_force_other_N=float(np.max(np.abs(c.other.force_N))),
-                   peak_force_reference_N=float(np.max(np.abs(c.reference.force_N))),
-                   reference_source=c.reference.source, reference_direction=c.reference.direction,
+        row = dict(summary_row(c), slip_quantity=c.test.slip_quantity,
+                   stiffness_ratio=c.stiffness_model / c.stiffness_test,
+                   peak_force_model_N=peak_magnitude(c.model.force_N),
+                   peak_force_test_N=peak_magnitude(c.test.force_N),
+                   test_source=c.test.source, test_direction=c.test.direction,
                    # the peaks are over each curve's own range: an FE sweep short of the test's
                    # range has not reached its peak
-                   slip_range_other=[float(c.other.slip.min()), float(c.other.slip.max())],
-                   slip_range_reference=[float(c.reference.slip.min()), float(c.reference.slip.max())])
+                   slip_range_model=[float(c.model.slip.min()), float(c.model.slip.max())],
+                   slip_range_test=[float(c.test.slip.min()), float(c.test.slip.max())])
         if self.aligning is not None:
             a = self.aligning
             row["aligning"] = {k: getattr(a, k) for k in (
                 "area_error_percent", "residual_mean_Nm", "residual_sd_Nm",
-                "aligning_stiffness_other_Nm_per_deg", "aligning_stiffness_reference_Nm_per_deg",
-                "peak_other_Nm", "peak_reference_Nm")}
+                "aligning_stiffness_model_Nm_per_deg", "aligning_stiffness_test_Nm_per_deg",
+                "peak_model_Nm", "peak_test_Nm")}
         return row
 
 
@@ -198,17 +199,17 @@ class FEValidation(Record):
     """Table 6.4: every FE sweep that has a test curve of its condition, compared with it; the
     others in ``missing`` (one line each); mu and its source as the FE used them."""
 
-    comparisons: tuple[FEComparison, ...]
+    comparisons: tuple[SweepComparison, ...]
     missing: tuple[str, ...]
     mu: float
     mu_source: str
-    reference_synthetic: bool
+    test_synthetic: bool
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def summary(self) -> dict:
         return {"table_6_4": [c.summary() for c in self.comparisons], "missing": list(self.missing),
                 "mu": {"value": self.mu, "source": self.mu_source},
-                "reference_synthetic": self.reference_synthetic}
+                "test_synthetic": self.test_synthetic}
 
 
 def condition_text(c: SlipSweep) -> str:
@@ -225,9 +226,9 @@ def aligning_comparison(fe: SlipSweep, test: SlipSweep) -> AligningComparison:
     return AligningComparison(
         area_error_percent=area_error_percent(fe_m, test_m), residual_mean_Nm=mean, residual_sd_Nm=sd,
         residual_slip=x, residual_Nm=r,
-        aligning_stiffness_other_Nm_per_deg=slope_at_zero(fe.slip, fe.mz_Nm, 2.0)[0],
-        aligning_stiffness_reference_Nm_per_deg=slope_at_zero(test.slip, test.mz_Nm, 2.0)[0],
-        peak_other_Nm=float(np.max(np.abs(fe.mz_Nm))), peak_reference_Nm=float(np.max(np.abs(test.mz_Nm))))
+        aligning_stiffness_model_Nm_per_deg=aligning_stiffness_Nm_per_deg(fe),
+        aligning_stiffness_test_Nm_per_deg=aligning_stiffness_Nm_per_deg(test),
+        peak_model_Nm=peak_magnitude(fe.mz_Nm), peak_test_Nm=peak_magnitude(test.mz_Nm))
 
 
 def validate(fe: Sequence[SlipSweep], tests: Sequence[SlipSweep], rtol: float = 0.05) -> FEValidation:
@@ -255,11 +256,11 @@ def validate(fe: Sequence[SlipSweep], tests: Sequence[SlipSweep], rtol: float = 
         except ValueError as exc:     # too few points near zero slip (the stiffness) or no overlap
             missing.append(f"FE {condition_text(s)} not comparable with its test curve: {exc}")
             continue
-        out.append(FEComparison(comparison=c, aligning=aligning))
+        out.append(SweepComparison(comparison=c, aligning=aligning))
         used.append(test)
     return FEValidation(comparisons=tuple(out), missing=tuple(missing),
                         mu=float("nan") if mu is None else float(mu), mu_source=str(mu_source),
-                        reference_synthetic=any(t.source == "synthetic" or t.provenance.synthetic for t in used),
+                        test_synthetic=any(t.source == "synthetic" or t.provenance.synthetic for t in used),
                         provenance=Provenance().merged(*(s.provenance for s in fe), *(t.provenance for t in used)))
 
 
@@ -281,15 +282,6 @@ def fe_magic_formula(fe: Sequence[SlipSweep], dimensions=None, fittyp: int = 61,
         return fit_magic_formula(curves, fittyp=fittyp, progress=progress, **kw)
     except ValueError as exc:     # the start values' slopes at zero slip
         raise InputError(f"the FE sweeps are too coarse for a Magic Formula fit: {exc}") from None
-
-
-def vertical_stiffness_N_per_m(loads_N: Sequence[float], loaded_radii_m: Sequence[float]) -> float:
-    """k_z = -dFz/dR_L of the line R_L = R0 - Fz / k_z through the free-rolling loaded radii
-    (least squares; as :func:`~workbench.validation.flat_track.vertical_line` does for the
-    flat-track RL channel); NaN with fewer than two loads."""
-    if len(set(loads_N)) < 2:
-        return float("nan")
-    return float(-1.0 / np.polyfit(np.asarray(loads_N, float), np.asarray(loaded_radii_m, float), 1)[0])
 
 
 def write_fe_tir(fit, fe: Sequence[SlipSweep], path: str | Path, model: str, dimensions=None,

@@ -7,7 +7,8 @@ SAE slip ratio). ``analyse_dataset(dataset)`` does the same for a catalogue data
 
 The ``.tir``'s UNLOADED_RADIUS (unless given) and VERTICAL_STIFFNESS come from the data: the
 loaded radius RL against the load over all steady samples is a straight line
-RL = R0 - Fz / kz (least squares), so R0 is its intercept and kz = -1 / slope.
+RL = R0 - Fz / kz (least squares, :func:`~workbench.metrics.vertical.loaded_radius_line`), so
+R0 is its intercept and kz = -1 / slope.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 from ..errors import InputError
 from ..io.ttc import TTCRun, read_ttc
 from ..metrics.curves import SlipSweep
+from ..metrics.vertical import loaded_radius_line
 from .compare import Comparison, compare
 from .magic_formula import MFParameters
 from .mf_fit import MFFit, fit_magic_formula, model_curve
@@ -58,16 +60,18 @@ def mf_comparisons(curves, params: MFParameters) -> tuple[Comparison, ...]:
 
 
 def vertical_line(runs: Sequence[RunCurves]) -> tuple[float, float]:
-    """(R0, kz) from RL = R0 - Fz / kz fitted to every steady sample of ``runs``."""
+    """(R0, kz) of :func:`~workbench.metrics.vertical.loaded_radius_line` through every steady
+    sample of ``runs`` (their RL channel); an error when the runs hold one load or RL grows
+    with the load."""
     load = np.concatenate([r.run.load_N[r.segmentation.sample_condition >= 0] for r in runs])
     rl = np.concatenate([r.run["loaded_radius_m"][r.segmentation.sample_condition >= 0] for r in runs])
     if load.size < 3 or np.ptp(load) < 0.1 * np.max(load):
         raise InputError("the runs hold one load only: give the unloaded radius (--unloaded-radius)")
-    slope, intercept = np.polyfit(load, rl, 1)
-    if slope >= 0:
-        raise InputError(f"loaded radius grows with load (slope {slope:.3g} m/N): the RL channel "
+    r0, kz = loaded_radius_line(load, rl)
+    if not 0 < kz < np.inf:
+        raise InputError(f"loaded radius grows with load (slope {-1.0 / kz:.3g} m/N): the RL channel "
                          "cannot give the unloaded radius; give it (--unloaded-radius)")
-    return float(intercept), float(-1.0 / slope)
+    return r0, kz
 
 
 def run_curves(run: TTCRun, **segment_kw) -> RunCurves:

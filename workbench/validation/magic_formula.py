@@ -30,8 +30,9 @@ and Mz_sae(alpha_sae) = -Mz_iso(-alpha_sae) (:func:`sae_fy`, :func:`sae_mz`, :fu
 in both axes Fy has the sign opposite to the slip angle and the cornering stiffness -dFy/dalpha
 is positive.
 
-Physical admissibility is written once, :func:`admissibility`, as values c that must be <= 0;
-the fit adds them as penalties and the report shows them.
+Physical admissibility is written once, :func:`~workbench.validation.mf_admissibility.admissibility`,
+as values c that must be <= 0, on the factors defined here; the fit adds them as penalties and
+the report shows them.
 """
 
 from __future__ import annotations
@@ -156,8 +157,9 @@ class MFParameters(Record):
         return dataclasses.replace(self, coefficients={**self.coefficients, **values})
 
 
-def _common(p: Mapping[str, float], fz_N, pressure_Pa):
-    """Fz0' = FNOMIN LFZO (4.E1); dfz (4.E2a); dpi (4.E2b)."""
+def increments(p: Mapping[str, float], fz_N, pressure_Pa):
+    """(Fz0', dfz, dpi): Fz0' = FNOMIN LFZO (4.E1); dfz = (Fz - Fz0') / Fz0' (4.E2a);
+    dpi = (p - NOMPRES) / NOMPRES (4.E2b), 0 without a nominal pressure."""
     fz0 = p["FNOMIN"] * p["LFZO"]
     dfz = (np.asarray(fz_N, float) - fz0) / fz0
     nompres = p["NOMPRES"]
@@ -179,6 +181,36 @@ def check_pressure(p: Mapping[str, float], fittyp: int, pressure_Pa) -> None:
                             f"{p['NOMPRES']:.6g} Pa")
 
 
+def fx_peak_and_stiffness(p: Mapping[str, float], fittyp: int, fz_N, dfz, dpi, gamma_rad):
+    """(mu_x, Kxk): the friction coefficient mu_x = (PDX1 + PDX2 dfz)(1 + PPX3 dpi + PPX4 dpi^2)
+    (1 - PDX3 gamma_x^2) LMUX (4.E13) and the slip stiffness Kxk = Fz (PKX1 + PKX2 dfz)
+    exp(PKX3 dfz)(1 + PPX1 dpi + PPX2 dpi^2) LKX [N] (4.E15); gamma_x = gamma LGAX and no
+    pressure terms for the 52 family."""
+    fam = family(fittyp)
+    gx = np.asarray(gamma_rad, float) * (p["LGAX"] if fam == 52 else 1.0)
+    pres_mu = 1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2 if fam == 61 else 1.0
+    pres_k = 1 + p["PPX1"] * dpi + p["PPX2"] * dpi**2 if fam == 61 else 1.0
+    mux = (p["PDX1"] + p["PDX2"] * dfz) * pres_mu * (1 - p["PDX3"] * gx**2) * p["LMUX"]   # (4.E13)
+    kxk = fz_N * (p["PKX1"] + p["PKX2"] * dfz) * np.exp(p["PKX3"] * dfz) * pres_k * p["LKX"]  # (4.E15)
+    return mux, kxk
+
+
+def ex_uncapped(p: Mapping[str, float], dfz, sign):
+    """Ex of (4.E14) before its cap at 1: (PEX1 + PEX2 dfz + PEX3 dfz^2)(1 - PEX4 sign(kx)) LEX."""
+    return (p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz**2) * (1 - p["PEX4"] * sign) * p["LEX"]
+
+
+def ey_uncapped(p: Mapping[str, float], fittyp: int, dfz, gamma_rad, sign):
+    """Ey of (4.E24) before its cap at 1: MF 6.1 (PEY1 + PEY2 dfz)(1 + PEY5 gamma*^2 - (PEY3 +
+    PEY4 gamma*) sign(alpha_y)) LEY, gamma* = sin(gamma); MF 5.2 (PEY1 + PEY2 dfz)(1 - (PEY3 +
+    PEY4 gamma_y) sign(alpha_y)) LEY, gamma_y = gamma LGAY."""
+    if family(fittyp) == 61:
+        gs = np.sin(gamma_rad)
+        return (p["PEY1"] + p["PEY2"] * dfz) * (1 + p["PEY5"] * gs**2 - (p["PEY3"] + p["PEY4"] * gs) * sign) * p["LEY"]
+    gy = gamma_rad * p["LGAY"]
+    return (p["PEY1"] + p["PEY2"] * dfz) * (1 - (p["PEY3"] + p["PEY4"] * gy) * sign) * p["LEY"]
+
+
 def fx0_terms(p: Mapping[str, float], fittyp: int, fz_N, kappa, gamma_rad=0.0,
               pressure_Pa=None) -> dict[str, np.ndarray]:
     """Pure longitudinal force Fx0 [N] and its factors, (4.E9)-(4.E18).
@@ -186,24 +218,18 @@ def fx0_terms(p: Mapping[str, float], fittyp: int, fz_N, kappa, gamma_rad=0.0,
     Fx0 = Dx sin[Cx atan{Bx kx - Ex (Bx kx - atan(Bx kx))}] + SVx, kx = kappa + SHx;
     MF 6.1 adds (1 + PPX3 dpi + PPX4 dpi^2) to mu_x and (1 + PPX1 dpi + PPX2 dpi^2) to Kxk.
     """
-    fam = family(fittyp)
     fz = np.asarray(fz_N, float)
     kappa = np.asarray(kappa, float)
     pressure = p["NOMPRES"] if pressure_Pa is None else pressure_Pa
     check_pressure(p, fittyp, pressure)
-    fz0, dfz, dpi = _common(p, fz, pressure)
-    gx = np.asarray(gamma_rad, float) * (p["LGAX"] if fam == 52 else 1.0)
-    pres_mu = 1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2 if fam == 61 else 1.0
-    pres_k = 1 + p["PPX1"] * dpi + p["PPX2"] * dpi**2 if fam == 61 else 1.0
+    fz0, dfz, dpi = increments(p, fz, pressure)
     shx = (p["PHX1"] + p["PHX2"] * dfz) * p["LHX"]                                   # (4.E17)
     svx = fz * (p["PVX1"] + p["PVX2"] * dfz) * p["LVX"] * p["LMUX"]                  # (4.E18)
     kx = kappa + shx                                                                 # (4.E10)
     cx = p["PCX1"] * p["LCX"]                                                        # (4.E11)
-    mux = (p["PDX1"] + p["PDX2"] * dfz) * pres_mu * (1 - p["PDX3"] * gx**2) * p["LMUX"]  # (4.E13)
+    mux, kxk = fx_peak_and_stiffness(p, fittyp, fz, dfz, dpi, gamma_rad)             # (4.E13, 15)
     dx = mux * fz                                                                    # (4.E12)
-    ex = np.minimum((p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz**2)
-                    * (1 - p["PEX4"] * np.sign(kx)) * p["LEX"], 1.0)                 # (4.E14)
-    kxk = fz * (p["PKX1"] + p["PKX2"] * dfz) * np.exp(p["PKX3"] * dfz) * pres_k * p["LKX"]  # (4.E15)
+    ex = np.minimum(ex_uncapped(p, dfz, np.sign(kx)), 1.0)                           # (4.E14)
     bx = kxk / (cx * dx + _EPS)                                                      # (4.E16)
     fx = dx * np.sin(cx * np.arctan(bx * kx - ex * (bx * kx - np.arctan(bx * kx)))) + svx  # (4.E9)
     return {"Bx": bx, "Cx": cx, "Dx": dx, "Ex": ex, "Kxk": kxk, "SHx": shx, "SVx": svx, "Fx0": fx}
@@ -230,7 +256,7 @@ def fy0_terms(p: Mapping[str, float], fittyp: int, fz_N, slip_angle_rad, gamma_r
     a = np.tan(np.asarray(slip_angle_rad, float))                                    # (4.E3)
     pressure = p["NOMPRES"] if pressure_Pa is None else pressure_Pa
     check_pressure(p, fittyp, pressure)
-    fz0, dfz, dpi = _common(p, fz, pressure)
+    fz0, dfz, dpi = increments(p, fz, pressure)
     g = np.asarray(gamma_rad, float)
     cy = p["PCY1"] * p["LCY"]                                                        # (4.E21)
     if fam == 61:
@@ -245,8 +271,6 @@ def fy0_terms(p: Mapping[str, float], fittyp: int, fz_N, slip_angle_rad, gamma_r
         kyg0 = fz * (p["PKY6"] + p["PKY7"] * dfz) * (1 + p["PPY5"] * dpi) * p["LKYC"]  # (4.E30)
         shy = (p["PHY1"] + p["PHY2"] * dfz) * p["LHY"] + (kyg0 * gs - svyg) / (kya + _EPS)  # (4.E27)
         ay = a + shy                                                                 # (4.E20)
-        ey = ((p["PEY1"] + p["PEY2"] * dfz)
-              * (1 + p["PEY5"] * gs**2 - (p["PEY3"] + p["PEY4"] * gs) * np.sign(ay)) * p["LEY"])
     else:
         gy = g * p["LGAY"]
         muy = (p["PDY1"] + p["PDY2"] * dfz) * (1 - p["PDY3"] * gy**2) * p["LMUY"]
@@ -255,8 +279,7 @@ def fy0_terms(p: Mapping[str, float], fittyp: int, fz_N, slip_angle_rad, gamma_r
         svy = fz * ((p["PVY1"] + p["PVY2"] * dfz) * p["LVY"] + (p["PVY3"] + p["PVY4"] * dfz) * gy) * p["LMUY"]
         shy = (p["PHY1"] + p["PHY2"] * dfz) * p["LHY"] + p["PHY3"] * gy
         ay = a + shy
-        ey = (p["PEY1"] + p["PEY2"] * dfz) * (1 - (p["PEY3"] + p["PEY4"] * gy) * np.sign(ay)) * p["LEY"]
-    ey = np.minimum(ey, 1.0)                                                         # (4.E24)
+    ey = np.minimum(ey_uncapped(p, fittyp, dfz, g, np.sign(ay)), 1.0)                # (4.E24)
     dy = muy * fz                                                                    # (4.E22)
     by = kya / (cy * dy + _EPS)                                                      # (4.E26)
     fy = dy * np.sin(cy * np.arctan(by * ay - ey * (by * ay - np.arctan(by * ay)))) + svy  # (4.E19)
@@ -280,7 +303,7 @@ def _mz_terms(p: Mapping[str, float], fittyp: int, fz, alpha, g, pressure) -> di
     6.1, where that paper's (A60) has QDZ3 gamma*: the two differ at non-zero camber only."""
     fam = family(fittyp)
     a = np.tan(alpha)
-    fz0, dfz, dpi = _common(p, fz, pressure)
+    fz0, dfz, dpi = increments(p, fz, pressure)
     r0 = p["UNLOADED_RADIUS"]
     gz = np.sin(g) if fam == 61 else g * p["LGAZ"]
     fy = fy0_terms(p, fittyp, fz, alpha, g, pressure)
@@ -437,68 +460,3 @@ def sae_mz(p, fittyp, load_N, slip_angle_deg, ia_deg=0.0, pressure_Pa=None):
 def sae_fx(p, fittyp, load_N, slip_ratio, ia_deg=0.0, pressure_Pa=None):
     """Longitudinal force (same in SAE J670 and ISO-W) from the SAE slip ratio."""
     return fx0(p, fittyp, load_N, slip_ratio, np.radians(ia_deg), pressure_Pa)
-
-
-@dataclasses.dataclass(frozen=True)
-class OperatingRange(Record):
-    """The ranges a parameter set must be admissible over (those of the data it was fitted to)."""
-
-    load_N: tuple[float, float]
-    ia_deg: tuple[float, float] = (0.0, 0.0)
-    pressure_Pa: tuple[float, float] | None = None
-
-
-def admissibility(p: Mapping[str, float], fittyp: int, rng: OperatingRange,
-                  which: tuple[str, ...] = ("fx", "fy", "mz")) -> dict[str, float]:
-    """Physical-admissibility constraints c(params) <= 0, worst case over ``rng`` (checked at
-    its ends and middle in load, inclination and pressure).
-
-    fy: 1 - Cy <= 0 and Cy - 2 <= 0 (shape factor keeps the sign of Fy with alpha), -mu_y <= 0,
-    Ey - 1 <= 0 (4.E24), Kya <= 0 (ISO-W: Fy opposes alpha, positive cornering stiffness);
-    fx: 1 - Cx <= 0, Cx - 2 <= 0, -mu_x <= 0, Ex - 1 <= 0 (4.E14), -Kxk <= 0;
-    mz: -Dt <= 0 (positive pneumatic trail), -Bt <= 0, -Ct <= 0.
-    The same values serve the fit (as penalties) and the report (as pass/fail).
-    """
-    fz = np.linspace(*rng.load_N, 3)
-    ia = np.radians(np.linspace(*rng.ia_deg, 3))
-    pr = np.linspace(*rng.pressure_Pa, 3) if rng.pressure_Pa else np.array([p["NOMPRES"]])
-    FZ, IA, PR = (x.ravel() for x in np.meshgrid(fz, ia, pr, indexing="ij"))
-    fz0, dfz, dpi = _common(p, FZ, PR)
-    c: dict[str, float] = {}
-    if "fy" in which:
-        t = {s: fy0_terms(p, fittyp, FZ, s * np.radians(1.0), IA, PR) for s in (-1.0, 1.0)}
-        cy = p["PCY1"] * p["LCY"]
-        c["fy: 1 - Cy"] = 1 - cy
-        c["fy: Cy - 2"] = cy - 2
-        c["fy: -mu_y"] = float(np.max(-t[1.0]["muy"]))
-        c["fy: Ey - 1"] = float(max(np.max(_raw_ey(p, fittyp, dfz, IA, s)) for s in (-1, 1)) - 1)
-        c["fy: Kya"] = float(np.max(t[1.0]["Kya"]))
-    if "fx" in which:
-        cx = p["PCX1"] * p["LCX"]
-        pres_mu = 1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2 if family(fittyp) == 61 else 1.0
-        pres_k = 1 + p["PPX1"] * dpi + p["PPX2"] * dpi**2 if family(fittyp) == 61 else 1.0
-        mux = (p["PDX1"] + p["PDX2"] * dfz) * pres_mu * (1 - p["PDX3"] * IA**2) * p["LMUX"]
-        kxk = FZ * (p["PKX1"] + p["PKX2"] * dfz) * np.exp(p["PKX3"] * dfz) * pres_k * p["LKX"]
-        ex = max(np.max((p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz**2) * (1 - p["PEX4"] * s))
-                 for s in (-1, 1)) * p["LEX"]
-        c.update({"fx: 1 - Cx": 1 - cx, "fx: Cx - 2": cx - 2, "fx: -mu_x": float(np.max(-mux)),
-                  "fx: Ex - 1": float(ex - 1), "fx: -Kxk": float(np.max(-kxk))})
-    if "mz" in which:
-        c["mz: -Dt"] = -float(np.min(p["QDZ1"] + p["QDZ2"] * dfz) * np.sign(p["LTR"]))
-        c["mz: -Bt"] = -float(np.min(p["QBZ1"] + p["QBZ2"] * dfz + p["QBZ3"] * dfz**2))
-        c["mz: -Ct"] = -float(p["QCZ1"])
-    return c
-
-
-def _raw_ey(p, fittyp, dfz, g, sign):
-    """Ey before the cap at 1 of (4.E24), for the admissibility check."""
-    if family(fittyp) == 61:
-        gs = np.sin(g)
-        return (p["PEY1"] + p["PEY2"] * dfz) * (1 + p["PEY5"] * gs**2 - (p["PEY3"] + p["PEY4"] * gs) * sign) * p["LEY"]
-    gy = g * p["LGAY"]
-    return (p["PEY1"] + p["PEY2"] * dfz) * (1 - (p["PEY3"] + p["PEY4"] * gy) * sign) * p["LEY"]
-
-
-def violations(constraints: Mapping[str, float], tol: float = 1e-9) -> dict[str, float]:
-    """The constraints that are violated (c > tol)."""
-    return {k: v for k, v in constraints.items() if v > tol}

@@ -11,7 +11,7 @@ levels; quadratic terms three or more); otherwise its coefficients keep their st
 The curves are :class:`~workbench.metrics.curves.SlipSweep` records (SAE J670), measured or
 simulated; drive/brake curves must use the SAE slip ratio ``sx_sae`` (the MF's kappa). Residuals
 are normalised by the load (by load x R0 for Mz). The physical-admissibility constraints of
-:func:`~workbench.validation.magic_formula.admissibility` (c <= 0) enter as penalties
+:func:`~workbench.validation.mf_admissibility.admissibility` (c <= 0) enter as penalties
 ``PENALTY_WEIGHT * max(c, 0)`` and are reported with the fit.
 """
 
@@ -30,10 +30,11 @@ from tqdm import tqdm
 
 from ..errors import InputError
 from ..metrics.curves import SlipSweep
-from ..metrics.slip import peak_mu, slope_at_zero
+from ..metrics.slip import (cornering_stiffness_N_per_deg, longitudinal_stiffness_N, peak_magnitude, peak_mu,
+                            rms)
 from ..records import Provenance, Record
-from .magic_formula import (MFParameters, OperatingRange, admissibility, coefficient_keys, family, sae_fx,
-                            sae_fy, sae_mz, violations)
+from .magic_formula import MFParameters, coefficient_keys, family, sae_fx, sae_fy, sae_mz
+from .mf_admissibility import OperatingRange, admissibility, violations
 
 PENALTY_WEIGHT = 100.0
 
@@ -83,7 +84,10 @@ BOUNDS = {"PCY1": (1.0, 2.0), "PDY1": (0.05, 6.0), "PEY1": (-20.0, 1.0), "PKY1":
 
 
 @dataclasses.dataclass(frozen=True)
-class StageResult(Record):
+class FitStep(Record):
+    """One step of the staged fit (module docstring): the force, the stage of :data:`STAGES` (or
+    "all"), the coefficients it varied and lmfit's result."""
+
     force: str
     stage: str
     varied: tuple[str, ...]
@@ -113,7 +117,7 @@ class CurveError(Record):
 @dataclasses.dataclass(frozen=True)
 class MFFit(Record):
     parameters: MFParameters
-    stages: tuple[StageResult, ...]
+    stages: tuple[FitStep, ...]
     curve_errors: tuple[CurveError, ...]
     constraints: dict[str, float]
     admissible: bool
@@ -160,15 +164,14 @@ def start_parameters(curves: Sequence[SlipSweep], fittyp: int = 61, fnomin_N: fl
     if lat:
         co["PDY1"] = float(np.median([peak_mu(c) for c in lat]))
         ref = min(lat, key=lambda c: abs(c.load_N - fz0))
-        kya = -math.degrees(-slope_at_zero(ref.slip, ref.force_N, 2.0)[0])   # ISO-W, N/rad
+        kya = -math.degrees(cornering_stiffness_N_per_deg(ref))   # ISO-W, N/rad
         shape = math.sin(co["PKY4"] * math.atan(ref.load_N / (co["PKY2"] * fz0))) if fittyp == 61 \
             else math.sin(2 * math.atan(ref.load_N / (co["PKY2"] * fz0)))
         co["PKY1"] = float(np.clip(kya / (fz0 * shape), *BOUNDS["PKY1"]))
     if lon:
         co["PDX1"] = float(np.median([peak_mu(c) for c in lon]))
         ref = min(lon, key=lambda c: abs(c.load_N - fz0))
-        co["PKX1"] = float(np.clip(slope_at_zero(ref.slip, ref.force_N, 0.03)[0] / ref.load_N,
-                                   *BOUNDS["PKX1"]))
+        co["PKX1"] = float(np.clip(longitudinal_stiffness_N(ref) / ref.load_N, *BOUNDS["PKX1"]))
     return MFParameters(fittyp=fittyp, fnomin_N=fz0, unloaded_radius_m=unloaded_radius_m,
                         nompres_Pa=p0, longvl_m_per_s=v0, coefficients=co)
 
@@ -200,7 +203,7 @@ def _fit(curves, start, fittyp, progress, **start_kw) -> MFFit:
                          ia_deg=(min(c.ia_deg for c in curves), max(c.ia_deg for c in curves)),
                          pressure_Pa=(min(c.pressure_Pa for c in curves), max(c.pressure_Pa for c in curves)))
     allowed = set(coefficient_keys(fittyp))
-    stages: list[StageResult] = []
+    stages: list[FitStep] = []
     bar = tqdm(desc="MF fit", unit="stage", disable=not progress, file=sys.stderr, leave=False)
     order = [("fy", "cornering", ("fy",)), ("mz", "cornering", ("fy", "mz")), ("fx", "drive-brake", ("fx",))]
     for force, test, checks in order:
@@ -221,10 +224,10 @@ def _fit(curves, start, fittyp, progress, **start_kw) -> MFFit:
             data = nominal if needs in (None, "load") else group
             bar.set_postfix_str(f"{force}: {name}")
             params, res = _fit_stage(lmfit, params, force, data, tuple(free), rng, checks)
-            stages.append(_stage_result(force, name, tuple(free), len(data), res))
+            stages.append(_fit_step(force, name, tuple(free), len(data), res))
             bar.update()
         params, res = _fit_stage(lmfit, params, force, group, tuple(free), rng, checks)
-        stages.append(_stage_result(force, "all", tuple(free), len(group), res))
+        stages.append(_fit_step(force, "all", tuple(free), len(group), res))
         bar.update()
     bar.close()
     constraints = admissibility(params.values(), fittyp, rng, _present(curves))
@@ -275,8 +278,8 @@ def _fit_stage(lmfit, params: MFParameters, force: str, data: list[SlipSweep], f
     return params.with_coefficients(**{k: float(res.params[k].value) for k in free}), res
 
 
-def _stage_result(force, name, free, n, res) -> StageResult:
-    return StageResult(force=force, stage=name, varied=free, n_curves=n, chisqr=float(res.chisqr),
+def _fit_step(force, name, free, n, res) -> FitStep:
+    return FitStep(force=force, stage=name, varied=free, n_curves=n, chisqr=float(res.chisqr),
                        redchi=float(res.redchi), nfev=int(res.nfev), success=bool(res.success),
                        message=str(res.message), values={k: float(res.params[k].value) for k in free},
                        stderr={k: float(res.params[k].stderr) if res.params[k].stderr is not None
@@ -285,9 +288,9 @@ def _stage_result(force, name, free, n, res) -> StageResult:
 
 def _curve_error(params: MFParameters, force: str, c: SlipSweep) -> CurveError:
     r = _model(force)(params.values(), params.fittyp, c) - _data(force, c)
-    rms = float(np.sqrt(np.mean(r**2)))
+    rms_N = rms(r)
     return CurveError(force=force, test=c.test, pressure_Pa=c.pressure_Pa, load_N=c.load_N,
-                      ia_deg=c.ia_deg, rms_N=rms, rms_relative=rms / float(np.max(np.abs(_data(force, c)))))
+                      ia_deg=c.ia_deg, rms_N=rms_N, rms_relative=rms_N / peak_magnitude(_data(force, c)))
 
 
 def rms_relative(params: MFParameters, force: str, curve: SlipSweep) -> float:
