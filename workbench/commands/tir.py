@@ -20,7 +20,7 @@ import sys
 import numpy as np
 
 from ..errors import InputError, NotBuiltError
-from ..units import parse_positive, parse_quantity
+from ..units import from_si, parse_positive, parse_quantity
 from ..validation.magic_formula import combined_forces, family, pure_forces, to_axes
 from ..validation.tir import DIMENSION_KEYS, operating_pressure, ranges_of, read_tir, version_label
 from . import add_json_flag, emit, table
@@ -174,10 +174,10 @@ def warn_ranges(path, rng, load, alpha_iso, kappa, gamma, pressure) -> None:
     validity range ``rng`` (:class:`~workbench.validation.tir.ValidityRanges`)."""
     load, alpha_iso, kappa, gamma = (np.atleast_1d(np.asarray(x, float)) for x in (load, alpha_iso, kappa, gamma))
     checks = [("load", load, rng.load_N, 1.0, "N", "VERTICAL_FORCE_RANGE"),
-              ("slip angle (ISO-W)", alpha_iso, rng.slip_angle_rad, 180 / math.pi, "deg",
+              ("slip angle (ISO-W)", alpha_iso, rng.slip_angle_rad, from_si(1.0, "deg"), "deg",
                "SLIP_ANGLE_RANGE"),
               ("slip ratio", kappa, rng.slip_ratio, 1.0, "", "LONG_SLIP_RANGE"),
-              ("inclination", gamma, rng.inclination_rad, 180 / math.pi, "deg",
+              ("inclination", gamma, rng.inclination_rad, from_si(1.0, "deg"), "deg",
                "INCLINATION_ANGLE_RANGE")]
     if pressure is not None:
         checks.append(("pressure", np.atleast_1d(np.asarray(pressure, float)), rng.pressure_Pa, 1.0, "Pa",

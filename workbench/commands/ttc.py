@@ -291,17 +291,21 @@ def _compare(args) -> int:
         raise InputError(f"no condition of {args.reference} is in {args.file}")
     rows = [summary_row(compare(model, test)) for model, test in pairs]
     result = {"comparisons": rows}
-    return emit(args, result, lambda r: table(
-        [[x["test"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"], x["area_error_percent"],
-          x["residual_mean_N"], x["residual_sd_N"], x["stiffness_model"], x["stiffness_test"]]
-         for x in r["comparisons"]],
-        ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", "stiffness",
-         "stiffness ref"]))
+    return emit(args, result, lambda r: _comparison_table(r["comparisons"], "stiffness", "stiffness ref"))
+
+
+def _comparison_table(rows: list[dict], model: str, test: str) -> str:
+    """The text table of summary rows (:func:`~workbench.validation.compare.summary_row`);
+    ``model`` and ``test`` head the two stiffness columns."""
+    return table([[x["test"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"], x["area_error_percent"],
+                   x["residual_mean_N"], x["residual_sd_N"], x["stiffness_model"], x["stiffness_test"]]
+                  for x in rows],
+                 ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", model, test])
 
 
 def _compare_tir(args) -> int:
     """Table 6.4 metrics of a .tir's Magic Formula (any version the reader takes, pure slip, SAE
-    J670) against every condition of the run, the run being the reference ("test")."""
+    J670) against every condition of the run, the run being the test (``compare(model, test)``)."""
     params = read_tir(args.reference)
     run, seg = _read(args.file, args)
     curves = [(c, d[args.direction]) for c, d in all_curves(run, seg) if args.direction in d]
@@ -314,12 +318,8 @@ def _compare_tir(args) -> int:
                 np.radians([x.ia_deg for _, x in curves]), [x.pressure_Pa for _, x in curves])
     rows = [summary_row(compare(model_curve(params, x, sx_per_sr=c.sx_per_sr), x)) for c, x in curves]
     result = {"tir": str(args.reference), "version": version_label(params), "comparisons": rows}
-    return emit(args, result, lambda r: f"{r['tir']}: {r['version']} against {args.file}\n" + table(
-        [[x["test"], x["pressure_Pa"] / 1e3, x["load_N"], x["ia_deg"], x["area_error_percent"],
-          x["residual_mean_N"], x["residual_sd_N"], x["stiffness_model"], x["stiffness_test"]]
-         for x in r["comparisons"]],
-        ["test", "P kPa", "Fz N", "IA deg", "error %", "resid mean N", "resid SD N", "stiffness MF",
-         "stiffness run"]))
+    return emit(args, result, lambda r: f"{r['tir']}: {r['version']} against {args.file}\n"
+                + _comparison_table(r["comparisons"], "stiffness MF", "stiffness run"))
 
 
 def _is_json(path: str) -> bool:
@@ -336,8 +336,8 @@ def _is_json(path: str) -> bool:
 
 def _compare_rolling(args) -> int:
     """Table 6.4 of the FE model's steady rolling sweeps (a rolling JSON, recognised by its keys)
-    against the run's curves of the same pressure, load and camber, the run being the reference
-    ("test"); FE sweeps of the other kind of test are listed as skipped, FE sweeps without a
+    against the run's curves of the same pressure, load and camber, the run being the test;
+    FE sweeps of the other kind of test are listed as skipped, FE sweeps without a
     condition of the run as missing (one line each)."""
     fe = read_rolling_json(args.reference)
     run = run_curves(read_ttc(args.file, file_axes=args.file_axes), **_segment_kw(args))

@@ -52,7 +52,7 @@ def compare(model: SlipSweep, test: SlipSweep, rtol: float = 0.05) -> Comparison
     """Table 6.4's metrics of ``model`` against ``test``; both on the same condition."""
     if not model.same_condition(test, rtol=rtol):
         raise InputError(
-            f"curves are not on the same condition: {_describe(model)} vs {_describe(test)}")
+            f"curves are not on the same condition: {condition_text(model)} vs {condition_text(test)}")
     mean, sd = residual_stats(model, test)
     x, r = residuals(model, test)
     k_model, unit = stiffness(model)
@@ -85,9 +85,10 @@ def pair_curves(models: Sequence[SlipSweep], tests: Sequence[SlipSweep],
     return pairs
 
 
-def _describe(c: SlipSweep) -> str:
-    return (f"{c.test} {c.slip_quantity} P={c.pressure_Pa / 1e3:.1f} kPa Fz={c.load_N:.0f} N "
-            f"IA={c.ia_deg:.1f} deg SA={c.slip_angle_deg:.1f} deg")
+def condition_text(c: SlipSweep) -> str:
+    """'cornering slip_angle_deg at 68.9 kPa, 667 N, IA 0.0 deg' (SA too for drive/brake)."""
+    sa = f", SA {c.slip_angle_deg:.1f} deg" if c.test == "drive-brake" else ""
+    return f"{c.test} {c.slip_quantity} at {c.pressure_Pa / 1e3:.1f} kPa, {c.load_N:.0f} N, IA {c.ia_deg:.1f} deg{sa}"
 
 
 def summary_row(c: Comparison) -> dict[str, float]:

@@ -45,7 +45,7 @@ from ..metrics.slip import (aligning_stiffness_Nm_per_deg, area_error_percent, p
 from ..records import Provenance, Record
 from ..textfile import read_bytes
 from ..tire.roll import RollingResult
-from .compare import Comparison, compare, pair_curves, summary_row
+from .compare import Comparison, compare, condition_text, pair_curves, summary_row
 from .mf_admissibility import violations
 from .mf_fit import fit_magic_formula
 from .segment import all_curves
@@ -210,12 +210,6 @@ class FEValidation(Record):
         return {"table_6_4": [c.summary() for c in self.comparisons], "missing": list(self.missing),
                 "mu": {"value": self.mu, "source": self.mu_source},
                 "test_synthetic": self.test_synthetic}
-
-
-def condition_text(c: SlipSweep) -> str:
-    """'cornering slip_angle_deg at 68.9 kPa, 667 N, IA 0.0 deg' (SA too for drive/brake)."""
-    sa = f", SA {c.slip_angle_deg:.1f} deg" if c.test == "drive-brake" else ""
-    return f"{c.test} {c.slip_quantity} at {c.pressure_Pa / 1e3:.1f} kPa, {c.load_N:.0f} N, IA {c.ia_deg:.1f} deg{sa}"
 
 
 def aligning_comparison(fe: SlipSweep, test: SlipSweep) -> AligningComparison:
