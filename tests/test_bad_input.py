@@ -187,7 +187,7 @@ def test_ttc_negative_pressure_and_radius_refused(tmp_path):
 
 
 def test_missing_lab_data_folder_does_not_fall_back(tmp_path, monkeypatch, capsys):
-    from workbench.catalogue import lab_data_root
+    from workbench.catalogue.datasets import lab_data_root
 
     monkeypatch.chdir(REPO)          # ./lab_data exists here: the old code fell back to it
     _fails(capsys, ["datasets", "--lab-data", str(tmp_path / "nope"), "list"],
@@ -360,7 +360,7 @@ def test_ttc_fit_shows_a_fit_without_writing_a_tir(tmp_path, capsys, monkeypatch
 
 
 def test_defaults_resolve_through_the_catalogue(tmp_path, monkeypatch):
-    from workbench.catalogue import fe_models_root, lab_data_root
+    from workbench.catalogue.datasets import fe_models_root, lab_data_root
 
     monkeypatch.chdir(tmp_path)                 # no lab_data or fe_models here
     monkeypatch.delenv("WORKBENCH_LAB_DATA", raising=False)

@@ -7,8 +7,9 @@ from pathlib import Path
 import pytest
 from conftest import ROOT, TRELOAR_FILES
 
-from workbench.catalogue import (check_dataset, find_dataset, list_datasets, load_dataset, resolve_input,
-                                 write_dataset_toml)
+from workbench.catalogue.datasets import (find_dataset, list_datasets, load_dataset, resolve_input,
+                                          write_dataset_toml)
+from workbench.catalogue.ingest import check_dataset
 from workbench.cli import main
 
 MALFORMED = Path(__file__).parent / "data" / "malformed"

@@ -3,7 +3,7 @@
 import json
 
 import pytest
-from conftest import TRELOAR_FILES
+from conftest import ROOT, TRELOAR_FILES
 
 from workbench.cli import main
 from workbench.materials.card import read_card
@@ -19,7 +19,8 @@ def test_fit_json_shape_and_card(capsys, tmp_path):
     card = tmp_path / "ogden.toml"
     code, out, err = run(capsys, "materials", "fit", "--uniaxial", str(TRELOAR_FILES["uniaxial"]),
                          "--planar", str(TRELOAR_FILES["planar"]), "--equibiaxial", str(TRELOAR_FILES["equibiaxial"]),
-                         "--model", "ogden3", "--json", "--out", str(card), "--starts", "4")
+                         "--model", "ogden3", "--json", "--out", str(card), "--starts", "4",
+                         "--density", "0.93 g/cm^3")
     assert code == 0, err
     s = json.loads(out)
     assert s["model"] == "ogden3"
@@ -30,6 +31,20 @@ def test_fit_json_shape_and_card(capsys, tmp_path):
     assert s["stable"] is True and len(s["stability_range"]) == 2
     c = read_card(card)
     assert c.model == "ogden3" and c.parameters["mu1"] == pytest.approx(s["parameters"]["mu1"]["value"])
+    assert c.density_kg_per_m3 == pytest.approx(930.0)
+
+
+def test_the_cards_density_comes_from_the_dataset_or_density(capsys, tmp_path):
+    """A dataset's [specimen] density is the card's; a file with no dataset needs --density."""
+    card = tmp_path / "yeoh.toml"
+    code, out, err = run(capsys, "materials", "fit", "--uniaxial", "hoosier_lc0/tensile", "--range", "1.0:1.7",
+                         "--lab-data", str(ROOT / "lab_data"), "--json", "--out", str(card))
+    assert code == 0, err
+    assert read_card(card).density_kg_per_m3 == 1122.0          # hoosier_lc0/tensile [specimen]
+    code, out, err = run(capsys, "materials", "fit", "--uniaxial", str(TRELOAR_FILES["uniaxial"]),
+                         "--model", "neo_hookean", "--out", str(tmp_path / "treloar.toml"))
+    assert code == 2 and "no density for the card: give --density" in err and err.count("\n") == 1
+    assert not (tmp_path / "treloar.toml").exists()
 
 
 def test_unstable_fit_refuses_card(capsys, tmp_path):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from conftest import ROOT, TRELOAR_FILES
 
-from workbench.catalogue import find_dataset
+from workbench.catalogue.datasets import find_dataset, tensile_sessions
 from workbench.errors import InputError
 from workbench.io.tensile import StressStretch, TensileTest, read_tensile
 from workbench.materials.cyclic import (CyclicAnalysis, analyse_cycles, remove_set, session_scatter,
@@ -105,12 +105,12 @@ def test_monotonic_files_are_their_own_curve():
     t = read_tensile(TRELOAR_FILES["uniaxial"], mode="uniaxial")
     c = stable_curve(t)
     np.testing.assert_array_equal(c.stretch, t.stretch)
-    (only,) = stable_curves(TRELOAR_FILES["uniaxial"], mode="uniaxial")
+    (only,) = stable_curves(tensile_sessions(TRELOAR_FILES["uniaxial"], mode="uniaxial"))
     np.testing.assert_array_equal(only.nominal_stress_Pa, t.nominal_stress_Pa)
 
 
 def test_stable_curves_of_a_dataset_id_and_the_session_scatter():
-    curves = stable_curves("hoosier_lc0/tensile", lab_data=LAB)
+    curves = stable_curves(tensile_sessions("hoosier_lc0/tensile", lab_data=LAB))
     assert [c.specimen for c in curves] == ["TR-1", "TR-2", "TR-1", "TR-2", "TR-3", "TR-4"]
     assert all(c.provenance.synthetic for c in curves)
     s = session_scatter(curves)

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from workbench.catalogue import check_dataset, find_dataset
+from workbench.catalogue.datasets import find_dataset
+from workbench.catalogue.ingest import check_dataset
 from workbench.cli import main
 from workbench.records import sha256_file
 
@@ -106,10 +107,11 @@ def test_add_copies_parses_hashes_and_refuses(root, tmp_path, capsys):
 
 def test_new_tire_reproduces_rubber_and_flat_track(root, tmp_path, capsys):
     lab = root / "lab_data"
-    for kind, name in (("tensile", "TR-3_session4.csv"), ("flat_track", "cornering_run.dat")):
+    for kind, name, meta in (("tensile", "TR-3_session4.csv", ["--meta", "specimen.density=1.15 g/cm^3"]),
+                             ("flat_track", "cornering_run.dat", [])):
         src = tmp_path / name
         shutil.copyfile(EXAMPLE / kind / name, src)
-        assert main(["datasets", "add", kind, str(src), "--tire", "tire2", "--lab-data", str(lab)]) == 0
+        assert main(["datasets", "add", kind, str(src), "--tire", "tire2", "--lab-data", str(lab), *meta]) == 0
     capsys.readouterr()
     out = root / "reports" / "tire2"
     assert main(["reproduce", "tire2", "--stages", "rubber,flat_track", "--lab-data", str(lab),
@@ -123,3 +125,18 @@ def test_new_tire_reproduces_rubber_and_flat_track(root, tmp_path, capsys):
     assert summary["stages"]["flat_track"]["dataset"] == "tire2/flat_track"
     assert (out / "index.html").is_file() and (out / "flat_track" / "tire2_fit.tir").is_file()
     assert json.loads((out / "results.json").read_text())["stages"]["rubber"]["dataset"] == "tire2/tensile"
+    assert "with density 1.15 g/cm^3 and K/G" in summary["stages"]["rubber"]["card_rule"]
+    card = tomllib.loads((out / summary["stages"]["rubber"]["card"]).read_text())
+    assert card["material"]["density_kg_per_m3"] == pytest.approx(1150.0)
+
+
+def test_a_rubber_card_needs_the_tensile_datasets_density(root, tmp_path, capsys):
+    src = tmp_path / "TR-3_session4.csv"
+    shutil.copyfile(EXAMPLE / "tensile" / src.name, src)
+    assert main(["datasets", "add", "tensile", str(src), "--tire", "tire2", "--lab-data", str(root / "lab_data")]) == 0
+    capsys.readouterr()
+    assert main(["reproduce", "tire2", "--stages", "rubber", "--lab-data", str(root / "lab_data"),
+                 "--fe-models", str(root / "fe_models"), "--out", str(root / "reports" / "tire2")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1].endswith("tire2/tensile: no [specimen] density (with its unit, e.g. density = \"1.15 g/cm^3\"): "
+                            "the rubber card needs the specimens' density") and "Traceback" not in "\n".join(err)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from workbench.catalogue import find_dataset
+from workbench.catalogue.datasets import find_dataset
 from workbench.cli import main
 from workbench.dic.images import dataset_pair
 from workbench.dic.speckle import AffineMotion, FieldMotion

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
-from workbench.catalogue import find_dataset
+from workbench.catalogue.datasets import find_dataset, tensile_sessions
 from workbench.materials.cyclic import stable_curves
 from workbench.materials.fit import fit_hyperelastic
 
@@ -16,7 +16,7 @@ from workbench.materials.fit import fit_hyperelastic
 def hoosier():
     ds = find_dataset("hoosier_lc0/tensile", ROOT / "lab_data")
     meta = tomllib.loads((ROOT / "lab_data/hoosier_lc0/tensile/dataset.toml").read_text())
-    return ds, meta, stable_curves(ds.root, mode="uniaxial")
+    return ds, meta, stable_curves(tensile_sessions(ds.root, mode="uniaxial"))
 
 
 def test_yeoh_recovers_generator_within_scatter(hoosier):

@@ -341,7 +341,7 @@ def test_load_deflection_reader_refuses_in_one_line(case, tmp_path):
 @pytest.mark.parametrize("kind", READERS)
 def test_the_templates_are_valid(kind, tmp_path, templates):
     """The unmutated files read: every failure above comes from its mutation."""
-    from workbench.catalogue import load_dataset
+    from workbench.catalogue.datasets import load_dataset
     from workbench.coupon.model import read_coupon
     from workbench.io.dicexport import read_dic_export
     from workbench.io.tensile import read_tensile

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from conftest import ROOT, TRELOAR_FILES
 
-from workbench.catalogue import load_dataset, write_dataset_toml
+from workbench.catalogue.datasets import load_dataset, write_dataset_toml
 from workbench.cli import main
 from workbench.errors import InputError
 from workbench.io import reader_for

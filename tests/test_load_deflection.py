@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from workbench.catalogue import check_dataset, load_dataset
+from workbench.catalogue.datasets import load_dataset
+from workbench.catalogue.ingest import check_dataset
 from workbench.errors import InputError
 from workbench.io import reader_for
 from workbench.io.loaddeflection import read_load_deflection, read_load_deflection_dataset
@@ -78,7 +79,7 @@ def test_malformed_files_are_one_line_errors(tmp_path, change, message):
 
 
 def test_header_and_dataset_toml_must_agree(tmp_path):
-    from workbench.catalogue import write_dataset_toml
+    from workbench.catalogue.datasets import write_dataset_toml
 
     (tmp_path / "run.csv").write_text(GOOD.replace("# session: 2\n", ""))
     write_dataset_toml(tmp_path, {"dataset": {"title": "t", "synthetic": True, "source": "test",

@@ -17,7 +17,7 @@ def scaled_dataset(tmp_path, kind: str, factor: float):
     x ``factor`` and its dataset.toml rewritten with the new files' SHA-256."""
     import tomllib
 
-    from workbench.catalogue import write_dataset_toml
+    from workbench.catalogue.datasets import write_dataset_toml
 
     src, dst = ROOT / "lab_data" / "hoosier_lc0" / kind, tmp_path / "lab" / "hoosier_lc0" / kind
     dst.mkdir(parents=True)
@@ -88,7 +88,7 @@ def test_reproduce_rubber_stage(tmp_path, capsys):
     # the FE card goes on by the stated rule, named by its dataset and the dataset's digest
     rubber = results["stages"]["rubber"]
     assert rubber["card_refused"] is None and "Drucker-stable" in rubber["card_rule"]
-    from workbench.catalogue import dataset_digest, find_dataset
+    from workbench.catalogue.datasets import dataset_digest, find_dataset
     from workbench.report import escape
 
     digest = dataset_digest(find_dataset("hoosier_lc0/tensile", ROOT / "lab_data"))
@@ -170,7 +170,7 @@ def test_tire_stage_takes_the_rubber_fit_of_a_stiffer_dataset(tmp_path, capsys):
     81.90 -> 84.00 N/mm (+2.6 %); the fit of the unscaled data is the study's card x 1.009
     (the synthetic specimens' mean scale factor), so the published-card rate of the same run is
     the unscaled one within about 0.1 %. About 4 minutes on 2 cores."""
-    from workbench.catalogue import dataset_digest, find_dataset
+    from workbench.catalogue.datasets import dataset_digest, find_dataset
 
     lab = scaled_dataset(tmp_path, "tensile", 1.2)
     stages, page = run_tire_stage(tmp_path, capsys, lab, "rubber,tire_model")
@@ -198,7 +198,7 @@ def test_tire_stage_takes_the_cord_modulus_of_a_stiffer_coupon_dataset(tmp_path,
     rises above 1.2 x 3415 MPa (the rubber's share of the force stays) and enters the tire's
     cord card with the model's cord area and spacing; the spring rate follows (measured on this
     mesh with E x 1.2: 81.90 -> 84.77 N/mm, +3.5 %). About 5 minutes on 2 cores."""
-    from workbench.catalogue import dataset_digest, find_dataset
+    from workbench.catalogue.datasets import dataset_digest, find_dataset
 
     lab = scaled_dataset(tmp_path, "coupons", 1.2)
     stages, page = run_tire_stage(tmp_path, capsys, lab, "coupon,tire_model")

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from workbench.catalogue import load_dataset
+from workbench.catalogue.datasets import load_dataset
 from workbench.errors import InputError
 from workbench.io.loaddeflection import LoadDeflectionTest, read_load_deflection_dataset
 from workbench.metrics.spring_rate import spring_rate

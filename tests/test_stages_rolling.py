@@ -12,7 +12,7 @@ import pytest
 from test_fe_validation import mf_summary, rolling_record
 
 from workbench import pipeline
-from workbench.catalogue import find_dataset
+from workbench.catalogue.datasets import find_dataset
 from workbench.errors import InputError
 from workbench.report import Section
 from workbench.stages import Context

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from conftest import HOOSIER_YEOH, ROOT
 
-from workbench.catalogue import check_dataset, find_dataset
+from workbench.catalogue.datasets import find_dataset
+from workbench.catalogue.ingest import check_dataset
 from workbench.errors import InputError
 from workbench.materials.cyclic import remove_set
 from workbench.synthetic.tensile import (CYCLES, SAMPLES_PER_BRANCH, YEOH_PA, crosshead_strain, generate,

@@ -149,7 +149,7 @@ def test_deflect_through_sfepy_equals_the_kernel(published):
 def test_cli_rubber_card_by_dataset_id(capsys):
     """--rubber-card DATASET: the rubber stage's rule on that tensile dataset (the synthetic
     specimens: the study's Yeoh card x their mean scale factor 1.009)."""
-    from workbench.catalogue import dataset_digest, find_dataset
+    from workbench.catalogue.datasets import dataset_digest, find_dataset
 
     lab = MODEL.parents[1] / "lab_data"
     assert main(["tire", "mass", str(MODEL), "--rubber-card", "hoosier_lc0/tensile", "--json"]) == 0
@@ -167,7 +167,7 @@ def test_cli_cord_card_by_dataset_id(capsys):
     """--cord-card DATASET: the coupon stage's inverse fit of that dataset (the synthetic coupons
     were made with E = 3415 MPa) enters the tire's cord card with the model's cord geometry.
     About a minute on 2 cores."""
-    from workbench.catalogue import dataset_digest, find_dataset
+    from workbench.catalogue.datasets import dataset_digest, find_dataset
 
     lab = MODEL.parents[1] / "lab_data"
     assert main(["tire", "mass", str(MODEL), "--cord-card", "hoosier_lc0/coupons", "--json"]) == 0

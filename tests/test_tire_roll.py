@@ -93,7 +93,7 @@ def test_cli_refuses_bad_options_in_one_line(argv, message, capsys):
 def test_mu_from_a_flat_track_dataset_is_its_apparent_peak_with_the_source():
     """--mu-from takes the rolling stage's mu: the mean apparent peak |F|/Fz at the pressure,
     by folder or by catalogue id, named with its dataset and the synthetic label."""
-    from workbench.catalogue import find_dataset
+    from workbench.catalogue.datasets import find_dataset
     from workbench.commands.roll import _mu_from
     from workbench.validation.fe_validation import apparent_mu, flat_track_curves
     from workbench.validation.flat_track import analyse_dataset

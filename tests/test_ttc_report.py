@@ -34,7 +34,7 @@ def test_section_from_records(tmp_path):
 
 
 def test_section_from_a_catalogue_dataset(tmp_path):
-    from workbench.catalogue import load_dataset
+    from workbench.catalogue.datasets import load_dataset
     from workbench.validation.flat_track import analyse_dataset
 
     folder = tmp_path / "lab_data" / "flat_track"
@@ -48,7 +48,7 @@ def test_section_from_a_catalogue_dataset(tmp_path):
         '[dataset]\ntitle = "synthetic flat track"\nsynthetic = true\nsource = "workbench.synthetic.ttc"\n'
         f'format = "ttc"\n[test]\naxes = "sae"\n{files}')
     ds = load_dataset(folder / "dataset.toml")
-    from workbench.catalogue import check_dataset
+    from workbench.catalogue.ingest import check_dataset
     assert all(c.hash_ok and c.parsed for c in check_dataset(ds))     # reader registered as "ttc"
     ft = analyse_dataset(ds)
     assert [r.segmentation.test for r in ft.runs] == ["cornering", "drive-brake"]

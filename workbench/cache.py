@@ -6,8 +6,8 @@ SHA-256 of a plain JSON document of everything its result depends on:
 
 * the stage's name and the workbench (version number and a digest of its source files: a code
   change is a changed input);
-* the digest of each dataset it reads (:func:`workbench.catalogue.dataset_digest`: dataset.toml
-  and the bytes of every file, which must match their recorded SHA-256);
+* the digest of each dataset it reads (:func:`workbench.catalogue.datasets.dataset_digest`:
+  dataset.toml and the bytes of every file, which must match their recorded SHA-256);
 * the digest of each model folder it reads under ``fe_models`` (tire.toml, coupon models, cards);
 * the keys of the upstream stages whose results it takes (absent ones as ``null``);
 * the lab-data, model and report roots (results name files by path).

@@ -21,7 +21,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from .cache import StageCache, code_version, digest_json, snapshot, tree_digest
-from .catalogue import dataset_digest, lab_data_root
+from .catalogue.datasets import dataset_digest, lab_data_root
 from .errors import InputError
 from .parallel import SweepOptions
 from .records import to_plain, write_atomic

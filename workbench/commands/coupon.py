@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..catalogue import fe_models_root, find_dataset, lab_data_root
+from ..catalogue.datasets import fe_models_root, find_dataset, lab_data_root
 from ..coupon.inverse import fit_cord_modulus, predict, prediction_fits, read_curves, read_models
 from ..coupon.model import read_coupon
 from ..coupon.virtual import simulate

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..catalogue import KINDS, add_files, check_dataset, find_dataset, list_datasets, new_tire
+from ..catalogue.datasets import KINDS, find_dataset, list_datasets
+from ..catalogue.ingest import add_files, check_dataset
+from ..catalogue.scaffold import new_tire
 from ..errors import InputError
 from . import add_json_flag, emit, table
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..catalogue import load_dataset, write_dataset_toml
+from ..catalogue.datasets import load_dataset, write_dataset_toml
 from ..dic.analysis import analyse_pair, field_from_truth, scale_from_length
 from ..dic.compare import FESurfaceField, ImageFrame, compare_with_fe, sensor_readings
 from ..dic.correlate import CorrelationSettings

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..catalogue.datasets import resolve_input, specimen_density_kg_per_m3, tensile_sessions
 from ..errors import InputError
 from ..io.viscoelastic import DMAData, read_viscoelastic
 from ..materials.card import MaterialCard, write_card
@@ -37,8 +38,8 @@ def register(sub) -> None:
     f.add_argument("--starts", type=_positive_int, default=None, help="number of starting points")
     f.add_argument("--out", default=None, help="write a material card (TOML) for the FE layer")
     f.add_argument("--name", default="rubber", help="material name in the card")
-    f.add_argument("--density", default="1122 kg/m^3", help="density for the card, with unit "
-                   "(default 1122 kg/m^3)")
+    f.add_argument("--density", default=None, help="density for the card, with unit (default: "
+                   "[specimen] density of the data's dataset.toml)")
     f.add_argument("--bulk-to-shear", type=float, default=1000.0,
                    help="K0/G0 for the card, >= 100 (default 1000)")
     add_json_flag(f)
@@ -98,14 +99,25 @@ def _curves(args):
     curves = []
     for flag, mode in MODE_FLAGS:
         for spec in getattr(args, flag):
-            curves += stable_curves(spec, mode=mode, lab_data=args.lab_data)
+            curves += stable_curves(tensile_sessions(spec, mode=mode, lab_data=args.lab_data))
     if not curves:
         raise InputError("no data: give --uniaxial FILE (and optionally --planar, --equibiaxial)")
     return curves
 
 
+def _data_density(args) -> float:
+    """The [specimen] density the datasets of the data flags give (one value), for a card."""
+    datasets = {ds.id: ds for flag, _ in MODE_FLAGS for spec in getattr(args, flag)
+                for _, ds in resolve_input(spec, args.lab_data) if ds is not None}
+    density = specimen_density_kg_per_m3(datasets.values())
+    if density is None:
+        raise InputError("no density for the card: give --density (with unit) or [specimen] density "
+                         "in the data's dataset.toml")
+    return density
+
+
 def _fit(args) -> int:
-    density = parse_positive(args.density, "density", "--density")
+    density = None if args.density is None else parse_positive(args.density, "density", "--density")
     if args.out:
         check_output_path(args.out)
     if not args.bulk_to_shear >= 100:   # checked before the fit: the card would refuse it after
@@ -122,7 +134,7 @@ def _fit(args) -> int:
             summary["card_refused"] = "fit is Drucker-unstable in its check range; no card written"
         else:
             card = MaterialCard(name=args.name, model=fit.model, parameters=fit.values,
-                                density_kg_per_m3=density,
+                                density_kg_per_m3=_data_density(args) if density is None else density,
                                 bulk_to_shear=args.bulk_to_shear, provenance=fit.provenance)
             summary["card"] = str(write_card(card, args.out))
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..catalogue import find_dataset, load_dataset
+from ..catalogue.datasets import find_dataset, load_dataset
 from ..errors import InputError
 from ..records import write_atomic
 from ..tire.roll import roll, slip_values

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..catalogue import dataset_digest, fe_models_root, find_dataset, lab_data_root
+from ..catalogue.datasets import dataset_digest, fe_models_root, find_dataset, lab_data_root
 from ..coupon.inverse import fit_cord_modulus, read_curves, read_models
 from ..errors import SolverError
 from ..materials.card import read_card
@@ -72,7 +72,7 @@ def fitted_rubber_card(dataset_id: str):
     ds = find_dataset(dataset_id)
     large, _ = rubber_stage.large_strain_curves(ds, lab_data_root())
     card, refused = rubber_stage.fe_card(fit_hyperelastic("yeoh", large, error="relative"),
-                                         f"{ds.id.replace('/', '_')}_yeoh", ds.id, dataset_digest(ds))
+                                         f"{ds.id.replace('/', '_')}_yeoh", ds, dataset_digest(ds))
     if card is None:
         raise SolverError(f"--rubber-card {dataset_id}: {refused}")
     return card

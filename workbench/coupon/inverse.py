@@ -58,7 +58,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.stats import t
 
-from ..catalogue import load_dataset
+from ..catalogue.datasets import load_dataset
 from ..errors import InputError
 from ..io.tensile import read_tensile
 from ..records import Provenance, Record

@@ -88,7 +88,7 @@ class ImagePair:
 
 
 def dataset_pair(ds) -> ImagePair:
-    """The image pair of a DIC dataset (:class:`~workbench.catalogue.Dataset`): the first and
+    """The image pair of a DIC dataset (:class:`~workbench.catalogue.datasets.Dataset`): the first and
     last of its ``[[images]]`` (hashes checked: raw files are never rewritten), ``[test]``
     ``length_per_px`` (with unit), ``origin_mm`` (the FE origin in the image's mm, x right, y
     down), ``rotation_deg``, ``flip_y``, ``[test.dic]`` subset_px / step_px / strain_window,

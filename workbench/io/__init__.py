@@ -2,8 +2,8 @@
 
 Formats register themselves here (meshio's habit): ``READERS[format] = (module, function)``.
 A reader is ``read(path, dataset=None) -> record``; ``dataset`` is the
-:class:`~workbench.catalogue.Dataset` the file belongs to, whose ``dataset.toml`` may supply
-units and specimen geometry the file lacks. Readers parse and convert units; they fit nothing.
+:class:`~workbench.catalogue.datasets.Dataset` the file belongs to, whose ``dataset.toml`` may
+supply units and specimen geometry the file lacks. Readers parse and convert units; they fit nothing.
 """
 
 from __future__ import annotations

@@ -376,7 +376,7 @@ def _length(raw) -> float:
 def read_tensile(path: str | Path, dataset=None, mode: str | None = None) -> TensileTest:
     """Read one tensile-frame export (raw or plain form) into a :class:`TensileTest` in SI.
 
-    ``dataset`` is the :class:`~workbench.catalogue.Dataset` the file belongs to (units,
+    ``dataset`` is the :class:`~workbench.catalogue.datasets.Dataset` the file belongs to (units,
     geometry, mode the file lacks); ``mode`` the caller's expectation, checked against the file.
     Every fault is a one-line :class:`~workbench.errors.InputError` naming the file and line.
     """

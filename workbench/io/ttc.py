@@ -112,7 +112,7 @@ def read_ttc(path: str | Path, dataset=None, axes: str = "sae", file_axes: str |
     """Read a TTC run file (``.dat`` or ``.mat``) into a :class:`TTCRun` (SI, ``axes``).
 
     ``file_axes``: the file's tire axes (default: the dataset's ``[test] axes``, else "sae", the
-    Calspan convention). ``dataset`` (a :class:`~workbench.catalogue.Dataset`) may also mark the
+    Calspan convention). ``dataset`` (a :class:`~workbench.catalogue.datasets.Dataset`) may also mark the
     run synthetic. An unknown suffix, a truncated line, a missing channel or an unknown unit is an
     :class:`InputError` naming the file and the line or channel.
     """

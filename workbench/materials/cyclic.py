@@ -29,20 +29,20 @@ Steps, each a small function:
    1 / (1 + e_s)^2 with the other edge also set (equibiaxial). Points with lambda' <= 1 or
    T <= z (slack specimen, noise) are dropped.
 
-Monotonic files (a single loading branch, e.g. Treloar's tables) are their own curve.
+Monotonic files (a single loading branch, e.g. Treloar's tables) are their own curve. The
+functions take :class:`~workbench.io.tensile.TensileTest` records; reading them is the
+caller's (:func:`workbench.catalogue.datasets.tensile_sessions`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from ..catalogue import resolve_input
 from ..errors import InputError
-from ..io.tensile import StressStretch, TensileTest, read_tensile
+from ..io.tensile import StressStretch, TensileTest
 from ..records import Provenance, Record
 
 N_BINS = 10
@@ -262,15 +262,10 @@ def stable_curve(test: TensileTest, **options) -> StressStretch:
     return analyse_cycles(test, **options).curve
 
 
-def stable_curves(spec: str | Path, mode: str | None = None, lab_data=None, **options) -> list[StressStretch]:
-    """Stable curves of a file, a dataset folder or a dataset id (every file of it)."""
-    curves = []
-    for path, ds in resolve_input(str(spec), lab_data):
-        if ds is not None and ds.format != "tensile":
-            raise InputError(f"dataset '{ds.id}' has format '{ds.format}', expected 'tensile'",
-                             path=path)
-        curves.append(stable_curve(read_tensile(path, ds, mode), **options))
-    return curves
+def stable_curves(tests: Sequence[TensileTest], **options) -> list[StressStretch]:
+    """:func:`stable_curve` of each test (the sessions of a dataset, read by the caller:
+    :func:`workbench.catalogue.datasets.tensile_sessions`)."""
+    return [stable_curve(t, **options) for t in tests]
 
 
 @dataclasses.dataclass(frozen=True)

@@ -14,7 +14,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Callable
 
-from ..catalogue import Dataset, find_dataset
+from ..catalogue.datasets import Dataset, find_dataset
 from ..parallel import SweepOptions
 from ..report import Figure, Section
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..catalogue import dataset_digest
+from ..catalogue.datasets import dataset_digest
 from ..coupon.inverse import (InverseResult, fit_cord_modulus, predict, prediction_fits, read_curves,
                               read_models)
 from ..materials.card import MaterialCard

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..catalogue import write_dataset_toml
+from ..catalogue.datasets import write_dataset_toml
 from ..coupon.model import read_coupon
 from ..coupon.virtual import simulate
 from ..records import write_atomic

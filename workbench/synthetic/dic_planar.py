@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..catalogue import write_dataset_toml
+from ..catalogue.datasets import write_dataset_toml
 from ..coupon.model import read_coupon
 from ..coupon.virtual import simulate
 from ..dic.compare import interpolate_linear

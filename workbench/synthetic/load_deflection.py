@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..catalogue import write_dataset_toml
+from ..catalogue.datasets import write_dataset_toml
 from ..records import write_atomic
 
 IN = 0.0254

@@ -48,12 +48,13 @@ from pathlib import Path
 import numpy as np
 from scipy.special import erf
 
-from ..catalogue import write_dataset_toml
+from ..catalogue.datasets import write_dataset_toml
 from ..errors import InputError
 from ..materials.hyperelastic import get_model
 
 SEED = 20261213
 YEOH_PA = {"C10": 0.566e6, "C20": -0.422e6, "C30": 0.229e6}     # table 4.1
+DENSITY = "1122 kg/m^3"      # table 4.5 (0.000105 lbf s^2/in^4): the rubber card's density
 SPECIMEN_SCALE_SD = 0.02
 SESSION_SCALE_SD = 0.005
 LOAD_NOISE_SD_N = 0.01
@@ -200,7 +201,8 @@ def dataset_meta(runs: list[Run], seed: int) -> dict:
         },
         "specimen": {"material": "Hoosier LC0 tread rubber",
                      "die": "ASTM D412 die C (estimate): gauge 33 mm x 6 mm",
-                     "thickness_note": "about 2 mm (estimate); each file's header holds its measured size"},
+                     "thickness_note": "about 2 mm (estimate); each file's header holds its measured size",
+                     "density": DENSITY, "density_source": "table 4.5"},
         "test": {"mode": "uniaxial", "strain_rate": "0.0001 /s (quasi-static)",
                  "standard": "ASTM D412-06a(2013)"},
         "truth": {

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from ..catalogue import write_dataset_toml
+from ..catalogue.datasets import write_dataset_toml
 from ..errors import InputError, NotBuiltError
 from ..io.ttc import CHANNELS, REQUIRED
 from ..records import Record, write_atomic

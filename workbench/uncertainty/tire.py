@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..catalogue.datasets import tensile_sessions
 from ..coupon.inverse import fit_cord_modulus, read_curves, read_models
 from ..errors import InputError
 from ..io.loaddeflection import LoadDeflectionTest
@@ -268,7 +269,7 @@ def measured_inputs(model_dir: str | Path, progress: bool = False, given: dict |
         inputs.append(cord_modulus_input(fits[CORD_E]))
     if "rubber" in sources:
         if fits.get("rubber") is None:
-            curves = [c for c in stable_curves(sources["rubber"]["tensile"], mode="uniaxial")
+            curves = [c for c in stable_curves(tensile_sessions(sources["rubber"]["tensile"], mode="uniaxial"))
                       if c.stretch.max() > 1.3]      # the rubber stage's large-strain sessions
             if not curves:
                 raise InputError("no tensile session reaches 30 % strain for the Yeoh fit",
