@@ -5,12 +5,15 @@ steps accepted above the tolerance are listed in the coupon report."""
 import dataclasses
 
 import numpy as np
+from conftest import ROOT
 
 from workbench.coupon.inverse import CouponCurve, CurveFit, InverseResult
 from workbench.coupon.virtual import CouponResult
 from workbench.io.ttc import read_ttc
-from workbench.report.coupon import coupon_section
+from workbench.materials.card import read_published
+from workbench.report.coupon import PUBLISHED_CORD, coupon_section
 from workbench.report.ttc import is_goodness_of_fit, ttc_section
+from workbench.stages.coupon import PUBLISHED_CORD_CARD
 from workbench.synthetic.ttc import SyntheticRunSpec, generate_run, write_dat
 from workbench.validation.compare import compare
 from workbench.validation.mf_fit import fit_magic_formula, model_curve
@@ -63,6 +66,7 @@ def _section(tmp_path, synthetic, loose=()):
                           synthetic)]
     preds = {"TC45D": _result("TC45D", "uniaxial", 15.0, loose)}
     return coupon_section(fit, preds, curves, tmp_path,
+                          read_published(ROOT / "fe_models" / PUBLISHED_CORD_CARD, PUBLISHED_CORD),
                           prediction_fits=(CurveFit("TC45D", "TC45D-1", -12.5, 10.3, 161),))
 
 

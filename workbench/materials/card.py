@@ -15,6 +15,14 @@
     tau_s = [1.86e-5, 1.81e-4, 1.6e-3]
     [provenance]                    # what the card was fitted from
 
+A card may also hold a ``[published]`` table: the values its source published, as published
+(quantities with their units) and ``source`` naming it, for reports to set beside a fit
+(:func:`read_published`); the FE never reads it.
+
+    [published]
+    source = "table 4.2"
+    spacing = "0.033 in"
+
 A density, when given, must be positive (a rebar card may say 0: the cords' mass is
 neglected, section 4.5.1). Parameter sets: a hyperelastic model's names (``C10``, ``mu1``
 ...); ``linear_elastic``: ``E``, ``nu``; ``rebar``: ``E`` (cord modulus), ``area_m2`` (cord
@@ -32,6 +40,7 @@ import tomli_w
 from ..errors import InputError
 from ..records import Provenance, Record, write_atomic
 from ..tomlfile import read_toml, table, value
+from ..units import parse_quantity
 from .hyperelastic import POLYNOMIAL_TERMS, get_model
 
 LINEAR = {"linear_elastic": ("E", "nu"), "rebar": ("E", "area_m2", "spacing_m")}
@@ -145,6 +154,31 @@ def read_card(path: str | Path) -> MaterialCard:
             provenance=provenance)
     except InputError as exc:
         raise InputError(exc.message, path=path) from None
+
+
+@dataclasses.dataclass(frozen=True)
+class PublishedValues(Record):
+    """A card's ``[published]`` table in SI: what ``source`` published, read from ``path``."""
+
+    path: str
+    source: str
+    values_si: dict[str, float]
+
+
+def read_published(path: str | Path, dimensions: dict[str, str]) -> PublishedValues:
+    """The ``[published]`` table of a card: each key of ``dimensions`` a quantity of that
+    dimension (``spacing = "0.033 in"``, converted to SI), and its ``source``; a missing table,
+    key or unit is a one-line InputError naming the card and the key."""
+    path = Path(path)
+    published = table(read_toml(path, "material card not found"), "published", path, required=True)
+    values = {}
+    for key, dimension in dimensions.items():
+        raw = value(published, key, str, path, "published")
+        try:
+            values[key] = parse_quantity(raw, dimension)
+        except InputError as exc:
+            raise InputError(f"[published] {key}: {exc.message}", path=path) from None
+    return PublishedValues(str(path), value(published, "source", str, path, "published"), values)
 
 
 def card_toml(card: MaterialCard) -> str:

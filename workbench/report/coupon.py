@@ -5,10 +5,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..materials.card import PublishedValues
 from . import Figure, Section, escape, html_table
 
-#: the study's table 4.2 (in^2, in, psi) in SI
-STUDY_CORD = {"area_m2": 2.826e-7, "spacing_m": 8.382e-4, "E_Pa": 3.415e9}
+#: the [published] keys of the cord card that table 4.2 shows, and their dimensions
+PUBLISHED_CORD = {"area": "area", "spacing": "length", "E": "pressure"}
 
 
 def plot_curves(curves, simulations: dict, path: str | Path, fits=None) -> Path:
@@ -44,25 +45,28 @@ def plot_curves(curves, simulations: dict, path: str | Path, fits=None) -> Path:
     return path
 
 
-def coupon_section(fit, predictions: dict, curves, outdir: str | Path,
+def coupon_section(fit, predictions: dict, curves, outdir: str | Path, published: PublishedValues,
                    prediction_fits=()) -> Section:
     """The coupon section from an :class:`~workbench.coupon.inverse.InverseResult`, the
-    prediction :class:`~workbench.coupon.virtual.CouponResult` s, the measured curves and the
+    prediction :class:`~workbench.coupon.virtual.CouponResult` s, the measured curves, the
+    study's cord values (the cord card's [published] table, keys :data:`PUBLISHED_CORD`) and the
     predictions' residual statistics (:func:`workbench.coupon.inverse.prediction_fits`)."""
     outdir = Path(outdir)
     lo, hi = fit.interval95_Pa()
+    study = published.values_si
     table42 = html_table(
-        [["cross-section area (mm^2)", STUDY_CORD["area_m2"] * 1e6, fit.cord_area_m2 * 1e6],
-         ["spacing (mm)", STUDY_CORD["spacing_m"] * 1e3, fit.cord_spacing_m * 1e3],
-         ["elastic modulus (MPa)", STUDY_CORD["E_Pa"] / 1e6,
+        [["cross-section area (mm^2)", study["area"] * 1e6, fit.cord_area_m2 * 1e6],
+         ["spacing (mm)", study["spacing"] * 1e3, fit.cord_spacing_m * 1e3],
+         ["elastic modulus (MPa)", study["E"] / 1e6,
           f"{fit.cord_modulus_Pa / 1e6:.1f} (joint fit); specimens combined "
           f"{fit.specimen_modulus_Pa / 1e6:.1f} +/- {fit.specimen_stderr_Pa / 1e6:.1f}, 95 % "
           f"{lo / 1e6:.1f} - {hi / 1e6:.1f} with the specimens' scatter (residual-only SE "
           f"{fit.cord_modulus_stderr_Pa / 1e6:.1f}: measurement noise only, far too narrow; "
           f"between curves +/- {fit.between_curve_stderr_Pa / 1e6:.1f})"],
          ["ply thickness (mm)", "-", fit.ply_thickness_m * 1e3]],
-        ["parameter", "study (table 4.2)", "this fit"],
-        caption="Table 4.2: parameters of the reinforcement cords")
+        ["parameter", f"study ({published.source})", "this fit"],
+        caption=f"Table 4.2: parameters of the reinforcement cords (study values: [published] of "
+                f"{published.path})")
     fits = html_table([[f.coupon, f.specimen, f.residual_mean_N, f.residual_sd_N, f.n_points,
                         f.modulus_estimate_Pa / 1e6] for f in fit.curve_fits],
                       ["coupon", "specimen", "mean residual MR (N)", "SD of residual STD (N)",

@@ -9,11 +9,14 @@ import dataclasses
 from ..catalogue.datasets import dataset_digest
 from ..coupon.inverse import (InverseResult, fit_cord_modulus, predict, prediction_fits, read_curves,
                               read_models)
-from ..materials.card import MaterialCard
+from ..materials.card import MaterialCard, read_published
 from ..records import to_plain
-from ..report.coupon import coupon_section
+from ..report.coupon import PUBLISHED_CORD, coupon_section
 from .base import Context, Inputs, Stage, StageOutput
 from .rubber import RubberOutput
+
+#: the coupon models' cord card, whose [published] table holds the study's table 4.2
+PUBLISHED_CORD_CARD = "coupons/materials/carcass_cord.toml"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -38,6 +41,7 @@ def run(ctx: Context, rubber: RubberOutput | None) -> CouponOutput | None:
     if ds is None:
         return None
     models = read_models(ctx.fe_models / "coupons")
+    published = read_published(ctx.fe_models / PUBLISHED_CORD_CARD, PUBLISHED_CORD)
     card = rubber.card if rubber is not None else None
     if card is not None:
         models = {k: m.with_changes(rubber=card) for k, m in models.items()}
@@ -45,7 +49,7 @@ def run(ctx: Context, rubber: RubberOutput | None) -> CouponOutput | None:
     fit = fit_cord_modulus(models, curves, progress=True, sweep=ctx.sweep)
     preds = predict(models, fit, curves, progress=True, sweep=ctx.sweep)
     stats = prediction_fits(preds, curves, models)
-    section = coupon_section(fit, preds, curves, ctx.figdir, stats)
+    section = coupon_section(fit, preds, curves, ctx.figdir, published, stats)
     section = dataclasses.replace(section, figures=ctx.in_report(section.figures),
                                   synthetic=section.synthetic or ds.synthetic)
     summary = {"dataset": ds.id, "synthetic": ds.synthetic,
