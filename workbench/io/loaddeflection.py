@@ -34,7 +34,7 @@ import numpy as np
 from ..errors import InputError
 from ..records import Provenance, Record, sha256_file
 from ..textfile import read_text
-from ..units import canonical_unit, parse_quantity, to_si
+from ..units import canonical_unit, from_si, parse_quantity, to_si
 
 CONTROLS = {"DC": "displacement", "LC": "load", "displacement": "displacement", "load": "load"}
 STATIC_SPEEDS = ("static", "manual")
@@ -69,7 +69,7 @@ class LoadDeflectionTest(Record):
 
     @property
     def label(self) -> str:
-        return f"session {self.session}, {self.pressure_Pa / 6894.757:.3g} psi, {self.condition}"
+        return f"session {self.session}, {from_si(self.pressure_Pa, 'psi'):.3g} psi, {self.condition}"
 
 
 def _metadata(lines: list[str], path: Path) -> tuple[dict[str, tuple[str, int]], int]:

@@ -27,12 +27,13 @@ from ..catalogue.datasets import write_dataset_toml
 from ..coupon.model import read_coupon
 from ..coupon.virtual import simulate
 from ..records import write_atomic
+from ..units import from_si, parse_quantity
 
 COUPONS = {"TC0D": "tc0d.toml", "TC90D": "tc90d.toml", "TC45D": "tc45d.toml",
            "planar": "planar.toml"}
 SPECIMENS = {"TC0D": 3, "TC90D": 3, "TC45D": 3, "planar": 1}
 STEP_M = 0.05e-3
-RATE_M_PER_S = 10e-3 / 60
+RATE_M_PER_S = parse_quantity("10 mm/min", "velocity")
 THICKNESS_SD_M = 0.1e-3
 ANGLE_SPREAD_DEG = 2.0
 LOAD_FLOOR_N = 0.02
@@ -79,7 +80,7 @@ def raw_frame_text(specimen: Specimen, model, displacement_m, force_N, rng, nois
               ("Gauge length", f"{model.grip_separation_m * 1e3 if planar else model.gauge_length_m * 1e3:.2f},mm"),
               ("Width", f"{model.gauge_width_m * 1e3:.2f},mm"),
               ("Thickness", f"{specimen.thickness_m * 1e3:.3f},mm"),
-              ("Rate 1", f"{RATE_M_PER_S * 60e3:.3f},mm/min"),
+              ("Rate 1", f"{from_si(RATE_M_PER_S, 'mm/min'):.3f},mm/min"),
               ("Synthetic", "true"),
               ("Generator", "workbench.synthetic.coupons (FE virtual test + scatter + noise)")]
     lines = [f"{k},{v}" for k, v in header] + ["", "Time,Extension,Load", "(s),(mm),(N)"]

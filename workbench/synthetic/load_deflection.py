@@ -28,10 +28,8 @@ import numpy as np
 
 from ..catalogue.datasets import write_dataset_toml
 from ..records import write_atomic
+from ..units import from_si, to_si
 
-IN = 0.0254
-LBF = 4.4482216152605
-PSI = LBF / IN**2
 SEED = 5
 
 #: invented static spring rates, lbf/in, by pressure in psi
@@ -75,30 +73,30 @@ def loading_deflection(f_N, rate_N_per_m: float, transition_m: float) -> np.ndar
 def make_runs(seed: int = SEED) -> list[Run]:
     rng = np.random.default_rng(seed)
     runs = []
-    d_t = TRANSITION_IN * IN
-    peak = PEAK_LBF * LBF
+    d_t = to_si(TRANSITION_IN, "in")
+    peak = to_si(PEAK_LBF, "lbf")
     for session, control, speed, factor, hyst in SESSIONS:
         for p_psi, k_lbf in sorted(RATES_LBF_PER_IN.items(), reverse=True):   # 14 -> 8 psi, as table 5.1
-            k = k_lbf * LBF / IN * factor
+            k = to_si(k_lbf, "lbf/in") * factor
             d_max = float(loading_deflection(peak, k, d_t))
             if control == "DC":
-                v = speed * IN / 60
+                v = to_si(speed, "in/min")
                 n = int(np.ceil(d_max / v * 2.0))                            # 2 Hz
                 up = np.linspace(0, d_max, n + 1)
                 d = np.concatenate([up, up[-2::-1]])
                 time = np.arange(len(d)) * 0.5
                 f = loading_load(d, k, d_t)
                 f[n + 1:] -= hyst * peak * 4 * (d[n + 1:] / d_max) * (1 - d[n + 1:] / d_max)
-                f += rng.normal(0, 0.4 * LBF, len(f))
+                f += rng.normal(0, to_si(0.4, "lbf"), len(f))
             else:
-                steps = np.arange(0, PEAK_LBF + 1e-9, 25.0) * LBF
+                steps = to_si(np.arange(0, PEAK_LBF + 1e-9, 25.0), "lbf")
                 f = np.concatenate([steps, steps[-2::-1]])
                 d = loading_deflection(f, k, d_t)
                 # unloading: the same hysteresis, expressed as extra deflection at the held load
                 down = slice(len(steps), None)
                 x = d[down] / d_max
                 d[down] += hyst * peak * 4 * x * (1 - x) / k
-                d = d + rng.normal(0, 0.001 * IN, len(d))
+                d = d + rng.normal(0, to_si(0.001, "in"), len(d))
                 d[0] = 0.0
                 time = None
             runs.append(Run(session, float(p_psi), control, speed, k, time, d, f))
@@ -112,10 +110,11 @@ def run_csv(run: Run) -> str:
             f"# control: {run.control}", f"# speed: {speed}"]
     if run.time_s is not None:
         rows = ["Time (s),Deflection (in),Load (lbf)"] + [
-            f"{t:.1f},{d / IN:.5f},{f / LBF:.2f}" for t, d, f in zip(run.time_s, run.deflection_m, run.load_N)]
+            f"{t:.1f},{from_si(d, 'in'):.5f},{from_si(f, 'lbf'):.2f}"
+            for t, d, f in zip(run.time_s, run.deflection_m, run.load_N)]
     else:
         rows = ["Deflection (in),Load (lbf)"] + [
-            f"{d / IN:.4f},{f / LBF:.1f}" for d, f in zip(run.deflection_m, run.load_N)]
+            f"{from_si(d, 'in'):.4f},{from_si(f, 'lbf'):.1f}" for d, f in zip(run.deflection_m, run.load_N)]
     return "\n".join(head + rows) + "\n"
 
 

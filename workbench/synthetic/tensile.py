@@ -51,6 +51,7 @@ from scipy.special import erf
 from ..catalogue.datasets import write_dataset_toml
 from ..errors import InputError
 from ..materials.hyperelastic import get_model
+from ..units import from_si
 
 SEED = 20261213
 YEOH_PA = {"C10": 0.566e6, "C20": -0.422e6, "C30": 0.229e6}     # table 4.1
@@ -172,7 +173,7 @@ def raw_file(run: Run, rng: np.random.Generator) -> str:
     force = nominal_stress(run, e) * run.width_m * run.thickness_m
     force = force + LOAD_NOISE_SD_N * rng.standard_normal(e.size)
     ext = e * GAUGE_LENGTH_M + EXTENSION_NOISE_SD_M * rng.standard_normal(e.size)
-    rate_mm_min = STRAIN_RATE_PER_S * GAUGE_LENGTH_M * 1e3 * 60
+    rate_mm_min = from_si(STRAIN_RATE_PER_S * GAUGE_LENGTH_M, "mm/min")
     head = [
         ("Specimen label", run.specimen), ("Test mode", "uniaxial tension"),
         ("Session", run.session), ("Date", DATE),
