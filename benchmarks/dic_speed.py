@@ -21,9 +21,10 @@ import time
 
 import numpy as np
 
-from workbench.dic.correlate import OK, CorrelationSettings, correlate, make_grid
+from workbench.dic.correlate import correlate
 from workbench.dic.interpolation import BSplineImage, worker_count
 from workbench.dic.speckle import AffineMotion, SpecklePattern
+from workbench.dic.subsets import OK, CorrelationSettings, make_grid
 
 
 def speed(repeats: int = 3) -> None:

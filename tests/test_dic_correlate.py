@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from workbench.dic.analysis import analyse_pair
-from workbench.dic.correlate import MASKED, OK, TEXTURELESS, CorrelationSettings, correlate, make_grid
+from workbench.dic.correlate import correlate
 from workbench.dic.interpolation import BSplineImage
 from workbench.dic.speckle import AffineMotion, ShearWave, SpecklePattern
 from workbench.dic.strain import plane_fit_gradients, strain_tensor
+from workbench.dic.subsets import MASKED, OK, TEXTURELESS, CorrelationSettings, make_grid
 from workbench.errors import InputError
 
 SIZE = 256

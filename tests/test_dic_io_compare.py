@@ -149,7 +149,7 @@ def test_image_reader_grey_colour_16bit_and_errors(tmp_path):
 
 def test_correlation_and_field_records_round_trip_json():
     from workbench.dic.analysis import analyse_pair
-    from workbench.dic.correlate import Correlation, CorrelationSettings
+    from workbench.dic.subsets import Correlation, CorrelationSettings
     from workbench.dic.speckle import AffineMotion, SpecklePattern
 
     pattern = SpecklePattern(128, 128, seed=1)

@@ -1,4 +1,4 @@
-"""Steady-state rolling in the FE layer (workbench.fe.rolling).
+"""Steady-state rolling in the FE layer (workbench.fe.streamline, workbench.fe.rolling).
 
 The streamline operator on known fields (closed forms of the upwind difference on each node's own
 angle step), the rolling terms' non-symmetric tangent against central finite differences, the
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from workbench.fe.contact import PlaneContact, PlaneSystem, tributary_areas_m2
-from workbench.fe.rolling import (RollingState, SteadyRolling, lumped_masses_kg, on_dofs, revolved_ring,
-                                  road_velocity, streamline_operator)
+from workbench.fe.rolling import RollingState, SteadyRolling, lumped_masses_kg, road_velocity
+from workbench.fe.streamline import on_dofs, revolved_ring, streamline_operator
 
 
 def _graded_ring(fine_half_deg=20.0, fine_deg=1.0, coarse_deg=15.0, growth=None):

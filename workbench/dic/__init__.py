@@ -1,7 +1,8 @@
 """2D digital image correlation: speckle images -> displacement and strain fields, vs FE.
 
-- :mod:`.correlate`  subset grid, ZNCC seeds, batched IC-GN (ZNSSD, first-order shapes), guided
-  propagation; :class:`~.correlate.Correlation` per grid point
+- :mod:`.subsets`  options, subset grid, status codes; :class:`~.subsets.Correlation` per grid point
+- :mod:`.icgn`  batched IC-GN (ZNSSD, first-order shapes) on a set of subsets
+- :mod:`.correlate`  an image pair: ZNCC seeds, guided propagation, each front refined by IC-GN
 - :mod:`.interpolation`  bicubic B-spline grey levels and exact gradients
 - :mod:`.strain`  plane-fit gradients; Green-Lagrange, engineering, log strain; principals
 - :mod:`.analysis`  image pair -> :class:`~workbench.io.dicexport.DICField`

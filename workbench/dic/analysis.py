@@ -1,7 +1,7 @@
 """From an image pair to a :class:`~workbench.io.dicexport.DICField`: correlate, then strain.
 
 ``analyse_pair`` is the function the CLI and the pipeline call; ``field_from_correlation`` turns
-any :class:`~workbench.dic.correlate.Correlation` (one frame of a sequence too) into the field
+any :class:`~workbench.dic.subsets.Correlation` (one frame of a sequence too) into the field
 record, with Green-Lagrange strain from plane fits over ``strain_window`` grid points and, given
 a scale, positions and displacements in metres.
 """
@@ -15,8 +15,9 @@ import numpy as np
 from ..errors import InputError
 from ..io.dicexport import DICField
 from ..records import Provenance
-from .correlate import Correlation, CorrelationSettings, correlate, make_grid
+from .correlate import correlate
 from .strain import plane_fit_gradients, strain_tensor
+from .subsets import Correlation, CorrelationSettings, make_grid
 
 
 def scale_from_length(length_m: float, length_px: float) -> float:

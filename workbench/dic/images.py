@@ -13,7 +13,7 @@ from ..records import sha256_file, write_atomic
 from ..textfile import read_bytes
 from ..units import parse_positive
 from .compare import ImageFrame
-from .correlate import CorrelationSettings
+from .subsets import CorrelationSettings
 
 #: image suffixes a sequence folder is read from
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".bmp", ".jpg", ".jpeg", ".pgm")

@@ -25,8 +25,9 @@ from ..errors import InputError
 from ..io.dicexport import DICField
 from ..records import Provenance
 from .analysis import field_from_correlation
-from .correlate import OK, Correlation, CorrelationSettings, correlate_points, correlation_record, make_grid
+from .correlate import correlate_points
 from .interpolation import BSplineImage
+from .subsets import OK, Correlation, CorrelationSettings, correlation_record, make_grid
 
 MODES = ("total", "incremental")
 

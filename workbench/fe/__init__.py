@@ -15,8 +15,10 @@
                                                    SolveLog; SolverError on failure
     linear                                         pardiso (analysis reused per pattern), the
                                                    growing pattern, pressure condensation
-    rolling                                        steady-state transport: streamline operator,
-                                                   inertia, regularised friction, continuation
+    streamline                                     the axle frame's kinematics: streamline
+                                                   operator d/dtheta, revolved ring (verification)
+    rolling                                        steady-state transport: inertia, regularised
+                                                   friction, continuation over rolling states
     laminate                                       classical laminate theory (rebar check)
     pressure, contact, axisym                      follower pressure, road contact and wedge /
                                                    sector ties as solver Extra / Tie hooks
