@@ -87,7 +87,7 @@ def dic_in_fe_frame(dic: DICField, frame: ImageFrame) -> dict[str, np.ndarray]:
 
 
 @dataclasses.dataclass(frozen=True)
-class FEComparison(Record):
+class FieldComparison(Record):
     """DIC and FE values at the DIC points (FE frame), their differences and summaries.
 
     ``summary[q]``: ``mean_difference``, ``rms_difference``, ``points`` (where both exist).
@@ -104,7 +104,7 @@ class FEComparison(Record):
 
 
 def compare_with_fe(dic: DICField, fe: FESurfaceField, frame: ImageFrame = ImageFrame(),
-                    quantities: tuple[str, ...] = ("exx", "eyy", "exy")) -> FEComparison:
+                    quantities: tuple[str, ...] = ("exx", "eyy", "exy")) -> FieldComparison:
     """Interpolate the FE field onto the DIC points and difference them (DIC - FE)."""
     missing = [q for q in quantities if q not in fe.values]
     if missing:
@@ -122,7 +122,7 @@ def compare_with_fe(dic: DICField, fe: FESurfaceField, frame: ImageFrame = Image
         summary[q] = {"mean_difference": float(d.mean()) if d.size else float("nan"),
                       "rms_difference": float(np.sqrt((d ** 2).mean())) if d.size else float("nan"),
                       "points": int(d.size)}
-    return FEComparison(x_m=local["x_m"], y_m=local["y_m"], dic=dic_vals, fe=fe_vals,
+    return FieldComparison(x_m=local["x_m"], y_m=local["y_m"], dic=dic_vals, fe=fe_vals,
                         difference=diff, summary=summary, grid_shape=dic.grid_shape,
                         provenance=dic.provenance.merged(fe.provenance))
 
@@ -158,7 +158,7 @@ class SensorReading(Record):
     dic_points: int
 
 
-def sensor_readings(comparison: FEComparison, points_m=TABLE_4_3_SENSORS_M, quantity: str = "exx",
+def sensor_readings(comparison: FieldComparison, points_m=TABLE_4_3_SENSORS_M, quantity: str = "exx",
                     radius_m: float = 1.0e-3) -> list[SensorReading]:
     """The study's sensor-point table (table 4.3) for one quantity.
 

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import InputError
 from ..io.dicexport import DICField
 from ..records import write_atomic
-from .compare import FEComparison
+from .compare import FieldComparison
 from .strain import principal
 
 QUANTITIES = ("u", "v", "exx", "eyy", "exy", "e1", "e2", "corr")
@@ -85,7 +85,7 @@ def plot_field(field: DICField, quantity: str, path: str | Path, image: np.ndarr
     return save_figure(fig, path)
 
 
-def plot_comparison(comparison: FEComparison, quantity: str, path: str | Path) -> Path:
+def plot_comparison(comparison: FieldComparison, quantity: str, path: str | Path) -> Path:
     """DIC, FE and DIC - FE maps of one quantity side by side (FE frame, mm); writes a PNG."""
     import matplotlib
 
