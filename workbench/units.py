@@ -198,6 +198,6 @@ def _a(dimension: str) -> str:
 
 
 def _example(dimension: str) -> str:
-    return {"density": "1122 kg/m^3", "angular_velocity": "600 rpm", "moment": "10 N-m",
+    return {"density": "1150 kg/m^3", "angular_velocity": "600 rpm", "moment": "10 N-m",
             "pressure": "10 psi", "force": "150 lbf", "length": "2.5 mm", "velocity": "0.2 in/min",
             "angle": "1 deg", "time": "10 s", "stiffness": "500 lbf/in"}.get(dimension, "1")

@@ -54,8 +54,7 @@ def register(sub) -> None:
     a.add_argument("--quantity", default="exx", help="u, v, exx, eyy, exy, e1, e2, corr")
     a.add_argument("--image", help="reference image underlay")
     a.add_argument("--mm", action="store_true", help="axes and displacements in mm")
-    a.add_argument("--scale", help="length per pixel, with unit, e.g. '0.05 mm', when the file "
-                   "has no _mm columns")
+    _fields_scale_option(a)
     a.add_argument("--out", required=True, help="PNG to write")
     add_json_flag(a)
     a.set_defaults(func=_plot)
@@ -69,8 +68,7 @@ def register(sub) -> None:
     a.add_argument("--rotation-deg", type=float, default=0.0, help="FE x axis from image x")
     a.add_argument("--no-flip-y", action="store_true",
                    help="FE y points down like the image's (default: FE y up)")
-    a.add_argument("--scale", help="length per pixel, with unit, e.g. '0.05 mm', when the file "
-                   "has no _mm columns")
+    _fields_scale_option(a)
     a.add_argument("--quantity", default="exx", help="sensor quantity: exx, eyy or exy")
     a.add_argument("--sensors", default="-15,0;0,0;15,0",
                    help="sensor points X,Y in mm (FE frame), ';'-separated (default table 4.3)")
@@ -95,6 +93,11 @@ def register(sub) -> None:
                                            "'0.05 mm' (used by run/sequence without --scale)")
     add_json_flag(a)
     a.set_defaults(func=_synth)
+
+
+def _fields_scale_option(a) -> None:
+    a.add_argument("--scale", help="length per pixel, with unit, e.g. '0.05 mm', when the file "
+                   "has no _mm columns")
 
 
 def _correlation_options(a) -> None:
