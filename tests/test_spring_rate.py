@@ -9,9 +9,10 @@ from workbench.catalogue.datasets import load_dataset
 from workbench.errors import InputError
 from workbench.io.loaddeflection import LoadDeflectionTest, read_load_deflection_dataset
 from workbench.metrics.spring_rate import spring_rate
-from workbench.synthetic.load_deflection import (IN, LBF, loading_deflection, loading_load, make_runs,
-                                                 write_dataset)
+from workbench.synthetic.load_deflection import loading_deflection, loading_load, make_runs, write_dataset
+from workbench.units import to_si
 
+IN, LBF = to_si(1.0, "in"), to_si(1.0, "lbf")
 LBF_PER_IN = LBF / IN
 
 
