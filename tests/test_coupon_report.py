@@ -45,7 +45,8 @@ def test_coupon_section_has_table_42_and_statistics(tmp_path):
     assert "residual-only SE 50.0" in section.body_html
     assert "between curves +/- 40.0" in section.body_html
     assert "<td>0.2826</td>" in section.body_html and "<td>0.8382</td><td>0.838</td>" in section.body_html
-    assert "<th>study (table 4.2)</th>" in section.body_html and f"[published] of {CORD_CARD}" in section.body_html
+    assert "<th>study (table 4.2)</th>" in section.body_html
+    assert f"[published] of {CORD_CARD}" in section.body_html
     assert "TC90D-1" in section.body_html and "0.08" in section.body_html
     assert "TC45D-1" in section.body_html and "-12.5" in section.body_html
     assert all((tmp_path / f.path).is_file() for f in section.figures)

@@ -133,10 +133,12 @@ def test_new_tire_reproduces_rubber_and_flat_track(root, tmp_path, capsys):
 def test_a_rubber_card_needs_the_tensile_datasets_density(root, tmp_path, capsys):
     src = tmp_path / "TR-3_session4.csv"
     shutil.copyfile(EXAMPLE / "tensile" / src.name, src)
-    assert main(["datasets", "add", "tensile", str(src), "--tire", "tire2", "--lab-data", str(root / "lab_data")]) == 0
+    lab = str(root / "lab_data")
+    assert main(["datasets", "add", "tensile", str(src), "--tire", "tire2", "--lab-data", lab]) == 0
     capsys.readouterr()
-    assert main(["reproduce", "tire2", "--stages", "rubber", "--lab-data", str(root / "lab_data"),
+    assert main(["reproduce", "tire2", "--stages", "rubber", "--lab-data", lab,
                  "--fe-models", str(root / "fe_models"), "--out", str(root / "reports" / "tire2")]) == 2
     err = capsys.readouterr().err.splitlines()
-    assert err[-1].endswith("tire2/tensile: no [specimen] density (with its unit, e.g. density = \"1.15 g/cm^3\"): "
-                            "the rubber card needs the specimens' density") and "Traceback" not in "\n".join(err)
+    assert err[-1].endswith("tire2/tensile: no [specimen] density (with its unit, e.g. density = "
+                            "\"1.15 g/cm^3\"): the rubber card needs the specimens' density")
+    assert "Traceback" not in "\n".join(err)

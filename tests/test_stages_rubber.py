@@ -34,7 +34,8 @@ def test_an_unstable_yeoh_fit_hands_on_no_card():
     assert why is None and card.parameters == pytest.approx(HOOSIER_YEOH, rel=1e-6)
     assert card.provenance.parameters["dataset_sha256"] == "d" * 64
     assert "Drucker-stable" in card.provenance.parameters["rule"] and "Drucker-stable" in CARD_RULE
-    assert card.density_kg_per_m3 == pytest.approx(1150.0) and card.provenance.parameters["dataset"] == "a/tensile"
+    assert card.density_kg_per_m3 == pytest.approx(1150.0)
+    assert card.provenance.parameters["dataset"] == "a/tensile"
     with pytest.raises(InputError, match=r"a/tensile: no \[specimen\] density .* the rubber card needs"):
         fe_card(good, "x", tensile_dataset(), "d" * 64)
 
@@ -43,4 +44,5 @@ def test_the_card_rule_states_the_datasets_density():
     assert "with density 1.15 g/cm^3 (pycnometer) and K/G = 1000" in card_rule(
         tensile_dataset(density="1.15 g/cm^3", density_source="pycnometer"))
     assert "with density 1.15 g/cm^3 and K/G" in card_rule(tensile_dataset(density="1.15 g/cm^3"))
-    assert "with density (none given in the tensile dataset's [specimen] table)" in card_rule(tensile_dataset())
+    assert "with density (none given in the tensile dataset's [specimen] table)" in \
+        card_rule(tensile_dataset())
