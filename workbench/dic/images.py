@@ -13,7 +13,7 @@ from ..records import sha256_file, write_atomic
 from ..textfile import read_bytes
 from ..units import parse_positive
 from .compare import ImageFrame
-from .correlate import CorrelationSettings
+from .subsets import CorrelationSettings
 
 #: image suffixes a sequence folder is read from
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".bmp", ".jpg", ".jpeg", ".pgm")
@@ -88,7 +88,7 @@ class ImagePair:
 
 
 def dataset_pair(ds) -> ImagePair:
-    """The image pair of a DIC dataset (:class:`~workbench.catalogue.Dataset`): the first and
+    """The image pair of a DIC dataset (:class:`~workbench.catalogue.datasets.Dataset`): the first and
     last of its ``[[images]]`` (hashes checked: raw files are never rewritten), ``[test]``
     ``length_per_px`` (with unit), ``origin_mm`` (the FE origin in the image's mm, x right, y
     down), ``rotation_deg``, ``flip_y``, ``[test.dic]`` subset_px / step_px / strain_window,

@@ -48,12 +48,14 @@ from pathlib import Path
 import numpy as np
 from scipy.special import erf
 
-from ..catalogue import write_dataset_toml
+from ..catalogue.datasets import write_dataset_toml
 from ..errors import InputError
 from ..materials.hyperelastic import get_model
+from ..units import from_si
 
 SEED = 20261213
 YEOH_PA = {"C10": 0.566e6, "C20": -0.422e6, "C30": 0.229e6}     # table 4.1
+DENSITY = "1122 kg/m^3"      # table 4.5 (0.000105 lbf s^2/in^4): the rubber card's density
 SPECIMEN_SCALE_SD = 0.02
 SESSION_SCALE_SD = 0.005
 LOAD_NOISE_SD_N = 0.01
@@ -171,7 +173,7 @@ def raw_file(run: Run, rng: np.random.Generator) -> str:
     force = nominal_stress(run, e) * run.width_m * run.thickness_m
     force = force + LOAD_NOISE_SD_N * rng.standard_normal(e.size)
     ext = e * GAUGE_LENGTH_M + EXTENSION_NOISE_SD_M * rng.standard_normal(e.size)
-    rate_mm_min = STRAIN_RATE_PER_S * GAUGE_LENGTH_M * 1e3 * 60
+    rate_mm_min = from_si(STRAIN_RATE_PER_S * GAUGE_LENGTH_M, "mm/min")
     head = [
         ("Specimen label", run.specimen), ("Test mode", "uniaxial tension"),
         ("Session", run.session), ("Date", DATE),
@@ -200,7 +202,8 @@ def dataset_meta(runs: list[Run], seed: int) -> dict:
         },
         "specimen": {"material": "Hoosier LC0 tread rubber",
                      "die": "ASTM D412 die C (estimate): gauge 33 mm x 6 mm",
-                     "thickness_note": "about 2 mm (estimate); each file's header holds its measured size"},
+                     "thickness_note": "about 2 mm (estimate); each file's header holds its measured size",
+                     "density": DENSITY, "density_source": "table 4.5"},
         "test": {"mode": "uniaxial", "strain_rate": "0.0001 /s (quasi-static)",
                  "standard": "ASTM D412-06a(2013)"},
         "truth": {
