@@ -14,7 +14,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "workbench"
 #: top to bottom; an import may point only to a lower layer, or within its own package. The
 #: utilities may import each other (no circle).
 LAYERS = (
-    ("cli", "commands"),
+    ("cli",),
+    ("commands",),
     ("pipeline",),
     ("stages", "synthetic"),
     ("report",),
