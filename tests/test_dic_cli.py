@@ -108,7 +108,8 @@ def test_compare_with_fe_field_json(tmp_path, capsys):
                               v_px=np.zeros(n)), tmp_path / "FIELDS.csv")
     rng = np.random.default_rng(0)
     x, y = rng.uniform(-0.03, 0.03, 3000), rng.uniform(-0.006, 0.006, 3000)
-    fe = FESurfaceField(x_m=x, y_m=y, values={"exx": 0.05 + 2.0 * x, "eyy": -0.02 + 0 * x})
+    fe = FESurfaceField(x_m=x, y_m=y, values={"exx": 0.05 + 2.0 * x, "eyy": -0.02 + 0 * x},
+                        sensors_m=((-0.015, 0.0), (0.0, 0.0), (0.015, 0.0)))
     (tmp_path / "fe.json").write_text(fe.to_json())
     r = _json(capsys, ["dic", "compare", str(tmp_path / "FIELDS.csv"), str(tmp_path / "fe.json"),
                        "--scale", "0.04 mm", "--origin-mm", "20,4.8", "--plot",
@@ -118,6 +119,13 @@ def test_compare_with_fe_field_json(tmp_path, capsys):
         assert abs(s_["difference"] - 0.002) < 1e-9 and s_["dic_points"] > 4
     assert abs(r["summary"]["exx"]["mean_difference"] - 0.002) < 1e-9
     assert (tmp_path / "cmp.png").is_file()
+    # the sensors are the FE field's (its coupon model's); a field without any needs --sensors
+    (tmp_path / "bare.json").write_text(FESurfaceField(x_m=x, y_m=y, values=fe.values).to_json())
+    argv = ["dic", "compare", str(tmp_path / "FIELDS.csv"), str(tmp_path / "bare.json"), "--scale", "0.04 mm",
+            "--origin-mm", "20,4.8"]
+    assert main(argv) == 2 and "names no sensor points: give --sensors" in capsys.readouterr().err
+    r = _json(capsys, argv + ["--sensors", "5,0"])
+    assert [s["x_m"] for s in r["sensors"]] == [0.005]
     (tmp_path / "bad.json").write_text('{"x": 1}')
     assert main(["dic", "compare", str(tmp_path / "FIELDS.csv"), str(tmp_path / "bad.json"),
                  "--scale", "0.04 mm", "--origin-mm", "0,0"]) == 2

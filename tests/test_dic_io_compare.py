@@ -5,8 +5,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from workbench.dic.compare import (TABLE_4_3_SENSORS_M, FESurfaceField, ImageFrame, compare_with_fe,
-                                   dic_in_fe_frame, sensor_readings)
+from workbench.dic.compare import (FESurfaceField, ImageFrame, compare_with_fe, dic_in_fe_frame,
+                                   sensor_readings)
 from workbench.errors import InputError
 from workbench.io import reader_for
 from workbench.io.dicexport import DICField, read_dic_export, write_fields_csv
@@ -100,7 +100,7 @@ def test_fe_comparison_difference_maps_and_table_4_3_sensors():
     # exy changes sign with the flip of the image's y axis
     assert np.allclose(comp.difference["exy"][inside], 0.0, atol=1e-12)
     assert comp.summary["exx"]["mean_difference"] == pytest.approx(0.004, abs=1e-9)
-    rows = sensor_readings(comp, TABLE_4_3_SENSORS_M, "exx", radius_m=0.5e-3)
+    rows = sensor_readings(comp, ((-0.015, 0.0), (0.0, 0.0), (0.015, 0.0)), "exx", radius_m=0.5e-3)
     assert [r.x_m for r in rows] == [-0.015, 0.0, 0.015]
     for r in rows:
         assert r.dic_points >= 4

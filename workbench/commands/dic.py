@@ -70,8 +70,9 @@ def register(sub) -> None:
                    help="FE y points down like the image's (default: FE y up)")
     _fields_scale_option(a)
     a.add_argument("--quantity", default="exx", help="sensor quantity: exx, eyy or exy")
-    a.add_argument("--sensors", default="-15,0;0,0;15,0",
-                   help="sensor points X,Y in mm (FE frame), ';'-separated (default table 4.3)")
+    a.add_argument("--sensors", default=None,
+                   help="sensor points X,Y in mm (FE frame), ';'-separated (default: the FE field's "
+                        "own, its coupon model's [test] sensor_x: table 4.3 for the study's coupons)")
     a.add_argument("--sensor-radius-mm", type=float, default=1.0,
                    help="DIC points within this distance of a sensor are averaged (default 1)")
     a.add_argument("--plot", help="PNG of DIC, FE and DIC - FE maps of the quantity")
@@ -272,8 +273,10 @@ def _compare(args) -> int:
         raise InputError(f"FE field has no '{args.quantity}' (has {', '.join(fe.values)})",
                          path=args.fe)
     comparison = compare_with_fe(field, fe, frame, quantities)
-    sensors = [tuple(v * 1e-3 for v in _numbers(t, 2, "--sensors"))
-               for t in args.sensors.split(";")]
+    sensors = fe.sensors_m if args.sensors is None else [
+        tuple(v * 1e-3 for v in _numbers(t, 2, "--sensors")) for t in args.sensors.split(";")]
+    if not sensors:
+        raise InputError("the FE field names no sensor points: give --sensors X,Y;...", path=args.fe)
     readings = sensor_readings(comparison, sensors, args.quantity, args.sensor_radius_mm * 1e-3)
     result = {"summary": comparison.summary, "sensors": readings, "quantity": args.quantity,
               "synthetic": field.provenance.synthetic or fe.provenance.synthetic}

@@ -73,7 +73,7 @@ class CouponResult(Record):
             values={"exx": E[:, 0], "eyy": E[:, 1], "exy": E[:, 2], "u_m": U[:, 0], "v_m": U[:, 1]},
             label=f"{self.coupon} FE, {self.displacement_m[-1] * 1e3:.3g} mm, E_cord "
                   f"{self.cord_modulus_Pa / 1e6:.0f} MPa ({self.engine})",
-            provenance=self.provenance)
+            sensors_m=tuple((float(x), 0.0) for x in self.sensor_x_m), provenance=self.provenance)
 
 
 def _sensor_name(x_m: float) -> str:

@@ -22,7 +22,6 @@ from ..io.dicexport import DICField
 from ..records import Provenance, Record
 
 #: sensor points of table 4.3 (m, FE frame: x along the specimen axis, origin at the centre)
-TABLE_4_3_SENSORS_M = ((-0.015, 0.0), (0.0, 0.0), (0.015, 0.0))
 
 #: quantities an FE surface field may carry (strains Green-Lagrange, FE axes)
 FE_QUANTITIES = ("exx", "eyy", "exy", "u_m", "v_m")
@@ -42,6 +41,7 @@ class FESurfaceField(Record):
     y_m: np.ndarray
     values: dict[str, np.ndarray]
     label: str = ""
+    sensors_m: tuple[tuple[float, float], ...] = ()   # the model's sensor points (FE frame), e.g. table 4.3's
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def __post_init__(self):
@@ -158,9 +158,10 @@ class SensorReading(Record):
     dic_points: int
 
 
-def sensor_readings(comparison: FieldComparison, points_m=TABLE_4_3_SENSORS_M, quantity: str = "exx",
+def sensor_readings(comparison: FieldComparison, points_m, quantity: str = "exx",
                     radius_m: float = 1.0e-3) -> list[SensorReading]:
-    """The study's sensor-point table (table 4.3) for one quantity.
+    """The study's sensor-point table (table 4.3) for one quantity at ``points_m`` ((x, y) in
+    the FE frame, m; the coupon model's sensors: :attr:`FESurfaceField.sensors_m`).
 
     DIC: mean of the valid DIC points within ``radius_m`` of the sensor; FE: its value
     interpolated at the DIC points, averaged over the same points (so both see the same
