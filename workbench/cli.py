@@ -23,7 +23,6 @@ from . import __version__
 from .commands import COMMANDS
 from .errors import WorkbenchError
 
-
 #: exit codes of every command (also in ``workbench --help`` and the README)
 EXIT_CODES = {0: "done", 1: "a solve or fit that failed (or a result written but not called good: "
               "an inadmissible fit, a dataset check with problems)",

@@ -27,8 +27,6 @@ from .parallel import SweepOptions
 from .records import to_plain, write_atomic
 from .report.html import write_report
 from .stages import STAGES, Context, Stage, StageOutput
-from .units import from_si
-from .validation.compare import difference_percent
 
 
 def stage_names() -> list[str]:
@@ -64,39 +62,12 @@ def stage_inputs(ctx: Context, name: str, keys: dict[str, str | None]) -> dict |
 
 
 def prediction_rows(summaries: dict[str, dict]) -> list[dict]:
-    """The report's top table: each model number beside the test number it is judged by (SI),
-    from the stage summaries. ``basis`` says whether the model number was predicted blind or
-    fitted to that test. A stage may add rows of its own as ``summary["predictions_vs_tests"]``
-    (same keys)."""
-    rows = []
-
-    def row(stage, quantity, unit, model, test, basis, difference=None):
-        if difference is None:
-            difference = difference_percent(model, test)
-        rows.append({"stage": stage, "quantity": quantity, "unit": unit, "model": model, "test": test,
-                     "difference_percent": difference, "basis": basis})
-
-    for model, fit in summaries.get("rubber", {}).get("fits", {}).items():
-        for mode, e in fit.get("modes", {}).items():
-            rows.append({"stage": "rubber", "quantity": f"{model} {mode} stress: mean relative error "
-                                                         f"(eq. 4.28)", "unit": "1", "model": None, "test": None,
-                         "difference_percent": 100.0 * e["mean_rel_error"], "basis": "fit"})
-    for r in summaries.get("static_tire", {}).get("model_vs_static_test", ()):
-        row("static_tire", f"spring rate at {from_si(r['pressure_Pa'], 'psi'):.3g} psi", "N/m",
-            r["model_N_per_m"], r["test_N_per_m"], "blind prediction (FE tire)", r["error_percent"])
-    for f in summaries.get("coupon", {}).get("prediction_fits", ()):
-        rows.append({"stage": "coupon", "quantity": f"{f['specimen']} force, mean residual (model - test)",
-                     "unit": "N", "model": f["residual_mean_N"], "test": None,
-                     "difference_percent": None, "basis": f"blind prediction, residual SD {f['residual_sd_N']:.3g} N"})
-    for c in summaries.get("flat_track", {}).get("comparisons", ()):
-        at = f"{c['test']} at {c['load_N']:.0f} N"
-        row("flat_track", f"{at}: slip stiffness", c["stiffness_unit"], c["stiffness_model"],
-            c["stiffness_test"], "Magic Formula fit")
-        row("flat_track", f"{at}: peak friction coefficient", "1", c["peak_mu_model"],
-            c["peak_mu_test"], "Magic Formula fit")
-    for name, s in summaries.items():
-        rows.extend(dict(r, stage=name) for r in s.get("predictions_vs_tests", ()))
-    return rows
+    """The report's headline table: the rows each stage lists in its summary's
+    ``predictions_vs_tests`` (:func:`~workbench.stages.base.headline_row`: a model number beside
+    the test number it is judged by, SI, and its basis), in workflow order, each named by its
+    stage."""
+    return [{"stage": name, **{k: v for k, v in r.items() if k != "stage"}}
+            for name, s in summaries.items() for r in s.get("predictions_vs_tests", ())]
 
 
 def _chosen(stages: list[str] | None, force: list[str] | None, uncertainty: bool) -> list[Stage]:

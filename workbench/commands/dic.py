@@ -13,12 +13,12 @@ import numpy as np
 from ..catalogue.datasets import load_dataset, write_dataset_toml
 from ..dic.analysis import analyse_pair, field_from_truth, scale_from_length
 from ..dic.compare import FESurfaceField, ImageFrame, compare_with_fe, sensor_readings
-from ..dic.subsets import CorrelationSettings
 from ..dic.images import read_image, read_mask, sequence_files, write_image
 from ..dic.plot import plot_comparison, plot_field
 from ..dic.sequence import track_sequence
 from ..dic.speckle import AffineMotion, SpecklePattern
 from ..dic.strain import check_window
+from ..dic.subsets import CorrelationSettings
 from ..errors import InputError
 from ..io.dicexport import read_dic_export, write_fields_csv
 from ..records import Provenance, check_output_path, sha256_file

@@ -24,7 +24,6 @@ from .interpolation import BSplineImage
 from .subsets import (MASKED, NOT_REACHED, OK, TEXTURELESS, Correlation, CorrelationSettings, SubsetGrid,
                       correlation_record)
 
-
 # --------------------------------------------------------------------- integer guess and seeds
 
 def integer_guess(reference: np.ndarray, deformed: np.ndarray, cx: int, cy: int, half: int,

@@ -11,11 +11,11 @@ from typing import Sequence
 
 import numpy as np
 
+from ..metrics.difference import difference_percent
 from ..tire.deflect import deflect_stem
 from ..tire.inflate import inflation_stem
 from ..tire.model import CardOrigin
 from ..units import from_si
-from ..validation.compare import difference_percent
 from . import Figure, Section, escape, html_table
 from .figures import pyplot
 

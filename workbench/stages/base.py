@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..catalogue.datasets import Dataset, find_dataset
+from ..metrics.difference import difference_percent
 from ..parallel import SweepOptions
 from ..report import Figure, Section
 
@@ -68,6 +69,17 @@ class StageOutput:
     @property
     def synthetic(self) -> bool:
         return self.section.synthetic
+
+
+def headline_row(quantity: str, unit: str, model: float | None, test: float | None, basis: str,
+                 difference: float | None = None) -> dict[str, Any]:
+    """One row of the report's headline table, as a stage lists it in its summary's
+    ``predictions_vs_tests``: a model number beside the test number it is judged by (SI), what
+    the model number is (``basis``: a fit, a blind prediction, ...), and the difference in %
+    (100 (model / test - 1) unless given)."""
+    return {"quantity": quantity, "unit": unit, "model": model, "test": test,
+            "difference_percent": difference_percent(model, test) if difference is None else difference,
+            "basis": basis}
 
 
 @dataclasses.dataclass(frozen=True)

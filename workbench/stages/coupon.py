@@ -12,7 +12,7 @@ from ..coupon.inverse import (InverseResult, fit_cord_modulus, predict, predicti
 from ..materials.card import MaterialCard, read_published
 from ..records import to_plain
 from ..report.coupon import PUBLISHED_CORD, coupon_section
-from .base import Context, Inputs, Stage, StageOutput
+from .base import Context, Inputs, Stage, StageOutput, headline_row
 from .rubber import RubberOutput
 
 #: the coupon models' cord card, whose [published] table holds the study's table 4.2
@@ -59,7 +59,11 @@ def run(ctx: Context, rubber: RubberOutput | None) -> CouponOutput | None:
                "objective": fit.objective_N2, "curve_fits": to_plain(fit.curve_fits),
                "predictions": {k: {"displacement_m": r.displacement_m, "force_N": r.force_N,
                                    "sensor_strain": r.sensor_strain} for k, r in preds.items()},
-               "prediction_fits": to_plain(stats)}
+               "prediction_fits": to_plain(stats),
+               "predictions_vs_tests": [
+                   headline_row(f"{f['specimen']} force, mean residual (model - test)", "N", f["residual_mean_N"],
+                                None, f"blind prediction, residual SD {f['residual_sd_N']:.3g} N")
+                   for f in to_plain(stats)]}
     return CouponOutput(section, to_plain(summary), fit=fit,
                         card=fe_card(fit, f"{ctx.study}_cord_inverse", ds.id, dataset_digest(ds)))
 

@@ -15,7 +15,7 @@ from ..validation.fe_validation import flat_track_curves
 from ..validation.flat_track import analyse_dataset
 from ..validation.tir import read_dimensions
 from ..validation.tir_writer import validity_ranges, write_tir
-from .base import Context, Inputs, Stage, StageOutput
+from .base import Context, Inputs, Stage, StageOutput, headline_row
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,6 +43,12 @@ def run(ctx: Context) -> FlatTrackOutput | None:
                "mf_admissible": ft.fit.admissible,
                "mf_curve_errors": [to_plain(e) for e in ft.fit.curve_errors],
                "comparisons": [summary_row(c) for comps in ft.comparisons for c in comps]}
+    summary["predictions_vs_tests"] = [
+        row for c in summary["comparisons"] for row in (
+            headline_row(f"{c['test']} at {c['load_N']:.0f} N: slip stiffness", c["stiffness_unit"],
+                         c["stiffness_model"], c["stiffness_test"], "Magic Formula fit"),
+            headline_row(f"{c['test']} at {c['load_N']:.0f} N: peak friction coefficient", "1",
+                         c["peak_mu_model"], c["peak_mu_test"], "Magic Formula fit"))]
     return FlatTrackOutput(section, summary, curves=flat_track_curves(ft.runs))
 
 

@@ -23,10 +23,9 @@ from ..tire.model import TireModel
 from ..tire.roll import ROAD_SPEED_M_S, RollingResult, roll
 from ..validation.fe_validation import (FEValidation, apparent_mu, fe_magic_formula, fe_sweeps, validate,
                                         write_fe_tir)
-from ..validation.compare import difference_percent
 from ..validation.mf_fit import MFFit
 from ..validation.tir import read_dimensions
-from .base import Context, Inputs, Stage, StageOutput
+from .base import Context, Inputs, Stage, StageOutput, headline_row
 from .coupon import CouponOutput
 from .flat_track import FlatTrackOutput
 from .rubber import RubberOutput
@@ -105,10 +104,8 @@ def run(ctx: Context, rubber: RubberOutput | None, coupon: CouponOutput | None,
              + "".join(f" NOT SOLVED at {r.load_N:.0f} N: {f.message}." for r in results for f in r.failed))
     section = rolling_section(validation, fe, tests, ctx.figdir, rolling=rolling, fit=fit, tir=tir_rel,
                               notes=steps, figure_prefix=f"{ctx.figdir.name}/")
-    rows = [{"stage": "rolling", "quantity": f"{x['test']} ({x['slip_quantity']}) at {x['load_N']:.0f} N: "
-                                             f"{what}", "unit": unit, "model": x[m], "test": x[t],
-             "difference_percent": difference_percent(x[m], x[t]),
-             "basis": "FE tire from the specimen cards; mu from the flat-track peaks"}
+    rows = [headline_row(f"{x['test']} ({x['slip_quantity']}) at {x['load_N']:.0f} N: {what}", unit, x[m], x[t],
+                         "FE tire from the specimen cards; mu from the flat-track peaks")
             for x in validation.summary()["table_6_4"]
             for what, unit, m, t in (("slip stiffness", x["stiffness_unit"], "stiffness_model", "stiffness_test"),
                                      ("peak force", "N", "peak_force_model_N", "peak_force_test_N"))]

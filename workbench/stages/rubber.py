@@ -14,7 +14,7 @@ from ..materials.fit import MaterialFit, fit_hyperelastic
 from ..records import to_plain
 from ..report import html_table
 from ..report.materials import materials_section
-from .base import Context, Inputs, Stage, StageOutput
+from .base import Context, Inputs, Stage, StageOutput, headline_row
 
 #: the rubber stage's choice of the FE card (the study's, section 4.4.1), stated in the report;
 #: ``{density}``: the tensile dataset's [specimen] density as it gives it (:func:`card_rule`)
@@ -98,7 +98,11 @@ def run(ctx: Context) -> RubberOutput | None:
     summary = {"fits": {f.model: f.summary() for f in fits}, "small_range_lesson": lesson.summary(),
                "session_scatter": to_plain(scatter), "card": None, "card_rule": rule,
                "card_refused": refused, "dataset": ds.id, "dataset_sha256": digest,
-               "synthetic": ds.synthetic}
+               "synthetic": ds.synthetic,
+               "predictions_vs_tests": [
+                   headline_row(f"{f.model} {mode} stress: mean relative error (eq. 4.28)", "1", None, None, "fit",
+                                100.0 * e["mean_rel_error"])
+                   for f in fits for mode, e in f.summary().get("modes", {}).items()]}
     if card is not None:
         summary["card"] = str(write_card(card, ctx.outdir / "materials" / "tread_yeoh.toml")
                               .relative_to(ctx.outdir))

@@ -11,7 +11,8 @@ from ..io.loaddeflection import read_load_deflection_dataset
 from ..metrics.spring_rate import SpringRate, spring_rate
 from ..report.tire import static_section
 from ..tire.deflect import RateComparison, compare_rates
-from .base import Context, Inputs, Stage, StageOutput
+from ..units import from_si
+from .base import Context, Inputs, Stage, StageOutput, headline_row
 from .tire_model import TireModelOutput
 
 
@@ -52,6 +53,10 @@ def run(ctx: Context, tire_model: TireModelOutput | None) -> StaticTireOutput | 
         summary["model_vs_static_test"] = [
             dict(pressure_Pa=x.pressure_Pa, **x.summary()["tests_own_range"], fixed_range=x.summary()["fixed_range"])
             for x in comparisons]
+        summary["predictions_vs_tests"] = [
+            headline_row(f"spring rate at {from_si(r['pressure_Pa'], 'psi'):.3g} psi", "N/m", r["model_N_per_m"],
+                         r["test_N_per_m"], "blind prediction (FE tire)", r["error_percent"])
+            for r in summary["model_vs_static_test"]]
     return StaticTireOutput(section, summary, rates=tuple(rates), comparisons=tuple(comparisons))
 
 

@@ -16,7 +16,7 @@ from ..uncertainty.crown import CrownStudy, crown_study
 from ..uncertainty.tire import (SectionBuilds, SpringRate, TireSensitivity, measured_inputs, read_estimates,
                                 tire_sensitivity)
 from ..units import from_si
-from .base import Context, Inputs, Stage, StageOutput
+from .base import Context, Inputs, Stage, StageOutput, headline_row
 from .coupon import CouponOutput
 from .rubber import RubberOutput
 from .specimen_tire import specimen_tire
@@ -64,11 +64,9 @@ def run(ctx: Context, rubber: RubberOutput | None, coupon: CouponOutput | None,
                              crown_figure(crown_summary, ctx.figdir, "uncertainty_crown.png", synthetic)])
     section = uncertainty_section(sens, crown_summary, test_rate, what, list(figures), synthetic)
     b = sens["band"]
-    row = {"quantity": f"{what}: FE 90 % band median", "unit": "N/m", "model": b["p50"],
-           "test": test_rate, "difference_percent": None if not test_rate else
-           100.0 * (b["p50"] / test_rate - 1.0),
-           "basis": f"blind prediction with its 90 % band {b['p05']:.4g}-{b['p95']:.4g} N/m "
-                    f"({b['runs']} FE runs over the declared inputs)"}
+    row = headline_row(f"{what}: FE 90 % band median", "N/m", b["p50"], test_rate,
+                       f"blind prediction with its 90 % band {b['p05']:.4g}-{b['p95']:.4g} N/m "
+                       f"({b['runs']} FE runs over the declared inputs)")
     return UncertaintyOutput(section, to_plain({"spring_rate": sens, "crown_study": crown_summary,
                                                 "test_N_per_m": test_rate, "predictions_vs_tests": [row]}),
                              sensitivity=result, crown=crown)

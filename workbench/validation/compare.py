@@ -65,14 +65,6 @@ def compare(model: SlipSweep, test: SlipSweep, rtol: float = 0.05) -> Comparison
                       pull_model=pull_forces(model), pull_test=pull_forces(test))
 
 
-def difference_percent(model: float | None, test: float | None) -> float | None:
-    """100 (model / test - 1): how far a model number lies from the test number it is judged by
-    [%]; None when either is missing or the test number is 0."""
-    if model is None or not test:
-        return None
-    return 100.0 * (model / test - 1.0)
-
-
 def pair_curves(models: Sequence[SlipSweep], tests: Sequence[SlipSweep],
                 rtol: float = 0.05) -> list[tuple[SlipSweep, SlipSweep]]:
     """(model, test): each test curve with the first of ``models`` on its condition (test curves
