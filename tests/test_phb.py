@@ -6,7 +6,7 @@ import pytest
 from scipy.integrate import quad
 
 from workbench.errors import InputError
-from workbench.tire.profile import cord_angle, phb_contour, phb_cos_theta, phb_ode_residual, solve_r_w
+from workbench.tire.phb import cord_angle, phb_contour, phb_cos_theta, phb_ode_residual, solve_r_w
 
 R_C, R_W, BETA_C, R_END = 0.2245, 0.162, np.radians(60.0), 0.127
 

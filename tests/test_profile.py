@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from workbench.errors import InputError
-from workbench.tire.profile import (XI_NODES, LagrangeCurve, ProfileSamples, fit_profile, lagrange_shape,
-                                    lagrange_shape_derivative, lower_sidewall_envelope, read_profile_csv,
-                                    write_profile_csv)
+from workbench.tire.generated import lower_sidewall_envelope
+from workbench.tire.lagrange import XI_NODES, LagrangeCurve, fit_profile, lagrange_shape, lagrange_shape_derivative
+from workbench.tire.samples import ProfileSamples, read_profile_csv, write_profile_csv
 
 
 def test_shape_functions_interpolate_and_sum_to_one():
@@ -93,7 +93,7 @@ def test_profile_csv_round_trip_and_errors(tmp_path):
 def test_sample_points_from_a_photo_of_a_cut_section(tmp_path):
     import cv2
 
-    from workbench.tire.profile import samples_from_photo
+    from workbench.tire.photo import samples_from_photo
 
     # a synthetic "photo": two chains with a flat bead base, filled dark on a light background
     outer = LagrangeCurve(np.array([[0.2286, 0.0], [0.228, 0.03], [0.225, 0.06], [0.215, 0.085],

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from workbench.errors import InputError
-from workbench.tire.profile import carcass_line
+from workbench.tire.generated import carcass_line
 from workbench.tire.section import SEGMENTS, load_section
 
 MODEL = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"
@@ -115,7 +115,8 @@ def test_section_from_a_photo_of_the_cut_section(section, tmp_path):
 def test_section_from_a_profile_csv_equals_the_generated_one(section, tmp_path):
     import shutil
 
-    from workbench.tire.profile import generate_profile_samples, write_profile_csv
+    from workbench.tire.generated import generate_profile_samples
+    from workbench.tire.samples import write_profile_csv
 
     model = tmp_path / "model"
     shutil.copytree(MODEL, model)

@@ -4,8 +4,11 @@
                                    (section, mesh spec,                 (InflationResult,
                                     cards + origins)                     LoadDeflectionResult, ...)
 
-* :mod:`~workbench.tire.profile` - the Lagrange-piece profile, the PHB contour (eq. 5.2), the
-  generated profile of a tire without a measured section;
+* :mod:`~workbench.tire.samples` - profile sample points of a cut section and their CSV file;
+* :mod:`~workbench.tire.lagrange` - the Lagrange-piece profile curves and their fit (eqs 4.1-4.2);
+* :mod:`~workbench.tire.phb` - the PHB contour (eqs 5.1-5.2) and the bias cord angle law;
+* :mod:`~workbench.tire.generated` - the generated profile of a tire without a measured section;
+* :mod:`~workbench.tire.photo` - sample points from a photo of a cut section;
 * :mod:`~workbench.tire.section` - the cross-section: bands, segments, regions, rebar layers;
 * :mod:`~workbench.tire.mesh` - the section mesh, the axisymmetric wedge, the revolved 3D ring;
 * :mod:`~workbench.tire.model` - the :class:`~workbench.tire.model.TireModel` record (tire.toml

@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import InputError
 from ..records import Provenance, Record, to_plain
 from .model import PSI_PA, TireFE, TireModel, build_tire, inflated_path, loose_steps
-from .profile import phb_contour
+from .phb import phb_contour
 from .section import SEGMENTS
 
 PHB_SEGMENTS = ("tread", "sidewall_top", "sidewall_middle")

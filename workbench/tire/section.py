@@ -1,7 +1,7 @@
 """The tire cross-section: profile, through-thickness bands, regions, rebar layers, materials.
 
 A :class:`TireSection` is read from a model folder's ``tire.toml`` (``fe_models/hoosier_lc0``).
-Its geometry is the fitted :class:`~workbench.tire.profile.Profile` of the half section (r from
+Its geometry is the fitted :class:`~workbench.tire.lagrange.Profile` of the half section (r from
 the axle, z from the centre plane). A meridian parameter t in [0, 1] runs from the centre plane
 (t = 0) to the bead base (t = 1): the point inner(t) at the fraction t of the inner profile's
 arc length is joined by a straight "thickness line" to its nearest point outer(t) on the outer
@@ -43,8 +43,11 @@ from ..errors import InputError
 from ..records import Provenance, Record, sha256_file
 from ..tomlfile import read_toml, table, value
 from ..units import parse_quantity
-from .profile import (Profile, SectionEstimates, cord_angle, fit_profile, generate_profile_samples,
-                      read_profile_csv, samples_from_photo)
+from .generated import SectionEstimates, generate_profile_samples
+from .lagrange import Profile, fit_profile
+from .phb import cord_angle
+from .photo import samples_from_photo
+from .samples import read_profile_csv
 
 BANDS = ("carcass", "filler", "turnup", "cover")
 SEGMENTS = ("tread", "sidewall_top", "sidewall_middle", "sidewall_root", "bead")
