@@ -35,7 +35,8 @@ sys.path.insert(0, str(ROOT))
 
 from workbench.parallel import executor  # noqa: E402
 from workbench.tire.deflect import SWEEP_MESH, deflect_case  # noqa: E402
-from workbench.tire.model import LBF_N, PSI_PA, read_tire_model  # noqa: E402
+from workbench.tire.model import read_tire_model  # noqa: E402
+from workbench.units import from_si, to_si  # noqa: E402
 
 COARSE_MESH = {"contact_half_angle_rad": np.radians(20.0), "contact_element_angle_rad": np.radians(10.0),
                "coarse_element_angle_rad": np.radians(45.0)}
@@ -62,9 +63,9 @@ def main(argv=None) -> int:
     ap.add_argument("--coarse", action="store_true", help="a coarse ring: a quick check of the path")
     args = ap.parse_args(argv)
     tire = read_tire_model(ROOT / "fe_models" / "hoosier_lc0")
-    pressures = [float(p) * PSI_PA for p in args.pressures.split(",")]
+    pressures = [to_si(float(p), "psi") for p in args.pressures.split(",")]
     mesh = COARSE_MESH if args.coarse else SWEEP_MESH
-    load = args.load * LBF_N
+    load = to_si(args.load, "lbf")
     t_dask, dask = sweep("dask", tire, pressures, load, mesh, args.workers, args.threads, args.scheduler)
     t_serial, serial = sweep("serial", tire, pressures, load, mesh, 1, args.threads, None)
     where = args.scheduler or f"LocalCluster, {min(args.workers, len(pressures))} workers"
@@ -74,7 +75,7 @@ def main(argv=None) -> int:
           f"speed-up {t_serial / t_dask:.2f}")
     for d, s in zip(dask, serial):
         rel = d.spring_rate_N_per_m / s.spring_rate_N_per_m - 1.0
-        print(f"{d.pressure_Pa / PSI_PA:5.1f} psi: spring rate dask {d.spring_rate_N_per_m / 1e3:.6f} N/mm, "
+        print(f"{from_si(d.pressure_Pa, 'psi'):5.1f} psi: spring rate dask {d.spring_rate_N_per_m / 1e3:.6f} N/mm, "
               f"serial {s.spring_rate_N_per_m / 1e3:.6f} N/mm (relative difference {rel:.1e}), "
               f"{d.n_dofs} DOFs, case time dask {d.time_s:.1f} s / serial {s.time_s:.1f} s")
     return 0

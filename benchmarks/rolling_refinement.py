@@ -14,8 +14,9 @@ import math
 import time
 
 from workbench.records import to_plain
-from workbench.tire.model import LBF_N, PSI_PA, read_tire_model
+from workbench.tire.model import read_tire_model
 from workbench.tire.roll import ROLL_MESH, roll
+from workbench.units import from_si, to_si
 
 MODEL = "fe_models/hoosier_lc0"
 
@@ -32,7 +33,7 @@ def main(argv=None) -> int:
     for angle in (float(a) for a in args.angles.split(",")):
         mesh = dict(ROLL_MESH, contact_element_angle_rad=math.radians(angle))
         t0 = time.perf_counter()
-        r = roll(tire, 10 * PSI_PA, args.load * LBF_N, args.mu, "benchmark --mu", slip_angles_deg=[-1.0, 1.0],
+        r = roll(tire, to_si(10.0, "psi"), to_si(args.load, "lbf"), args.mu, "benchmark --mu", slip_angles_deg=[-1.0, 1.0],
                  mesh_overrides=mesh)
         free = [m for m in r.maps if m.label == "free rolling"][0]
         rows.append({"contact_element_deg": angle, "n_dofs": r.n_dofs,
@@ -49,8 +50,8 @@ def main(argv=None) -> int:
             f"R_e {1e3 * (x['effective_radius_m'] - prev['effective_radius_m']):+.3f} mm from {prev['contact_element_deg']:g} deg")
         print(f"{angle:g} deg: {x['n_dofs']} DOFs, ~{x['contact_nodes_along_x']} nodes along the contact, omega_0 "
               f"{x['omega0_rad_s']:.4f} rad/s, R_e {x['effective_radius_m'] * 1e3:.2f} mm "
-              f"({x['effective_radius_m'] / 0.0254:.3f} in), R_L {x['loaded_radius_m'] * 1e3:.2f} mm, C_alpha "
-              f"{x['cornering_stiffness_N_per_deg']:.1f} N/deg ({x['cornering_stiffness_N_per_deg'] / LBF_N:.1f} "
+              f"({from_si(x['effective_radius_m'], 'in'):.3f} in), R_L {x['loaded_radius_m'] * 1e3:.2f} mm, C_alpha "
+              f"{x['cornering_stiffness_N_per_deg']:.1f} N/deg ({from_si(x['cornering_stiffness_N_per_deg'], 'lbf'):.1f} "
               f"lbf/deg), trail {x['pneumatic_trail_m'] * 1e3:.1f} mm, {x['wall_s']:.0f} s{change}", flush=True)
     if args.json:
         with open(args.json, "w") as f:

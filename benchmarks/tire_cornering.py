@@ -29,8 +29,9 @@ import time
 
 import numpy as np
 
-from workbench.tire.model import LBF_N, PSI_PA, read_tire_model
+from workbench.tire.model import read_tire_model
 from workbench.tire.roll import ROLL_MESH, roll, slip_values
+from workbench.units import from_si, to_si
 
 MODEL = "fe_models/hoosier_lc0"
 
@@ -45,20 +46,20 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     sa = np.zeros(0) if args.free else slip_values(args.slip_angle, "slip-angle")
     t0 = time.perf_counter()
-    r = roll(read_tire_model(MODEL), args.pressure * PSI_PA, args.load * LBF_N, args.mu, "benchmark --mu",
+    r = roll(read_tire_model(MODEL), to_si(args.pressure, "psi"), to_si(args.load, "lbf"), args.mu, "benchmark --mu",
              slip_angles_deg=sa)
     total = time.perf_counter() - t0
     f = r.free
     print(f"mesh: {ROLL_MESH}; DOFs {r.n_dofs}")
     print(f"free rolling: omega_0 {f.omega_rad_s:.4f} rad/s, R_e {f.effective_radius_m * 1e3:.2f} mm "
-          f"({f.effective_radius_m / 0.0254:.3f} in), R_L {f.loaded_radius_m * 1e3:.2f} mm, torque "
+          f"({from_si(f.effective_radius_m, 'in'):.3f} in), R_L {f.loaded_radius_m * 1e3:.2f} mm, torque "
           f"{f.torque_Nm:.3g} N m, {f.point.newton_iterations} Newton iterations")
     for p in r.cornering:
         print(f"  SA {p.slip_angle_deg:+6.2f} deg: Fy {p.fy_N:8.1f} N, Fx {p.fx_N:7.1f} N, Fz {p.fz_N:7.1f} N, "
               f"Mz {p.mz_Nm:7.2f} N m, stick {p.sticking_fraction:.2f}, {p.newton_iterations} Newton iterations")
     c = r.cornering_stiffness_N_per_deg()
     if c is not None:
-        print(f"cornering stiffness {c:.1f} N/deg = {c / LBF_N:.1f} lbf/deg; pneumatic trail "
+        print(f"cornering stiffness {c:.1f} N/deg = {from_si(c, 'lbf'):.1f} lbf/deg; pneumatic trail "
               f"{r.pneumatic_trail_m() * 1e3:.1f} mm")
     for k, v in r.time_split_s.items():
         print(f"  {k}: {v:.2f}")

@@ -138,6 +138,12 @@ def test_magic_formula_sweeps_scaled(scale):
     assert k == pytest.approx(truth, rel=0.01)
 
 
+def _coarse(sweep):
+    """The sweep without its slip angles in (0, 2] deg: only SA = 0 in the stiffness's window."""
+    keep = (np.abs(sweep.slip) > 2.0) | (sweep.slip == 0.0)
+    return dataclasses.replace(sweep, slip=sweep.slip[keep], force_N=sweep.force_N[keep], mz_Nm=sweep.mz_Nm[keep])
+
+
 def test_missing_condition_is_one_line_not_guessed():
     fe = fe_sweeps(mf_summary(150 * LBF))
     at_200 = [as_test(s, load_N=200 * LBF) for s in fe]
@@ -149,10 +155,10 @@ def test_missing_condition_is_one_line_not_guessed():
     # the FE's S_X curve has a partner only on S_X: a test on SR alone leaves it missing
     r = validate(fe, [as_test(fe[1])])
     assert len(r.comparisons) == 1 and len(r.missing) == 2
-    # too coarse near zero for the stiffness: said in one line, not compared
-    coarse = dataclasses.replace(fe[0], slip=fe[0].slip[::4], force_N=fe[0].force_N[::4], mz_Nm=fe[0].mz_Nm[::4])
-    r = validate([coarse], [as_test(fe[0])])
-    assert r.comparisons == () and "not comparable" in r.missing[0] and "fewer than 5 points" in r.missing[0]
+    # too coarse near zero for the stiffness (no slip angle within 2 deg but 0): said in one
+    # line, not compared
+    r = validate([_coarse(fe[0])], [as_test(fe[0])])
+    assert r.comparisons == () and "not comparable" in r.missing[0] and "both sides of zero" in r.missing[0]
 
 
 def test_different_mu_refused_and_empty():
@@ -230,7 +236,8 @@ def test_rolling_record_json_round_trip(tmp_path):
 
 def test_fe_tir_from_magic_formula_sweeps(tmp_path):
     """The MF fit of FE sweeps made from a known MF recovers it, and its .tir says it is FE-derived."""
-    from workbench.validation.tir import read_dimensions, read_tir
+    from workbench.tire.dimensions import read_dimensions
+    from workbench.validation.tir import read_tir
 
     fe = fe_sweeps(mf_summary(150 * LBF)) + fe_sweeps(mf_summary(200 * LBF))
     dims = read_dimensions(MODEL_DIR)
@@ -251,6 +258,5 @@ def test_fe_tir_from_magic_formula_sweeps(tmp_path):
 
 def test_fe_fit_of_a_coarse_sweep_is_refused_in_one_line():
     fe = fe_sweeps(mf_summary(150 * LBF))[:1]
-    coarse = dataclasses.replace(fe[0], slip=fe[0].slip[::4], force_N=fe[0].force_N[::4], mz_Nm=fe[0].mz_Nm[::4])
-    with pytest.raises(InputError, match="too coarse for a Magic Formula fit: fewer than 5 points"):
-        fe_magic_formula([coarse])
+    with pytest.raises(InputError, match="too coarse for a Magic Formula fit: no points on both sides"):
+        fe_magic_formula([_coarse(fe[0])])

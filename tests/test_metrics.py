@@ -48,6 +48,34 @@ def test_residuals_stiffness_peak_and_pull():
     assert longitudinal_stiffness_N(_curve(25000 * sx - 1e5 * sx**3, sx, "drive-brake")) == pytest.approx(25000, rel=1e-3)
 
 
+def test_slope_at_zero_is_the_central_difference_of_three_symmetric_points():
+    """-h, 0, h: the straight line through them has the central difference's slope, the mean
+    of the three values at zero; two points, one each side: their chord."""
+    f = lambda a: -300.0 * a + 5.0 * a**2 - 0.4 * a**3 + 12.0       # noqa: E731
+    for h in (0.5, 1.0, 2.0):
+        x = np.array([-h, 0.0, h])
+        slope, f0 = slope_at_zero(x, f(x), 2.0)
+        assert slope == pytest.approx((f(h) - f(-h)) / (2 * h), rel=1e-12)
+        assert f0 == pytest.approx(np.mean(f(x)), rel=1e-12)
+    x = np.array([-4.0, -1.0, 0.5, 4.0])           # the window holds -1 and 0.5
+    assert slope_at_zero(x, f(x), 2.0)[0] == pytest.approx((f(0.5) - f(-1.0)) / 1.5, rel=1e-12)
+    for one_sided in (np.array([-4.0, 0.0, 4.0]), np.array([0.5, 1.0, 2.0])):
+        with pytest.raises(ValueError, match="both sides of zero"):
+            slope_at_zero(one_sided, f(one_sided), 2.0)
+
+
+def test_slope_at_zero_of_a_dense_curve_is_the_cubic_fit():
+    """Five points or more reaching half the window on each side: the cubic least-squares
+    slope over the window, unbiased for a Magic Formula curve (the flat-track curves' case)."""
+    B, C, D, E = 0.25, 1.3, -1600.0, -0.5              # Fy(SA): dFy/dSA at 0 = B C D
+    fy = D * np.sin(C * np.arctan(B * SA - E * (B * SA - np.arctan(B * SA))))
+    sel = np.abs(SA) <= 2.0
+    slope, f0 = slope_at_zero(SA, fy, 2.0)
+    assert slope == pytest.approx(np.polyfit(SA[sel], fy[sel], 3)[2], rel=1e-12)
+    line = np.polyfit(SA[sel], fy[sel], 1)[0]       # 7 % low: the curvature a line cannot take up
+    assert abs(slope - B * C * D) < 0.05 * abs(line - B * C * D) and f0 == pytest.approx(0.0, abs=1e-6)
+
+
 def test_compare_needs_the_same_condition():
     f = -1500 * np.tanh(SA / 4)
     c = compare(_curve(f * 1.02, source="simulated"), _curve(f))

@@ -18,7 +18,7 @@ import pytest
 
 from workbench.errors import InputError
 from workbench.parallel import executor
-from workbench.uncertainty.sensitivity import UncertainInput, combined, lhs_band, morris, sobol
+from workbench.uncertainty.sensitivity import UncertainInput, lhs_band, morris, screen_with_sobol, sobol
 
 A, B = 7.0, 0.1
 PI = math.pi
@@ -76,7 +76,7 @@ def test_band_process_executor_and_merge():
     assert -1 - B * PI**4 <= serial.p05 and serial.p95 <= 1 + A + B * PI**4
     screen = morris(ishigami, INPUTS, trajectories=4, seed=1)
     sub = sobol(ishigami, INPUTS[:2], base_samples=64, seed=1, fixed={"x3": 0.0, "x4": 0.0})
-    both = combined(screen, sub)
+    both = screen_with_sobol(screen, sub)
     assert np.isnan(both.ST[2]) and both.ST[0] == sub.ST[0] and both.runs == screen.runs + sub.runs
     v = 0.5 + A**2 / 8
     assert np.all(np.abs(sub.ST - np.array([0.5, A**2 / 8]) / v) <= np.maximum(sub.ST_conf, 0.05))

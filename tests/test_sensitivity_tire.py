@@ -13,10 +13,14 @@ from scipy import stats
 from workbench.cli import main
 from workbench.commands import sensitivity as sensitivity_command
 from workbench.tire.model import read_tire_model, tire_mesh
+from workbench.tire.section import crown_of
 from workbench.uncertainty import tire as ut
 from workbench.uncertainty.sensitivity import UncertainInput
+from workbench.units import parse_quantity, to_si
 
 MODEL = "fe_models/hoosier_lc0"
+PSI = parse_quantity("1 psi", "pressure")
+LBF = parse_quantity("1 lbf", "force")
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +29,7 @@ def tire():
 
 
 def test_every_declared_range_holds_the_model_value(tire):
-    inputs = ut.read_estimates(MODEL)
+    inputs = ut.estimate_inputs(tire)
     names = [i.name for i in inputs]
     assert len(names) == len(set(names)) == 13
     assert {"thickness.crown", "carcass.turnup_end_fraction", "bead.filler_apex_height",
@@ -34,7 +38,7 @@ def test_every_declared_range_holds_the_model_value(tire):
     assert crown.parameters == pytest.approx((4.4e-3, 5.0e-3)) and crown.unit == "m"
     assert crown.parameters[0] < tire.estimates.crown_thickness_m < crown.parameters[1]
     flange = inputs[names.index("dimensions.rim_flange_height")]
-    assert flange.parameters == pytest.approx((0.4 * 0.0254, 0.6 * 0.0254))
+    assert flange.parameters == pytest.approx((to_si(0.4, "in"), to_si(0.6, "in")))
     assert all(i.source for i in inputs)
 
 
@@ -92,7 +96,7 @@ class CheapSpringRate:
     weak turn-up term; the crown thickness dominates by construction."""
 
     def __init__(self, tire, pressure_Pa, max_load_N, mesh_overrides=None, rubber_factor=None):
-        self.k0 = 80e3 * pressure_Pa / 68947.57
+        self.k0 = 80e3 * pressure_Pa / (10 * PSI)
 
     def __call__(self, v):
         return (self.k0 * (v.get("thickness.crown", 4.7e-3) / 4.7e-3) ** 2
@@ -130,7 +134,7 @@ def test_fe_spring_rate_of_a_perturbed_model(tire):
     """The real evaluator on a coarse 3D mesh to 150 lbf (about 75 s a run on a loaded
     2-core machine): the nominal spring rate near the sweep mesh's 80 N/mm at 10 psi, and a
     12 % lower cord modulus softens it (measured: 80.78 -> 78.92 N/mm, -2.3 %)."""
-    fn = ut.SpringRate(tire, 68947.57293168, 150 * 4.4482216152605, mesh_overrides=ut.COARSE_MESH)
+    fn = ut.SpringRateEvaluator(tire, 10 * PSI, 150 * LBF, mesh_overrides=ut.COARSE_MESH)
     nominal, soft = fn({}), fn({"cord_modulus": 3.0e9})
     print(f"coarse FE spring rate: {nominal / 1e3:.2f} N/mm, cord 3.0 GPa {soft / 1e3:.2f} N/mm")
     assert 60e3 < nominal < 100e3
@@ -141,7 +145,7 @@ def test_corners_of_the_declared_ranges_build_a_section(tire):
     """Morris' grid reaches every range's ends: random corners of the declared box must give
     a section profile (blend radius above ~159 mm or a turn-up ending inside the filler do not)
     and a mesh whose bands fit in the wall (what SectionBuilds checks)."""
-    inputs = ut.read_estimates(MODEL)
+    inputs = ut.estimate_inputs(tire)
     names = [i.name for i in inputs]
     rng = np.random.default_rng(15)
     for _ in range(6):       # 30 of 30 random corners built a mesh (measured)
@@ -159,7 +163,7 @@ def test_every_end_of_every_declared_range_builds_a_section(tire):
     ends failed alone, and 13 of 30 random corners built; now 30 of 30 do (measured)."""
     ok = ut.SectionBuilds(tire)
     assert ok({})
-    for i in ut.read_estimates(MODEL):
+    for i in ut.estimate_inputs(tire):
         for end in i.parameters:
             model = ut.perturbed(tire, {i.name: end})
             assert model.section.profile.max_residual_m < 0.7e-3, (i.name, end)
@@ -171,25 +175,24 @@ def test_every_end_of_every_declared_range_builds_a_section(tire):
                    "carcass.thickness": 1.8e-3})    # outside the box: still refused
 
 
-def test_stray_keys_in_uncertainty_toml_are_refused(tmp_path):
-    import shutil
-
-    shutil.copy(f"{MODEL}/tire.toml", tmp_path / "tire.toml")
+def test_stray_keys_in_uncertainty_toml_are_refused(tire, tmp_path):
     (tmp_path / "uncertainty.toml").write_text('key = "thickness.crown"\nlow = "4.4 mm"\n')
     with pytest.raises(Exception, match="unknown key"):
-        ut.read_estimates(tmp_path)
+        ut.estimate_inputs(dataclasses.replace(tire, model_dir=str(tmp_path)))
 
 
 def test_estimates_follow_the_crown_they_apply_to(tire):
-    """uncertainty.toml's shoulder range is the generated crown's, crown_drop's the slick's; the
-    model perturbed after with_crown keeps the slick crown."""
-    generated = {i.name for i in ut.read_estimates(MODEL)}
-    slick = {i.name for i in ut.read_estimates(MODEL, crown="slick")}
+    """uncertainty.toml's shoulder range is the generated crown's, crown_drop's the slick's (the
+    record's crown: with_crown sets it in the record's tables, the input record keeps its own);
+    the model perturbed after with_crown keeps the slick crown."""
+    flat = ut.with_crown(tire, "slick")
+    generated = {i.name for i in ut.estimate_inputs(tire)}
+    slick = {i.name for i in ut.estimate_inputs(flat)}
     assert "thickness.shoulder" in generated and "thickness.crown_drop" not in generated
     assert "thickness.crown_drop" in slick and "thickness.shoulder" not in slick
     assert generated - {"thickness.shoulder"} == slick - {"thickness.crown_drop"}
-    flat = ut.with_crown(tire, "slick")
-    assert ut.crown_of_model(flat) == "slick" and ut.crown_of_model(tire) == "generated"
+    assert crown_of(flat.tire_toml) == "slick" and crown_of(tire.tire_toml) == "generated"
+    assert flat.estimates.crown_drop_m == pytest.approx(3e-3) and tire.estimates.crown_drop_m is None
     deeper = ut.perturbed(flat, {"thickness.crown_drop": 5e-3})
     assert deeper.estimates.crown_drop_m == pytest.approx(5e-3)
     assert ut.perturbed(flat, {"thickness.crown": 4.5e-3}).estimates.crown_drop_m == pytest.approx(3e-3)
@@ -202,7 +205,7 @@ def test_crown_study_on_the_coarse_mesh(tire):
     every load, it carries the load at a higher shoulder pressure, and it is the stiffer."""
     from workbench.uncertainty.crown import crown_study
 
-    study = crown_study(tire, 68947.57293168, 250 * 4.4482216152605, ut.COARSE_MESH)
+    study = crown_study(tire, 10 * PSI, 250 * LBF, ut.COARSE_MESH)
     gen, slick = study.cases
     print(study.summary())
     assert (gen.crown, slick.crown) == ("generated", "slick")

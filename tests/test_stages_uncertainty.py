@@ -16,12 +16,15 @@ from workbench.stages import Context, Stage
 from workbench.stages import uncertainty as uncertainty_stage
 from workbench.stages.static_tire import StaticTireOutput
 from workbench.tire.deflect import RateComparison
+from workbench.tire.model import read_tire_model
 from workbench.uncertainty import crown as uc
 from workbench.uncertainty import tire as ut
 from workbench.uncertainty.sensitivity import UncertainInput
+from workbench.units import parse_quantity
 
 ROOT = Path(__file__).resolve().parents[1]
-PSI = 6894.757293168
+PSI = parse_quantity("1 psi", "pressure")
+LBF = parse_quantity("1 lbf", "force")
 
 
 class Cheap:
@@ -41,7 +44,7 @@ def always(tire, mesh=None, factor=None):
 
 
 def case(crown, k_N_per_m, drop_m):
-    W = np.arange(1, 6) * 50 * 4.4482216152605
+    W = np.arange(1, 6) * 50 * LBF
     return uc.CrownCase(crown=crown, tread_drop_m=drop_m, mass_kg=3.1, load_N=W,
                         deflection_m=W / k_N_per_m, half_width_m=np.linspace(0.04, 0.068, 5),
                         half_length_m=np.linspace(0.05, 0.1, 5),
@@ -67,7 +70,7 @@ def stage(monkeypatch, tmp_path):
         return [cord], None, {}
 
     monkeypatch.setattr(uncertainty_stage, "measured_inputs", measured)
-    monkeypatch.setattr(uncertainty_stage, "SpringRate", Cheap)
+    monkeypatch.setattr(uncertainty_stage, "SpringRateEvaluator", Cheap)
     monkeypatch.setattr(uncertainty_stage, "SectionBuilds", always)
     monkeypatch.setattr(uncertainty_stage, "crown_study", fake_crown_study)
     ctx = Context("hoosier_lc0", ROOT / "lab_data", tmp_path, ROOT / "fe_models",
@@ -85,7 +88,7 @@ def test_uncertainty_stage_bands_the_spring_rate_beside_the_test(stage):
     # no specimen stage ran here: the measured inputs' fits run from uncertainty.toml's sources
     assert asked == [{"cord_modulus": None, "rubber": None}]
     s = r.summary["spring_rate"]
-    k = len(ut.read_estimates(ROOT / "fe_models" / "hoosier_lc0")) + 1
+    k = len(ut.estimate_inputs(read_tire_model(ROOT / "fe_models" / "hoosier_lc0"))) + 1
     assert s["runs"] == uncertainty_stage.TRAJECTORIES * (k + 1) + 1 + uncertainty_stage.BAND_RUNS
     assert [x["input"] for x in s["ranking"][:2]] == ["thickness.crown", "cord_modulus"]
     assert all(x["mu_star"] == 0 for x in s["ranking"][2:])

@@ -19,13 +19,12 @@ from workbench.errors import InputError, NotBuiltError
 from workbench.metrics.curves import SlipSweep
 from workbench.synthetic.ttc import synthetic_tire
 from workbench.validation.magic_formula import combined_forces, fx0, fy0, mz0, pure_forces
-from workbench.validation.tir import (TireDimensions, ValidityRanges, parse_tir, ranges_of, read_dimensions,
-                                      read_tir, validity_ranges, write_tir)
+from workbench.tire.dimensions import TireDimensions
+from workbench.validation.tir import ValidityRanges, parse_tir, ranges_of, read_tir, validity_ranges, write_tir
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "tir_chrono"
 HMMWV = DATA / "HMMWV_Pac02Tire.tir"
 FEDA = DATA / "335_65R22_5_G275MSA_40psi.tir"
-MODEL_DIR = Path(__file__).resolve().parents[1] / "fe_models" / "hoosier_lc0"
 pytestmark = pytest.mark.skipif(not HMMWV.is_file(), reason="shared .tir files not present")
 
 #: as printed in HMMWV_Pac02Tire.tir (PAC2002, no FITTYP)
@@ -152,15 +151,6 @@ def test_written_file_is_complete_and_rereads_bit_identical(tmp_path):
     again = write_tir(back, tmp_path / "again.tir")      # what it read, it writes: same sections
     assert parse_tir(again)["DIMENSION"] == sec["DIMENSION"]
     assert parse_tir(again)["SLIP_ANGLE_RANGE"] == sec["SLIP_ANGLE_RANGE"]
-
-
-def test_dimensions_from_the_tire_model():
-    """18.0 x 8.5 - 10 on a 7 in rim: aspect ratio (18 - 10) / 2 / 8.5."""
-    d = read_dimensions(MODEL_DIR)
-    assert d.width_m == pytest.approx(8.5 * 0.0254, rel=1e-12)
-    assert d.aspect_ratio == pytest.approx(4.0 / 8.5, rel=1e-12)
-    assert d.rim_radius_m == pytest.approx(5 * 0.0254, rel=1e-12)
-    assert d.rim_width_m == pytest.approx(7 * 0.0254, rel=1e-12)
 
 
 def test_validity_ranges_from_sae_curves():

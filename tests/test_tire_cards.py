@@ -134,13 +134,14 @@ def test_deflect_through_sfepy_equals_the_kernel(published):
     engines: measured spring rate 81.9044 N/mm in both (relative difference 2e-14), the same
     deflections; kernel 59 s, SfePy 146 s on 2 loaded cores."""
     from workbench.tire.deflect import deflect_case
-    from workbench.tire.model import LBF_N, PSI_PA
+    from workbench.units import parse_quantity
 
     coarse = {"contact_half_angle_rad": np.radians(20.0), "contact_element_angle_rad": np.radians(10.0),
               "coarse_element_angle_rad": np.radians(45.0),
               "columns": {"tread": 6, "sidewall_top": 4, "sidewall_middle": 3, "sidewall_root": 2, "bead": 2},
               "rows": {"carcass": 2, "filler": 1, "turnup": 2, "cover": 1}}
-    k, s = (deflect_case(published, 10 * PSI_PA, 150 * LBF_N, mesh_overrides=coarse, progress=False, engine=e)
+    pressure, load = parse_quantity("10 psi", "pressure"), parse_quantity("150 lbf", "force")
+    k, s = (deflect_case(published, pressure, load, mesh_overrides=coarse, progress=False, engine=e)
             for e in ("kernel", "sfepy"))
     assert s.spring_rate_N_per_m == pytest.approx(k.spring_rate_N_per_m, rel=1e-6)
     np.testing.assert_allclose(s.deflection_m, k.deflection_m, rtol=1e-6, atol=1e-12)

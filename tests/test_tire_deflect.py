@@ -16,12 +16,15 @@ import pytest
 
 from workbench.errors import InputError, SolverError
 from workbench.tire.deflect import (LANDING_TOLERANCE_N, PRELOAD_N, SWEEP_MESH, _load_levels,
-                                    _plane_stiffness_N_per_m, deflect, deflect_case, deflect_spring_rate,
-                                    land_on_load, regression_range_N)
-from workbench.tire.model import LBF_N, PSI_PA, read_tire_model
+                                    _plane_stiffness_N_per_m, deflect, deflect_case, fixed_range_spring_rate,
+                                    land_on_load)
+from workbench.tire.model import read_tire_model
+from workbench.units import parse_quantity, to_si
 
 MODEL = "fe_models/hoosier_lc0"
-BAND_N_PER_M = (300 * LBF_N / 0.0254, 900 * LBF_N / 0.0254)
+PSI_PA = parse_quantity("1 psi", "pressure")
+LBF_N = parse_quantity("1 lbf", "force")
+BAND_N_PER_M = (to_si(300.0, "lbf/in"), to_si(900.0, "lbf/in"))
 
 
 @pytest.fixture(scope="module")
@@ -149,9 +152,8 @@ def test_displacement_control_traces_the_load_control_curve(case_10psi, tire):
     assert np.max(np.abs(at_lc_loads / lc.deflection_m[2:] - 1)) < 2e-3
     # spring rates over one load range (measured 79.85 and 79.84 N/mm: -0.016 %; the issue's
     # limit is 3 %)
-    same = regression_range_N(250 * LBF_N)
-    k_lc = deflect_spring_rate(lc.loading_test(), 250 * LBF_N, same).rate_N_per_m
-    k_dc = deflect_spring_rate(dc.loading_test(), 250 * LBF_N, same).rate_N_per_m
+    k_lc = fixed_range_spring_rate(lc.loading_test(), 250 * LBF_N).rate_N_per_m
+    k_dc = fixed_range_spring_rate(dc.loading_test(), 250 * LBF_N).rate_N_per_m
     assert k_dc == pytest.approx(k_lc, rel=5e-3)
     # the reported rates (figure 5.5's procedure on each path) agree as well
     assert dc.regression == lc.regression
@@ -238,27 +240,3 @@ def test_dask_sweep_equals_serial(tire):
     np.testing.assert_allclose([c.spring_rate_N_per_m for c in dask.cases],
                                [c.spring_rate_N_per_m for c in serial.cases], rtol=1e-10)
     assert dask.cases[1].spring_rate_N_per_m > dask.cases[0].spring_rate_N_per_m
-
-
-def test_footprint_extent_resolves_the_edge_inside_the_elements():
-    """A 20 mm x 10 mm grid of quadrilaterals (a 5 deg ring's size) under the penetration field
-    g = 1 - (x / a)^2 - (y / b)^2 (a = 47 mm, b = 33 mm: edges inside elements). Nodal sums move
-    in whole elements; the bilinear sampling finds the half length and half width within a
-    sample spacing, and the area near the ellipse's pi a b (bilinear interpolation of the
-    quadratic field cuts the corners)."""
-    from workbench.tire.deflect import footprint_extent
-
-    xs, ys = np.arange(-100, 101, 20) * 1e-3, np.arange(-60, 61, 10) * 1e-3
-    X, Y = np.meshgrid(xs, ys, indexing="ij")
-    xy = np.column_stack([X.ravel(), Y.ravel()])
-    a, b = 47e-3, 33e-3
-    g = 1 - (xy[:, 0] / a) ** 2 - (xy[:, 1] / b) ** 2
-    ny = len(ys)
-    faces = np.array([[i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1]
-                      for i in range(len(xs) - 1) for j in range(ny - 1)])
-    area, half_length, half_width = footprint_extent(xy, g, faces, samples=32)
-    nodal = np.abs(xy[g > 0]).max(axis=0)
-    assert nodal[0] == pytest.approx(40e-3) and nodal[1] == pytest.approx(30e-3)   # whole elements
-    assert half_length == pytest.approx(a, abs=2.5e-3) and half_width == pytest.approx(b, abs=1.5e-3)
-    assert area == pytest.approx(np.pi * a * b, rel=0.06)                       # measured -4.3 %
-    assert footprint_extent(xy, g - 2.0, faces) == (0.0, 0.0, 0.0)

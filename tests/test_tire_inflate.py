@@ -14,7 +14,10 @@ import pytest
 from workbench.errors import SolverError
 from workbench.fe.solver import NewtonOptions
 from workbench.tire.inflate import inflate
-from workbench.tire.model import PSI_PA, read_tire_model
+from workbench.tire.model import read_tire_model
+from workbench.units import parse_quantity
+
+PSI_PA = parse_quantity("1 psi", "pressure")
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,7 @@
 """Steady-state rolling of the FE tire (workbench.tire.roll, ``workbench tire roll``).
 
-Fast: the sweep parsing, the stiffnesses of a result from its points (central differences of
-known linear curves), the SlipSweep records of a result, the CLI's one-line errors. Heavy: the
+Fast: the sweep parsing, the stiffnesses of a result from its points (table 6.4's slope at zero
+slip of known curves), the SlipSweep records of a result, the CLI's one-line errors. Heavy: the
 Hoosier at 10 psi, 150 lbf, 25 mph on the coarse rolling ring - free rolling, the cornering
 stiffness inside hoosier_lc0.md's band, Fy odd about its ply-steer offset.
 """
@@ -38,7 +38,8 @@ def _point(sa=0.0, sr=0.0, fx=0.0, fy=0.0, mz=0.0):
 
 def _result():
     """Linear curves: Fy = -300 N/deg SA, Mz = 6 N m/deg SA, Fx = 9000 N SR (plus curvature
-    that a central difference over +/- the first step cancels)."""
+    that the slope at zero cancels: the cubic over the five slip angles within 2 deg, the
+    straight line through the two slip ratios within 0.03, their central difference)."""
     free = _point()
     sa = np.array([-2.0, -1.0, 1.0, 2.0])
     cornering = tuple(_point(sa=a, fy=-300 * a + 5 * a ** 2, mz=6 * a - 0.1 * a ** 2) for a in sa) + (free,)
@@ -52,7 +53,7 @@ def _result():
                          drive_brake=drive, definition="loaded", n_dofs=100, time_s=1.0, time_split_s={})
 
 
-def test_stiffnesses_are_central_differences_over_the_first_steps():
+def test_stiffnesses_are_the_slopes_at_zero_slip_of_table_6_4():
     r = _result()
     assert r.cornering_stiffness_N_per_deg() == pytest.approx(300.0, rel=1e-12)
     assert r.aligning_stiffness_Nm_per_deg() == pytest.approx(6.0, rel=1e-12)
@@ -132,29 +133,38 @@ def test_hoosier_free_rolling_and_cornering(capsys):
 
 def _map(label, p_centre=69e3, p_edge=150e3, sa=0.0, n=21):
     """A rectangular footprint 80 x 120 mm whose pressure rises from p_centre at the centre
-    to p_edge at the shoulders (|y| = 60 mm)."""
+    to p_edge at the shoulders (|y| = 60 mm), measured as the static test measures it."""
+    from workbench.tire.footprint import measure_footprint
     from workbench.tire.roll import ContactMap
 
     x, y = np.meshgrid(np.linspace(-0.04, 0.04, n), np.linspace(-0.06, 0.06, n))
     p = p_centre + (p_edge - p_centre) * (y / 0.06) ** 2
+    node = np.arange(n * n).reshape(n, n)
+    faces = np.stack([node[:-1, :-1], node[:-1, 1:], node[1:, 1:], node[1:, :-1]], axis=-1).reshape(-1, 4)
+    pos = np.column_stack([x.ravel(), y.ravel(), np.zeros(n * n)])
+    footprint = measure_footprint(p.ravel(), pos, np.full(n * n, 1e-4), faces)
     return ContactMap(label=label, slip_angle_deg=sa, sx_sae=0.0, x_m=x.ravel(), y_m=y.ravel(),
-                      pressure_Pa=p.ravel(), sticking=(x.ravel() > 0))
+                      pressure_Pa=p.ravel(), sticking=(x.ravel() > 0), footprint=footprint)
 
 
-def test_contact_map_centre_pressure_summary_and_json_round_trip():
+def test_contact_map_summary_is_its_footprint_and_round_trips_json():
+    """The summary's length, width, area and centre pressure are the static test's footprint
+    (workbench.tire.footprint): here the whole 80 x 120 mm rectangle in contact, the centre
+    pressure the mean over |x| <= 10 mm, |y| <= 15 mm (the rows at 0, +/-6, +/-12 mm)."""
     from workbench.tire.roll import ContactMap
 
     m = _map("static")
-    # nodes within 25 % of the half width (|y| <= 15 mm: the rows at 0, +/-6, +/-12 mm)
     y = np.linspace(-0.06, 0.06, 21)
     expected = 69e3 + 81e3 * np.mean((y[np.abs(y) <= 0.015] / 0.06) ** 2)
-    assert m.centre_pressure_Pa(0.25) == pytest.approx(expected, rel=1e-12)
     s = m.summary()
-    assert s["length_m"] == pytest.approx(0.08) and s["width_m"] == pytest.approx(0.12)
+    assert s["centre_pressure_Pa"] == pytest.approx(expected, rel=1e-12)
+    # the outermost sample points lie half a sample (1/32 of a face) inside the rectangle
+    assert s["length_m"] == pytest.approx(0.08 * 319 / 320) and s["width_m"] == pytest.approx(0.12 * 319 / 320)
+    assert s["area_m2"] == pytest.approx(0.08 * 0.12, rel=1e-12)
     assert s["peak_pressure_Pa"] == pytest.approx(150e3) and 0.4 < s["sticking_fraction"] < 0.6
     back = ContactMap.from_json(m.to_json())
     np.testing.assert_array_equal(back.pressure_Pa, m.pressure_Pa)
-    assert np.array_equal(back.sticking.astype(bool), m.sticking)
+    assert np.array_equal(back.sticking.astype(bool), m.sticking) and back.footprint == m.footprint
 
 
 def test_contact_map_figure_draws_every_map_of_every_load(tmp_path):

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 from ..errors import InputError
 from ..tire.deflect import SWEEP_MESH
-from ..tire.model import LBF_N, PSI_PA, read_tire_model
+from ..tire.model import read_tire_model
 from ..uncertainty.crown import crown_study
-from ..uncertainty.tire import (COARSE_MESH, OUTPUTS, SectionBuilds, measured_inputs, read_estimates,
+from ..uncertainty.tire import (COARSE_MESH, OUTPUTS, SectionBuilds, estimate_inputs, measured_inputs,
                                 tire_sensitivity, with_crown)
-from ..units import parse_quantity
+from ..units import from_si, parse_quantity
 from . import add_json_flag, add_sweep_flags, emit, sweep_options, table
 
 
@@ -75,19 +75,19 @@ def _crown_study(args) -> int:
                             path_to_N=parse_quantity(args.path_to, "force"))
 
     def text(out):
-        lines = [f"crown study at {out['pressure_Pa'] / PSI_PA:.3g} psi: the spring rate over "
-                 f"{round(out['spring_rate_range_N'][0] / LBF_N, -1):.0f}-"
-                 f"{round(out['spring_rate_range_N'][1] / LBF_N, -1):.0f} lbf changes by {out['spring_rate_change'] * 100:+.1f} % from the generated to "
+        lines = [f"crown study at {from_si(out['pressure_Pa'], 'psi'):.3g} psi: the spring rate over "
+                 f"{round(from_si(out['spring_rate_range_N'][0], 'lbf'), -1):.0f}-"
+                 f"{round(from_si(out['spring_rate_range_N'][1], 'lbf'), -1):.0f} lbf changes by {out['spring_rate_change'] * 100:+.1f} % from the generated to "
                  f"the slick crown ({out['wall_s']:.0f} s)"]
         for c in out["cases"]:
             linear = ("no linear region (fig. 5.5 test)" if c["linear_region_N"] is None else
-                      f"linear {c['linear_region_N'][0] / LBF_N:.0f}-"
-                      f"{c['linear_region_N'][1] / LBF_N:.0f} lbf, "
+                      f"linear {from_si(c['linear_region_N'][0], 'lbf'):.0f}-"
+                      f"{from_si(c['linear_region_N'][1], 'lbf'):.0f} lbf, "
                       f"{c['linear_rate_N_per_m'] / 1e3:.1f} N/mm")
             lines.append(f"\n{c['crown']}: tread drop {c['tread_drop_m'] * 1e3:.1f} mm, mass "
                          f"{c['mass_kg']:.2f} kg, spring rate {c['spring_rate_N_per_m'] / 1e3:.1f} "
                          f"N/mm; {linear}")
-            lines.append(table([[W / LBF_N, d * 1e3, k / 1e3 if k is not None else "-", b * 1e3,
+            lines.append(table([[from_si(W, 'lbf'), d * 1e3, k / 1e3 if k is not None else "-", b * 1e3,
                                  a * 1e3, pc / 1e3 if pc is not None else "-",
                                  ps / 1e3 if ps is not None else "-", air]
                                 for W, d, k, b, a, pc, ps, air in zip(
@@ -109,7 +109,7 @@ def _sensitivity(args) -> int:
     tire = read_tire_model(args.model)
     if args.crown:
         tire = with_crown(tire, args.crown)
-    inputs = read_estimates(args.model, crown=args.crown)
+    inputs = estimate_inputs(tire)
     factor = None
     if not args.estimates_only:
         measured, factor, _ = measured_inputs(args.model, progress=True)

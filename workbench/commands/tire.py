@@ -12,7 +12,7 @@ from ..tire.inflate import inflate
 from ..tire.mass import tire_mass
 from ..tire.mesh import quality, section_mesh
 from ..tire.model import read_tire_model, tire_mesh
-from ..units import parse_quantity, parse_quantity_list
+from ..units import from_si, parse_quantity, parse_quantity_list
 from . import add_json_flag, add_sweep_flags, emit, sweep_options, table
 from .roll import register as add_roll
 from .sensitivity import add_parser as add_sensitivity
@@ -141,8 +141,9 @@ def _deflect(args) -> int:
     summary = dict(r.summary(), files=files)
 
     def text(s):
-        rows = [[f"{c['pressure_Pa'] / 6894.757:.3g} psi", c["spring_rate_N_per_m"] / 1e3,
-                 c["spring_rate_N_per_m"] / 175.1268, c["r2"], max(c["deflection_m"]) * 1e3] for c in s["cases"]]
+        rows = [[f"{from_si(c['pressure_Pa'], 'psi'):.3g} psi", c["spring_rate_N_per_m"] / 1e3,
+                 from_si(c["spring_rate_N_per_m"], "lbf/in"), c["r2"], max(c["deflection_m"]) * 1e3]
+                for c in s["cases"]]
         return (table(rows, ["pressure", "rate (N/mm)", "rate (lbf/in)", "R^2", "max deflection (mm)"])
                 + f"\nmodel mass {s['mass_kg']:.3f} kg; engine {s['engine']}\ncards:\n" + cards_text(s["cards"])
                 + "".join(f"\nwrote {f}" for f in s["files"]))

@@ -20,6 +20,7 @@ from ..io.ttc import CHANNELS, read_ttc
 from ..metrics.slip import peak_mu
 from ..records import check_output_path
 from ..report.ttc import run_figures
+from ..tire.dimensions import read_dimensions
 from ..units import parse_positive, parse_quantity
 from ..validation.compare import compare, pair_curves, stiffness, summary_row
 from ..validation.fe_validation import flat_track_curves, read_rolling_json, validate
@@ -27,7 +28,7 @@ from ..validation.flat_track import analyse_files, mf_comparisons, run_curves
 from ..validation.magic_formula import violations
 from ..validation.mf_fit import model_curve
 from ..validation.segment import Tolerances, all_curves, condition_curves, segment_run
-from ..validation.tir import ranges_of, read_dimensions, read_tir, validity_ranges, version_label, write_tir
+from ..validation.tir import ranges_of, read_tir, validity_ranges, version_label, write_tir
 from . import add_json_flag, emit, table
 from .tir import warn_ranges
 

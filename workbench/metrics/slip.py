@@ -11,6 +11,10 @@ import numpy as np
 
 from .curves import SlipSweep
 
+#: the windows of the slip stiffnesses at zero slip (table 6.4): slip angle (deg), slip ratio
+SLIP_ANGLE_WINDOW_DEG = 2.0
+SLIP_RATIO_WINDOW = 0.03
+
 
 def common_grid(x_a: np.ndarray, x_b: np.ndarray, n: int = 401) -> np.ndarray:
     """``n`` points over the overlap of two slip ranges."""
@@ -51,26 +55,36 @@ def residual_stats(sim: SlipSweep, test: SlipSweep) -> tuple[float, float]:
 
 
 def slope_at_zero(x: np.ndarray, y: np.ndarray, window: float) -> tuple[float, float]:
-    """(dy/dx, y) at x = 0 from a cubic least-squares fit over |x| <= ``window``.
+    """(dy/dx, y) at x = 0 of a least-squares polynomial over |x| <= ``window``: the slip
+    stiffness at zero slip of a measured or simulated curve (section 6.4; table 6.4's windows
+    SLIP_ANGLE_WINDOW_DEG and SLIP_RATIO_WINDOW).
 
-    The cubic takes up the curvature of the Magic Formula's near-linear part, so the slope is
-    unbiased to third order in the window (a straight-line fit over the same window is not).
+    A cubic where at least five points lie in the window and they reach half the window on
+    both sides of zero: it takes up the curvature of the Magic Formula's near-linear part, so
+    the slope is unbiased to third order in the window (a straight-line fit over the same
+    window is not). Else a straight line through the points in the window, which needs one on
+    each side of zero (with three points -h, 0, h it is the central difference
+    (y(h) - y(-h)) / 2 h): the slope of a sweep with few small slips. ValueError with fewer.
     """
     x, y = np.asarray(x, float), np.asarray(y, float)
     sel = np.abs(x) <= window
-    if sel.sum() < 5 or x[sel].min() > -window / 2 or x[sel].max() < window / 2:
-        raise ValueError(f"fewer than 5 points or one-sided data within |slip| <= {window}")
-    c = np.polyfit(x[sel], y[sel], 3)
-    return float(c[2]), float(c[3])
+    xs, ys = x[sel], y[sel]
+    if sel.sum() >= 5 and xs.min() <= -window / 2 and xs.max() >= window / 2:
+        c = np.polyfit(xs, ys, 3)
+        return float(c[2]), float(c[3])
+    if not (np.any(xs < 0) and np.any(xs > 0)):
+        raise ValueError(f"no points on both sides of zero within |slip| <= {window}")
+    c = np.polyfit(xs, ys, 1)
+    return float(c[0]), float(c[1])
 
 
-def cornering_stiffness_N_per_deg(curve: SlipSweep, window_deg: float = 2.0) -> float:
+def cornering_stiffness_N_per_deg(curve: SlipSweep, window_deg: float = SLIP_ANGLE_WINDOW_DEG) -> float:
     """C_alpha = -dFy/dalpha at SA = 0 [N/deg] (section 6.4: the slope of the curve at SA = 0;
     SAE J670 sign, so a positive magnitude for a physical tire)."""
     return -slope_at_zero(curve.slip, curve.force_N, window_deg)[0]
 
 
-def longitudinal_stiffness_N(curve: SlipSweep, window: float = 0.03) -> float:
+def longitudinal_stiffness_N(curve: SlipSweep, window: float = SLIP_RATIO_WINDOW) -> float:
     """C_x = dFx/d(slip ratio) at slip = 0 [N per unit slip] (of whichever slip ratio the curve
     uses: ``sr_loaded`` or ``sx_sae``)."""
     return slope_at_zero(curve.slip, curve.force_N, window)[0]
@@ -92,7 +106,7 @@ def pull_forces(curve: SlipSweep, window: float | None = None) -> dict[str, floa
     ``area_asymmetry``: (A+ - A-) / (A+ + A-) over the symmetric slip range |slip| <= min(|ends|).
     """
     if window is None:
-        window = 2.0 if curve.test == "cornering" else 0.03
+        window = SLIP_ANGLE_WINDOW_DEG if curve.test == "cornering" else SLIP_RATIO_WINDOW
     slope, f0 = slope_at_zero(curve.slip, curve.force_N, window)
     x, y = curve.slip, curve.force_N
     half = min(abs(x.min()), abs(x.max()))

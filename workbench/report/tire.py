@@ -13,7 +13,7 @@ import numpy as np
 
 from ..tire.deflect import deflect_stem
 from ..tire.inflate import inflation_stem
-from ..tire.model import LBF_N, PSI_PA, CardOrigin
+from ..tire.model import CardOrigin
 from ..units import from_si
 from . import Figure, Section, escape, html_table
 
@@ -141,7 +141,7 @@ def plot_inflation(result, path: str | Path) -> Path:
     ax.set_xlabel("z from the centre plane (mm)")
     ax.set_ylabel("r from the axle (mm)")
     ax.set_aspect("equal")
-    ax.set_title(f"{result.pressure_Pa / PSI_PA:.3g} psi: max difference on tread and sidewall "
+    ax.set_title(f"{from_si(result.pressure_Pa, 'psi'):.3g} psi: max difference on tread and sidewall "
                  f"{result.phb_max_rel_diff:.2%}")
     ax.legend(fontsize=8)
     return _save(fig, plt, path)
@@ -172,8 +172,8 @@ def plot_model_load_deflection(result, path: str | Path) -> Path:
     ax = fig.add_subplot(111)
     for c in result.cases:
         ax.plot(c.deflection_m * 1e3, c.load_N, "o-", ms=3,
-                label=f"{c.pressure_Pa / PSI_PA:.3g} psi: {c.spring_rate_N_per_m / 1e3:.1f} N/mm "
-                      f"({c.spring_rate_N_per_m * 0.0254 / LBF_N:.0f} lbf/in), R^2 {c.r2:.4f}")
+                label=f"{from_si(c.pressure_Pa, 'psi'):.3g} psi: {c.spring_rate_N_per_m / 1e3:.1f} N/mm "
+                      f"({from_si(c.spring_rate_N_per_m, 'lbf/in'):.0f} lbf/in), R^2 {c.r2:.4f}")
     ax.set_xlabel("deflection (mm)")
     ax.set_ylabel("load (N)")
     ax.legend(fontsize=7)
@@ -186,13 +186,13 @@ def plot_contact(case, path: str | Path) -> Path:
     ax = fig.add_subplot(111)
     on = case.contact_pressure_Pa > 0
     sc = ax.scatter(case.contact_x_m[on] * 1e3, case.contact_y_m[on] * 1e3,
-                    c=case.contact_pressure_Pa[on] / PSI_PA, s=12, cmap="viridis")
+                    c=from_si(case.contact_pressure_Pa[on], 'psi'), s=12, cmap="viridis")
     fig.colorbar(sc, ax=ax, label="contact pressure (psi)")
     ax.set_xlabel("X forward (mm)")
     ax.set_ylabel("Y along the axle (mm)")
     ax.set_aspect("equal")
-    ax.set_title(f"{case.pressure_Pa / PSI_PA:.3g} psi, {case.load_N[-1] / LBF_N:.0f} lbf: centre "
-                 f"{case.centre_pressure_Pa[-1] / PSI_PA:.2f} psi")
+    ax.set_title(f"{from_si(case.pressure_Pa, 'psi'):.3g} psi, {from_si(case.load_N[-1], 'lbf'):.0f} lbf: centre "
+                 f"{from_si(case.centre_pressure_Pa[-1], 'psi'):.2f} psi")
     return _save(fig, plt, path)
 
 
@@ -226,7 +226,7 @@ def fe_tire_section(inflation, result, figures: Sequence[Figure], reference=None
     p_max = max(float(c.load_N[-1]) for c in result.cases)
     rows = [[_psi(c.pressure_Pa), c.spring_rate_N_per_m / 1e3, from_si(c.spring_rate_N_per_m, "lbf/in"),
              c.r2, f"{c.regression} {from_si(c.linear_range_N[0], 'lbf'):.0f}..{from_si(c.linear_range_N[1], 'lbf'):.0f}",
-             float(c.centre_pressure_Pa[-1]) / PSI_PA, float(c.footprint_area_m2[-1]) * 1e4,
+             from_si(float(c.centre_pressure_Pa[-1]), 'psi'), float(c.footprint_area_m2[-1]) * 1e4,
              c.sidewall_max_principal_strain, c.n_dofs, sum(c.iterations_per_step), c.time_s]
             for c in result.cases]
     fitted = any(c["origin"]["how"] == "fitted" for c in result.cards.values())

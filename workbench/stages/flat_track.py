@@ -10,10 +10,11 @@ from pathlib import Path
 from ..metrics.curves import SlipSweep
 from ..records import to_plain
 from ..report.ttc import ttc_section
+from ..tire.dimensions import read_dimensions
 from ..validation.compare import summary_row
 from ..validation.fe_validation import flat_track_curves
 from ..validation.flat_track import analyse_dataset
-from ..validation.tir import read_dimensions, validity_ranges, write_tir
+from ..validation.tir import validity_ranges, write_tir
 from .base import Context, Inputs, Stage, StageOutput
 
 

@@ -23,7 +23,6 @@ from ..tire.roll import ROAD_SPEED_M_S, RollingResult, roll
 from ..validation.fe_validation import (FEValidation, apparent_mu, fe_magic_formula, fe_sweeps, validate,
                                         vertical_stiffness_N_per_m, write_fe_tir)
 from ..validation.mf_fit import MFFit
-from ..validation.tir import read_dimensions
 from .base import Context, Inputs, Stage, StageOutput
 from .coupon import CouponOutput
 from .flat_track import FlatTrackOutput
@@ -86,7 +85,7 @@ def run(ctx: Context, rubber: RubberOutput | None, coupon: CouponOutput | None,
     results = roll_cases(tire, conditions, mu, mu_source, ctx.sweep)
     fe = [s for r in results for s in fe_sweeps(r)]
     validation = validate(fe, tests)
-    dims = read_dimensions(ctx.model_dir)
+    dims = tire.dimensions
     kz = vertical_stiffness_N_per_m([r.load_N for r in results], [r.free.loaded_radius_m for r in results])
     try:      # after minutes of FE, a fit the sweeps cannot carry leaves the validation standing
         fit, no_fit = fe_magic_formula(fe, dims), None

@@ -13,8 +13,8 @@ from ..records import to_plain
 from ..report.uncertainty import crown_figure, tornado_figure, uncertainty_section
 from ..tire.deflect import SWEEP_MESH
 from ..uncertainty.crown import CrownStudy, crown_study
-from ..uncertainty.tire import (SectionBuilds, SpringRate, TireSensitivity, measured_inputs, read_estimates,
-                                tire_sensitivity)
+from ..uncertainty.tire import (SectionBuilds, SpringRateEvaluator, TireSensitivity, estimate_inputs,
+                                measured_inputs, tire_sensitivity)
 from ..units import from_si
 from .base import Context, Inputs, Stage, StageOutput
 from .coupon import CouponOutput
@@ -47,8 +47,8 @@ def run(ctx: Context, rubber: RubberOutput | None, coupon: CouponOutput | None,
     given = {"cord_modulus": coupon.fit if coupon is not None else None,
              "rubber": rubber.yeoh if rubber is not None else None}
     measured, factor, _ = measured_inputs(ctx.model_dir, given=given)
-    inputs = read_estimates(ctx.model_dir) + measured
-    fn = SpringRate(tire, pressure, max_load, mesh_overrides=mesh, rubber_factor=factor)
+    inputs = estimate_inputs(tire) + measured
+    fn = SpringRateEvaluator(tire, pressure, max_load, mesh_overrides=mesh, rubber_factor=factor)
     with ctx.sweep.executor(n_cases=BAND_RUNS) as ex:
         result = tire_sensitivity(fn, inputs, "spring_rate", "N/m", trajectories=TRAJECTORIES,
                                   band_runs=BAND_RUNS, executor=ex, feasible=SectionBuilds(tire, mesh, factor))

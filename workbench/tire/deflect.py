@@ -15,55 +15,12 @@ over one explicit load range. The wheel centre (rim) is fixed, so the deflection
 advance from first touch. Spring rate (:func:`deflect_spring_rate`): the regression over the
 linear region of ``workbench.metrics.spring_rate`` (figure 5.5); where its automatic test finds
 no straight upper range, the regression over table 5.2's load-control range, 50 lbf to the
-maximum (:func:`regression_range_N`, ``regression = "fixed"``). Also the contact pressure map
-and footprint (figure 5.10; centre pressure: mean over contact nodes within a quarter of the
-footprint's half length and half width of its centre) and the sidewall maximum-principal Green
-strain (figure 5.8). Pressures run in parallel processes.
-
-*Why the FE curve stiffens over 50-250 lbf* (measured 2026-12-13, 10 psi, load control; slopes
-of the 50-100 / 100-150 / 150-200 / 200-250 lbf intervals in N/mm, deflection at 250 lbf):
-
-| run | DOFs | slopes | d(250 lbf) |
-|---|---|---|---|
-| SWEEP_MESH (5 deg ring, 10 tread columns) | 40.6 k | 63.7, 77.3, 88.8, 98.6 | 16.54 mm |
-| same, 25 lbf load steps | 40.6 k | the same deflections to 0.1 um | 16.54 mm |
-| ring 2.5 deg over the contact sector | 63.2 k | 63.9, 76.2, 87.5, 95.7 | 16.77 mm |
-| 20 tread columns | 57.3 k | 63.7, 77.3, 88.2, 99.5 | 16.56 mm |
-| penalty 1e10 Pa/m (5x) | 40.6 k | 63.7, 77.5, 88.6, 98.8 | 16.50 mm |
-| SWEEP_MESH on to 400 lbf | 40.6 k | 250-300 / -350 / -400: 97.2, 108.2, 101.3 | |
-| flatter crown (shoulder 16 mm, not 7.5) | 40.6 k | 94.3, 111.8, 135.5, 146.2 | 11.40 mm |
-| the same on to 400 lbf | 40.6 k | 250-300 / -350 / -400: 140.7, 154.3, 142.5 | |
-
-Neither the footprint discretisation (ring or tread columns), the contact penalty and smoothing
-(its 35-80 um penetration shifts the curve, not its slope) nor the load steps change the slopes
-by more than 3 %: the stiffening is the model's, not a discretisation or contact artefact. The load
-is carried by the air through the footprint (centre pressure 0.9 x the inflation pressure; the
-inflation pressure x the footprint's nodal area is 1.02-1.04 x the load at 250 lbf), so the
-curve's shape is the footprint's growth. The generated profile's tread is rounded (the inflated
-tread surface drops 11.5 mm from the centre to the tread edge at 69 mm: a transverse radius of
-about 207 mm, near the 230 mm rolling radius), so the footprint widens with the load (half width
-38, 45, 52, 59, 67 mm at 50 ... 250 lbf, column by column) while it lengthens; the curve stiffens
-as long as it widens and is straight (102 N/mm over 250-400 lbf) from 250 lbf on, where the
-footprint spans the tread (half width 66-68 mm, the last tread node at 68.8 mm). With a flatter
-crown (a thicker shoulder: the unloaded tread surface drops 4.4 mm at 68 mm instead of 11 mm; a
-test of the mechanism, not a model: 4.1 kg) the footprint spans its tread (half width 73.5 mm)
-from 200 lbf, and the curve is straight from there (the automatic test finds its linear region,
-144 N/mm, R^2 0.9997, over 150-400 lbf). The transition region of figure 5.5 so lasts as long as
-the footprint widens over the rounded crown: here over the study's whole 50-250 lbf range, so
-the automatic linear-region test finds no straight range (``regression = "fixed"``; to 400 lbf it
-still finds none in the six-point ranges). A slick's nearly flat tread would reach its full width
-at a small load and end its transition early. Not a bug: the crown shape is the generated
-profile's estimate (the study gives the section only as a figure); a measured cross-section
-(``[profile]`` csv or photo in tire.toml) is the input to change, not the code.
-
-The figures above predate the 2026-12-18 section fixes (heel, root cover). ``workbench tire
-crown-study`` now measures the mechanism on the current profile against the slick alternative
-(``[profile] crown = "slick"``, a 3 mm tread drop; ``workbench.uncertainty.crown``): 10 psi,
-SWEEP_MESH, to 400 lbf; generated / slick: spring rate over 50-250 lbf 80.0 / 137.7 N/mm
-(+72 %), 50 lbf slopes 64-99 / 130-157 N/mm, the fig. 5.5 test finds no linear region / one over
-50-400 lbf (138.2 N/mm), footprint half width 38 -> 66 mm / 66-69 mm from 50 lbf, shoulder
-pressure at 250 lbf 106 / 366 kPa, air share p A / W at 250 lbf 0.85 / 0.68, mass 3.09 / 3.99 kg
-(weighed 3.19).
+maximum (:func:`regression_range_N`, ``regression = "fixed"``; :func:`fixed_range_spring_rate`,
+the range every like-for-like comparison uses). Also the contact pressure map and footprint at
+each load (figure 5.10; area, half length and width, centre and shoulder pressure by
+:mod:`workbench.tire.footprint`) and the sidewall maximum-principal Green strain (figure 5.8).
+Pressures run in parallel processes. What the FE curve's shape comes from (the footprint's
+growth over the rounded crown) is measured in ``benchmarks/tire_spring_rate.py``.
 
 A case that does not converge raises :class:`~workbench.errors.SolverError` naming the step,
 the load and the residual; result files are written only after every case converged.
@@ -74,7 +31,6 @@ from __future__ import annotations
 import dataclasses
 import sys
 import time
-import typing
 from pathlib import Path
 
 import numpy as np
@@ -85,18 +41,19 @@ from ..fe.contact import PlaneSystem
 from ..fe.mesh import HexMesh
 from ..fe.solver import Dirichlet, LoadPath
 from ..io.loaddeflection import LoadDeflectionTest
-from ..metrics.spring_rate import spring_rate
+from ..metrics.spring_rate import SpringRate, spring_rate
 from ..parallel import SweepOptions
 from ..records import Provenance, Record, to_plain
+from ..units import from_si, parse_quantity
+from .footprint import Footprint, contact_footprint
 from .mass import tire_mass
-from .model import (CONTACT_PENALTY_PA_PER_M, LBF_N, PSI_PA, TireFE, TireModel, advance, build_tire,
-                    inflated_path, iterations_per_step, loose_steps, pressure_load, rim_bcs, road_contact,
-                    tire_mesh)
+from .model import (CONTACT_PENALTY_PA_PER_M, TireFE, TireModel, advance, build_tire, inflated_path,
+                    iterations_per_step, loose_steps, pressure_load, rim_bcs, road_contact, tire_mesh)
 from .section import REGIONS
 
-PRELOAD_N = 3.0 * LBF_N                   # table 5.2, step 3
-FIRST_LOAD_N = 50.0 * LBF_N               # table 5.2, step 4
-LOAD_STEP_N = 50.0 * LBF_N                # output interval to the maximum load (the study's:
+PRELOAD_N = parse_quantity("3 lbf", "force")       # table 5.2, step 3
+FIRST_LOAD_N = parse_quantity("50 lbf", "force")   # table 5.2, step 4
+LOAD_STEP_N = parse_quantity("50 lbf", "force")    # output interval to the maximum load (the study's:
                                           # 50, 100, 150, 200, 250 lbf, section 5.2.2)
 INITIAL_CONTACT_M = 0.5e-3                # step 2: plane advance past first touch
 LANDING_TOLERANCE_N = 0.005 * LOAD_STEP_N  # displacement control ends its steps within 1.1 N
@@ -139,9 +96,9 @@ class LoadDeflectionCase(Record):
     time_s: float
     loose_steps: tuple[dict, ...] = ()    # steps accepted above the Newton tolerance, by phase
 
-    def loading_test(self):
-        """The loading path as a LoadDeflectionTest (for ``deflect_spring_rate``)."""
-        return _loading_test(self.pressure_Pa, self.control, self.load_N, self.deflection_m)
+    def loading_test(self) -> LoadDeflectionTest:
+        """The loading path as a LoadDeflectionTest (:func:`virtual_test`)."""
+        return virtual_test(self.pressure_Pa, self.control, self.load_N, self.deflection_m)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -186,68 +143,10 @@ class _Probe:
         d = float(x[self.system.plane_dof])
         return self.system.contact.force_N(self.u(x), d), d
 
-    def contact_state(self, x) -> "Footprint":
-        c = self.system.contact
-        u, d = self.u(x), float(x[self.system.plane_dof])
-        p = c.pressures_Pa(u, d)
-        pos = c.nodes_m[c.nodes] + u[c.nodes]
-        on = p > 0
-        if not on.any():
-            return Footprint(p, pos, float("nan"), 0.0, 0.0, 0.0, float("nan"))
-        local = np.full(self.fe.mesh.n_nodes, -1)
-        local[c.nodes] = np.arange(len(c.nodes))
-        area, a, b = footprint_extent(pos[:, :2], c.penetration_m(u, d),
-                                      local[self.fe.mesh.face_sets["tread_surface"]])
-        strip = on & (np.abs(pos[:, 0]) <= a / 4)       # across the footprint at its centre
-        centre = strip & (np.abs(pos[:, 1]) <= b / 4)
-        shoulder = strip & (np.abs(pos[:, 1]) >= 3 * b / 4)
-
-        def mean(where):
-            return float(p[where].mean()) if where.any() else float("nan")
-
-        return Footprint(p, pos, mean(centre), area, a, b, mean(shoulder))
-
-
-def footprint_extent(xy_m: np.ndarray, penetration_m: np.ndarray, faces: np.ndarray,
-                     samples: int = 16) -> tuple[float, float, float]:
-    """Area, half length (|X|) and half width (|Y|) of the footprint, resolved inside the
-    elements: on each surface quadrilateral (``faces``, indices into the nodes' current plane
-    positions ``xy_m``) the signed penetration g is bilinear in (xi, eta), and the footprint is
-    where g > 0, sampled at ``samples`` x ``samples`` midpoints per face: area = sum over the
-    points in contact of |det J| dxi deta. A nodal sum (tributary area of the nodes in contact,
-    their largest |X| and |Y|) moves in whole elements: 20 mm steps along a 5 deg ring."""
-    t = (np.arange(samples) + 0.5) / samples * 2 - 1
-    xi, eta = (v.ravel() for v in np.meshgrid(t, t))
-    n = 0.25 * np.array([(1 - xi) * (1 - eta), (1 + xi) * (1 - eta), (1 + xi) * (1 + eta),
-                         (1 - xi) * (1 + eta)])                               # (4, q)
-    dxi = 0.25 * np.array([-(1 - eta), 1 - eta, 1 + eta, -(1 + eta)])
-    deta = 0.25 * np.array([-(1 - xi), -(1 + xi), 1 + xi, 1 - xi])
-    x, g = xy_m[faces], penetration_m[faces]                                 # (k, 4, 2), (k, 4)
-    inside = np.einsum("kc,cq->kq", g, n) > 0
-    if not inside.any():
-        return 0.0, 0.0, 0.0
-    jx, je = np.einsum("kcd,cq->kqd", x, dxi), np.einsum("kcd,cq->kqd", x, deta)
-    det = np.abs(jx[..., 0] * je[..., 1] - jx[..., 1] * je[..., 0])
-    pts = np.einsum("kcd,cq->kqd", x, n)[inside]
-    area = float(np.sum(det[inside]) * (2.0 / samples) ** 2)
-    return area, float(np.abs(pts[:, 0]).max()), float(np.abs(pts[:, 1]).max())
-
-
-class Footprint(typing.NamedTuple):
-    """The contact state at one load: nodal pressures and positions of the contact candidates,
-    the centre pressure (mean over the contact nodes within a quarter of the footprint's half
-    length and half width of its centre), the contact area, half length (X) and half width (Y)
-    resolved inside the elements (:func:`footprint_extent`), and the shoulder pressure (mean
-    over the nodes within a quarter half length of the centre line and beyond three quarters of
-    the half width)."""
-
-    pressure_Pa: np.ndarray
-    position_m: np.ndarray
-    centre_pressure_Pa: float
-    area_m2: float
-    half_length_m: float
-    half_width_m: float
-    shoulder_pressure_Pa: float
+    def contact_state(self, x) -> tuple[np.ndarray, np.ndarray, Footprint]:
+        """Nodal pressures and positions of the contact candidates, and their footprint."""
+        return contact_footprint(self.system.contact, self.fe.mesh.face_sets["tread_surface"], self.u(x),
+                                 float(x[self.system.plane_dof]))
 
 
 def _sidewall_strain(fe: TireFE, x_body: np.ndarray):
@@ -275,24 +174,31 @@ def regression_range_N(max_load_N: float) -> tuple[float, float]:
     return 0.99 * FIRST_LOAD_N, 1.01 * max_load_N
 
 
-def _loading_test(pressure_Pa: float, control: str, load_N, deflection_m):
-    """The loading path as a LoadDeflectionTest (virtual, static) for the spring-rate regression."""
+def virtual_test(pressure_Pa: float, control: str, load_N, deflection_m) -> LoadDeflectionTest:
+    """An FE loading path as a LoadDeflectionTest (virtual, static) for the spring-rate regression."""
     return LoadDeflectionTest(session="virtual", pressure_Pa=float(pressure_Pa), control=control,
                               condition="static", speed_m_per_s=float("nan"),
                               deflection_m=np.asarray(deflection_m), load_N=np.asarray(load_N),
                               peak_index=len(load_N) - 1)
 
 
-def deflect_spring_rate(test, max_load_N: float, load_range_N: tuple[float, float] | None = None):
+def fixed_range_spring_rate(test: LoadDeflectionTest, max_load_N: float) -> SpringRate:
+    """SpringRate of a test or loading path over table 5.2's load-control range, 50 lbf to
+    ``max_load_N`` (:func:`regression_range_N`): the one range of every like-for-like rate."""
+    return spring_rate(test, load_range_N=regression_range_N(max_load_N))
+
+
+def deflect_spring_rate(test: LoadDeflectionTest, max_load_N: float,
+                        load_range_N: tuple[float, float] | None = None) -> SpringRate:
     """SpringRate of a virtual loading path: over ``load_range_N`` if given (the like-for-like
     comparison of two paths); else the linear region of figure 5.5, and where the automatic
-    test finds no straight upper range, :func:`regression_range_N` (``method = "fixed"``)."""
+    test finds no straight upper range, :func:`fixed_range_spring_rate` (``method = "fixed"``)."""
     if load_range_N is not None:
         return spring_rate(test, load_range_N=load_range_N)
     try:
         return spring_rate(test)
     except InputError:
-        return spring_rate(test, load_range_N=regression_range_N(max_load_N))
+        return fixed_range_spring_rate(test, max_load_N)
 
 
 def _plane_stiffness_N_per_m(path, plane_dof: int) -> float:
@@ -389,7 +295,7 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
     if mode not in ("load", "displacement"):
         raise InputError(f"mode must be 'load' or 'displacement', got '{mode}'")
     t0 = time.perf_counter()
-    psi = f"{pressure_Pa / PSI_PA:.3g} psi"
+    psi = f"{from_si(pressure_Pa, 'psi'):.3g} psi"
     bar = tqdm(desc=f"deflect {psi}", unit=" load", disable=not progress, file=sys.stderr)
     fe = build_tire(tire, "3d", mesh_overrides, engine=engine)
     inflated = inflated_path(fe, pressure_Pa, inflation_steps)
@@ -414,14 +320,17 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
     iterations += iterations_per_step(contact)
     loose += loose_steps(contact, "step 2 (initial contact)")
     loads, defl = [0.0], [0.0]
-    states = [probe.contact_state(contact.x)]
+    last = probe.contact_state(contact.x)
+    states = [last[2]]
     x = contact.x
 
     def record(x):
+        nonlocal last
         W, d = probe.load_deflection(x)
         loads.append(W)
         defl.append(d)
-        states.append(probe.contact_state(x))
+        last = probe.contact_state(x)
+        states.append(last[2])
         bar.update()
         bar.set_postfix_str(f"{W:.0f} N, {d * 1e3:.2f} mm")
 
@@ -458,8 +367,8 @@ def deflect_case(tire: TireModel, pressure_Pa: float, max_load_N: float, mode: s
     loose += loose_steps(path, f"steps 4-5 ({mode} control)")
     bar.close()
     loads, defl = np.asarray(loads), np.asarray(defl)
-    rate = deflect_spring_rate(_loading_test(pressure_Pa, mode, loads, defl), max_load_N)
-    p, pos = states[-1].pressure_Pa, states[-1].position_m
+    rate = deflect_spring_rate(virtual_test(pressure_Pa, mode, loads, defl), max_load_N)
+    p, pos, _ = last
     x_body = system.body_state(x)
     e1, by_pos = _sidewall_strain(fe, x_body)
     case = LoadDeflectionCase(
@@ -523,7 +432,7 @@ def deflect(tire: TireModel, pressures_Pa, max_load_N: float, mode: str = "load"
 
 def deflect_stem(case: LoadDeflectionCase) -> str:
     """File stem of one pressure's output files: ``deflect_<p>psi``."""
-    return f"deflect_{case.pressure_Pa / PSI_PA:.3g}psi"
+    return f"deflect_{from_si(case.pressure_Pa, 'psi'):.3g}psi"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -564,16 +473,15 @@ def compare_rates(case: LoadDeflectionCase, tests, rates) -> RateComparison:
     """:class:`RateComparison` of one FE ``case`` with the static ``tests`` at its pressure and
     their automatic ``rates`` (SpringRate records, same order)."""
     if not tests:
-        raise InputError(f"no static test at {case.pressure_Pa / PSI_PA:.3g} psi to compare with")
+        raise InputError(f"no static test at {from_si(case.pressure_Pa, 'psi'):.3g} psi to compare with")
     max_load = float(case.load_N[-1])
     fe = case.loading_test()
     own = [deflect_spring_rate(fe, max_load, (0.99 * r.load_range_N[0], 1.01 * r.load_range_N[1])).rate_N_per_m
            for r in rates]
-    fixed = regression_range_N(max_load)
     return RateComparison(
         pressure_Pa=float(case.pressure_Pa), sessions=tuple(t.session for t in tests),
         test_ranges_N=tuple(tuple(r.load_range_N) for r in rates),
         test_N_per_m=float(np.mean([r.rate_N_per_m for r in rates])), model_N_per_m=float(np.mean(own)),
         fixed_range_N=(FIRST_LOAD_N, max_load),
-        test_fixed_N_per_m=float(np.mean([spring_rate(t, load_range_N=fixed).rate_N_per_m for t in tests])),
-        model_fixed_N_per_m=deflect_spring_rate(fe, max_load, fixed).rate_N_per_m)
+        test_fixed_N_per_m=float(np.mean([fixed_range_spring_rate(t, max_load).rate_N_per_m for t in tests])),
+        model_fixed_N_per_m=fixed_range_spring_rate(fe, max_load).rate_N_per_m)

@@ -21,7 +21,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Provenance, Record, to_plain
-from .model import PSI_PA, TireFE, TireModel, build_tire, inflated_path, loose_steps
+from ..units import from_si
+from .model import TireFE, TireModel, build_tire, inflated_path, loose_steps
 from .phb import phb_contour
 from .section import SEGMENTS
 
@@ -141,4 +142,4 @@ def inflate(tire: TireModel, pressure_Pa: float, kind: str = "wedge", steps: int
 
 def inflation_stem(result: InflationResult) -> str:
     """File stem of an inflation's output files: ``inflate_<kind>_<p>psi``."""
-    return f"inflate_{result.mesh_kind}_{result.pressure_Pa / PSI_PA:.3g}psi"
+    return f"inflate_{result.mesh_kind}_{from_si(result.pressure_Pa, 'psi'):.3g}psi"

@@ -11,10 +11,11 @@ from __future__ import annotations
 import dataclasses
 
 from ..records import Provenance, Record
+from ..units import from_si, parse_quantity
 from .mesh import SectionMesh, section_mesh
 from .model import TireModel
 
-WEIGHED_MASS_KG = 7.03 * 4.4482216152605 / 9.80665    # 7.03 lbf on a scale
+WEIGHED_MASS_KG = from_si(parse_quantity("7.03 lbf", "force"), "kgf")   # a scale's kgf are kg
 
 
 @dataclasses.dataclass(frozen=True)

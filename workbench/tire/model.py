@@ -1,8 +1,10 @@
 """The tire model: one record read from ``tire.toml``, and the FE tire built from it.
 
 *Record* (:class:`TireModel`, :func:`read_tire_model`): ``tire.toml`` is read once into the
-section (profile, estimates, bands, rebar layers), the mesh spec, the material card of every
-region and the carcass cord card (each card file read once), the pinned cards and the provenance.
+section (profile, estimates, bands, rebar layers), the mesh spec, the nominal dimensions, the
+material card of every region and the carcass cord card (each card file read once), the pinned
+cards and the provenance; the record keeps the parsed tables it was built from, so a changed
+model (another crown, perturbed estimates: ``workbench.uncertainty.tire``) is rebuilt from them.
 Every virtual test (inflate, deflect, roll) takes this record; nothing below it opens the model
 folder again.
 
@@ -52,11 +54,10 @@ from ..fe.solver import Dirichlet, LoadPath, NewtonOptions
 from ..materials.card import MaterialCard, read_card
 from ..records import Provenance, Record, sha256_file
 from ..units import parse_quantity, parse_quantity_list
+from .dimensions import TireDimensions, dimensions_from_toml
 from .mesh import MeshSpec, mesh_spec_from_toml, revolve, ring_angles, section_mesh, wedge_mesh
 from .section import BANDS, REGIONS, TireSection, read_tire_toml, section_from_toml
 
-LBF_N = 4.4482216152605
-PSI_PA = 6894.757293168
 CONTACT_PENALTY_PA_PER_M = 2.0e9          # 35 um penetration at 10 psi
 CONTACT_SMOOTHING_M = 1.0e-4              # quadratic onset up to 14.5 psi: fewer Newton flips
 CORD = "carcass_cord"                     # the cord card's key in origins and [pinned]
@@ -95,10 +96,10 @@ class StudyTests(Record):
     flat-track load (defaults: the study's ranges, -12..12 deg and -0.15..0.15, with five points
     each side of zero within the stiffness's window)."""
 
-    inflation_pressure_Pa: float = 10.0 * PSI_PA
-    pressures_Pa: tuple[float, ...] = tuple(p * PSI_PA for p in (8.0, 10.0, 12.0, 14.0))
-    max_load_N: float = 250.0 * LBF_N
-    published_pressures_Pa: tuple[float, ...] = (10.0 * PSI_PA,)
+    inflation_pressure_Pa: float = parse_quantity("10 psi", "pressure")
+    pressures_Pa: tuple[float, ...] = tuple(parse_quantity_list("8, 10, 12, 14 psi", "pressure"))
+    max_load_N: float = parse_quantity("250 lbf", "force")
+    published_pressures_Pa: tuple[float, ...] = (parse_quantity("10 psi", "pressure"),)
     ring: str = "sweep"
     rolling_slip_angles_deg: tuple[float, ...] = (-12.0, -8.0, -4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0,
                                                   8.0, 12.0)
@@ -156,6 +157,8 @@ class TireModel(Record):
     cards: dict[str, MaterialCard]           # region -> matrix material
     cord_card: MaterialCard                  # the carcass plies and turn-ups
     origins: dict[str, CardOrigin]           # region (and CORD) -> origin
+    dimensions: TireDimensions               # [DIMENSION] of a .tir
+    tire_toml: dict                          # the parsed tire.toml the record was built from
     pinned: dict[str, str] = dataclasses.field(default_factory=dict)
     study_tests: StudyTests = dataclasses.field(default_factory=StudyTests)
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
@@ -258,7 +261,8 @@ def read_tire_model(model_dir: str | Path) -> TireModel:
     provenance = section.provenance.merged(Provenance(parameters={
         "cards": {k: o.to_dict() for k, o in origins.items()}}))
     return TireModel(name=section.name, model_dir=str(model_dir), section=section, mesh_spec=spec,
-                     cards=cards, cord_card=read[cord_path], origins=origins, pinned=dict(pinned),
+                     cards=cards, cord_card=read[cord_path], origins=origins,
+                     dimensions=dimensions_from_toml(data, where), tire_toml=data, pinned=dict(pinned),
                      study_tests=_study_tests(data.get("reproduce", {}), where), provenance=provenance)
 
 

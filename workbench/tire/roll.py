@@ -27,10 +27,13 @@ arrays: each node's ring ``node_ring`` and angle ``theta_rad[node_position]``):
 
 Forces and moments of the road on the tire in SAE J670 tire axes (X forward, Y right, Z down;
 zero camber: the wheel axes), about the contact centre (the point of the road plane below the
-axle): Fz < 0 under load, Fy opposes the slip angle, Fx > 0 drives. Stiffnesses are positive
-magnitudes from the central difference over the smallest slips on both sides of zero: cornering
-stiffness -dFy/dalpha (N/deg), aligning stiffness dMz/dalpha (N m/deg), pneumatic trail
--dMz/dFy, longitudinal stiffness dFx/dslip (N per unit slip, of the sweep's definition).
+axle): Fz < 0 under load, Fy opposes the slip angle, Fx > 0 drives. Stiffnesses are the slopes
+at zero slip of table 6.4 (:func:`~workbench.metrics.slip.slope_at_zero` over |slip angle| <=
+2 deg and |slip ratio| <= 0.03: a cubic least-squares fit where five points lie in the window,
+else a straight line through the points in it, for -h, 0, h the central difference; none
+without a point on each side of zero in it): cornering stiffness -dFy/dalpha (N/deg), aligning
+stiffness dMz/dalpha (N m/deg), pneumatic trail -dMz/dFy, longitudinal stiffness |dFx/dslip|
+(N per unit slip, of the sweep's definition).
 
 mu is given with its source (the command line, or the flat-track data's apparent peak Fy/Fz);
 both travel in every result. Inertia (centrifugal load and the omega^2 streamline term) is on by
@@ -57,14 +60,15 @@ from ..fe.mesh import HexMesh
 from ..fe.rolling import (RollingPath, RollingState, SteadyRolling, free_rolling, lumped_masses_kg,
                           road_velocity)
 from ..fe.solver import Dirichlet, LoadPath
+from ..metrics.slip import SLIP_ANGLE_WINDOW_DEG, SLIP_RATIO_WINDOW, slope_at_zero
 from ..records import Provenance, Record
+from ..units import from_si, parse_quantity
 from .deflect import INITIAL_CONTACT_M
-from .model import (LBF_N, PSI_PA, TireModel, advance, build_tire, inflated_path, pressure_load, rim_bcs,
-                    road_contact)
+from .footprint import Footprint, contact_footprint
+from .model import TireModel, advance, build_tire, inflated_path, pressure_load, rim_bcs, road_contact
 from .section import REGIONS
 
-MPH_M_S = 0.44704
-ROAD_SPEED_M_S = 25 * MPH_M_S                # the flat-track tests' 25 mph (section 6.2)
+ROAD_SPEED_M_S = parse_quantity("25 mph", "velocity")   # the flat-track tests' 25 mph (section 6.2)
 SLIP_TOLERANCE = 5e-4                        # F_f of g = 2 F_f omega R (ROLLING.md: <= 5e-4)
 WIDE_SLIP_TOLERANCE = 0.05                   # F_f of the friction ramp, continued down from it
 LOAD_STEPS = 4                               # static load control: equal steps to W
@@ -114,7 +118,9 @@ class ContactMap(Record):
     """The footprint of one state (figure 6.12): the nodes in contact (pressure > 0), their
     deformed position in the road plane (SAE tire axes: X forward, Y right), contact pressure
     and whether they stick (:meth:`~workbench.fe.rolling.SteadyRolling.sticking`; none in the
-    frictionless static footprint)."""
+    frictionless static footprint), and the footprint's measure, the static test's
+    (:mod:`workbench.tire.footprint`: extent resolved inside the elements, centre pressure over
+    a quarter of its half length and half width; hoosier_lc0.md: about the inflation pressure)."""
 
     label: str                        # "static", "free rolling", "cornering", "drive"
     slip_angle_deg: float
@@ -123,21 +129,16 @@ class ContactMap(Record):
     y_m: np.ndarray
     pressure_Pa: np.ndarray
     sticking: np.ndarray
-
-    def centre_pressure_Pa(self, fraction: float = 0.2) -> float:
-        """Mean pressure of the nodes within ``fraction`` of the half length and half width of
-        the footprint's centre (hoosier_lc0.md: about the inflation pressure)."""
-        cx, cy = 0.5 * (self.x_m.max() + self.x_m.min()), 0.5 * (self.y_m.max() + self.y_m.min())
-        hx, hy = 0.5 * np.ptp(self.x_m), 0.5 * np.ptp(self.y_m)
-        near = (np.abs(self.x_m - cx) <= fraction * hx) & (np.abs(self.y_m - cy) <= fraction * hy)
-        return float(self.pressure_Pa[near].mean()) if near.any() else float("nan")
+    footprint: Footprint
 
     def summary(self) -> dict:
+        """Plain values; length and width are twice the footprint's half length and width."""
+        f = self.footprint
         return {"label": self.label, "slip_angle_deg": float(self.slip_angle_deg),
-                "sx_sae": float(self.sx_sae),
-                "n_nodes": int(len(self.x_m)), "length_m": float(np.ptp(self.x_m)),
-                "width_m": float(np.ptp(self.y_m)), "peak_pressure_Pa": float(self.pressure_Pa.max()),
-                "centre_pressure_Pa": self.centre_pressure_Pa(),
+                "sx_sae": float(self.sx_sae), "n_nodes": int(len(self.x_m)),
+                "length_m": 2 * f.half_length_m, "width_m": 2 * f.half_width_m, "area_m2": f.area_m2,
+                "peak_pressure_Pa": float(self.pressure_Pa.max()),
+                "centre_pressure_Pa": f.centre_pressure_Pa,
                 "sticking_fraction": float(np.mean(self.sticking)),
                 "x_m": self.x_m, "y_m": self.y_m, "pressure_Pa": self.pressure_Pa, "sticking": self.sticking}
 
@@ -176,11 +177,11 @@ class RollingResult(Record):
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     def cornering_stiffness_N_per_deg(self) -> float | None:
-        d = _central(self.cornering, "slip_angle_deg", "fy_N", self.free.point)
+        d = _slope_at_zero(self.cornering, "slip_angle_deg", "fy_N", SLIP_ANGLE_WINDOW_DEG)
         return None if d is None else -d
 
     def aligning_stiffness_Nm_per_deg(self) -> float | None:
-        return _central(self.cornering, "slip_angle_deg", "mz_Nm", self.free.point)
+        return _slope_at_zero(self.cornering, "slip_angle_deg", "mz_Nm", SLIP_ANGLE_WINDOW_DEG)
 
     def pneumatic_trail_m(self) -> float | None:
         c, a = self.cornering_stiffness_N_per_deg(), self.aligning_stiffness_Nm_per_deg()
@@ -188,7 +189,8 @@ class RollingResult(Record):
 
     def longitudinal_stiffness_N(self) -> float | None:
         key = "sr_loaded" if self.definition == "loaded" else "sx_sae"
-        return _central(self.drive_brake, key, "fx_N", self.free.point)
+        d = _slope_at_zero(self.drive_brake, key, "fx_N", SLIP_RATIO_WINDOW)
+        return None if d is None else abs(d)
 
     def summary(self) -> dict:
         """The JSON of ``workbench tire roll`` (issue 12's shape)."""
@@ -220,17 +222,15 @@ class RollingResult(Record):
                 "time_split_s": {k: float(v) for k, v in self.time_split_s.items()}}
 
 
-def _central(points, slip_key: str, force_key: str, zero: RollingPoint) -> float | None:
-    """Central difference over the smallest slip on each side of zero (positive magnitude for
-    forces: callers take the sign), per unit of the slip's own unit."""
-    pos = [p for p in points if getattr(p, slip_key) > 1e-12]
-    neg = [p for p in points if getattr(p, slip_key) < -1e-12]
-    if not pos or not neg:
+def _slope_at_zero(points, slip_key: str, force_key: str, window: float) -> float | None:
+    """d(force)/d(slip) at zero slip of the sweep's points (:func:`~workbench.metrics.slip.
+    slope_at_zero` over |slip| <= ``window``), per unit of the slip's own unit; None where the
+    window holds no point on one side of zero."""
+    try:
+        return slope_at_zero([getattr(p, slip_key) for p in points], [getattr(p, force_key) for p in points],
+                             window)[0]
+    except ValueError:
         return None
-    a = min(pos, key=lambda p: getattr(p, slip_key))
-    b = max(neg, key=lambda p: getattr(p, slip_key))
-    value = (getattr(a, force_key) - getattr(b, force_key)) / (getattr(a, slip_key) - getattr(b, slip_key))
-    return float(abs(value)) if force_key == "fx_N" else float(value)
 
 
 def slip_values(spec: str, name: str) -> np.ndarray:
@@ -263,7 +263,7 @@ class _Roller:
         pressure = pressure_load(fe, system.n_dofs)
         volume = float(fe.mesh.volumes_m3().sum())
         rim = rim_bcs(fe)
-        psi = f"{pressure_Pa / PSI_PA:.3g} psi"
+        psi = f"{from_si(pressure_Pa, 'psi'):.3g} psi"
         touch = LoadPath(system, rim + [Dirichlet([system.plane_node], 0, INITIAL_CONTACT_M)],
                          extra=pressure.extra(lambda lam: pressure_Pa, fixed_nodes=fe.rim_nodes),
                          n_u=system.n_u + 1, volume_m3=volume)
@@ -321,14 +321,13 @@ class _Roller:
 
     def contact_map(self, label: str, x, state, slip_angle_deg: float, sx_sae: float) -> ContactMap:
         """The footprint at the state vector ``x`` (``state`` None: frictionless, no stick)."""
-        c = self.system.contact
-        u = self.u(x)
-        p = c.pressures_Pa(u, float(x[self.system.plane_dof]))
+        p, pos, footprint = contact_footprint(self.system.contact, self.fe.mesh.face_sets["tread_surface"],
+                                              self.u(x), float(x[self.system.plane_dof]))
         on = p > 0
-        pos = self.fe.mesh.nodes_m[c.nodes] + u[c.nodes]
         stick = self.rolling.sticking(x, state) if state is not None else np.zeros(len(p), bool)
         return ContactMap(label=label, slip_angle_deg=float(slip_angle_deg), sx_sae=float(sx_sae),
-                          x_m=pos[on, 0], y_m=pos[on, 1], pressure_Pa=p[on], sticking=stick[on])
+                          x_m=pos[on, 0], y_m=pos[on, 1], pressure_Pa=p[on], sticking=stick[on],
+                          footprint=footprint)
 
     def point(self, slip_angle_deg: float, omega: float, R_e: float, iterations: int) -> RollingPoint:
         x, st = self.path.x, self.path.state
@@ -364,7 +363,7 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
         raise InputError("pressure, load and speed must be positive")
     mesh_overrides = ROLL_MESH if mesh_overrides is None else mesh_overrides
     t0 = time.perf_counter()
-    bar = tqdm(desc=f"roll {pressure_Pa / PSI_PA:.3g} psi {load_N / LBF_N:.0f} lbf", unit=" point",
+    bar = tqdm(desc=f"roll {from_si(pressure_Pa, 'psi'):.3g} psi {from_si(load_N, 'lbf'):.0f} lbf", unit=" point",
                disable=not progress, file=sys.stderr)
     r = _Roller(tire, pressure_Pa, load_N, speed_m_s, mu, inertia, mesh_overrides, slip_tolerance, engine,
                 note=bar.set_postfix_str)

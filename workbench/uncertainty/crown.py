@@ -5,7 +5,7 @@ The generated profile's tread is rounded (its outer surface drops 14 mm from the
 tread edge), a slick's is nearly flat (``[thickness] crown_drop``, 3 mm). For each crown the
 virtual test to the maximum load gives, at each output load W: the deflection, the footprint's
 half width and half length, the centre and shoulder contact pressures
-(:class:`workbench.tire.deflect.Footprint`) and the share of the load the air carries through
+(:class:`workbench.tire.footprint.Footprint`) and the share of the load the air carries through
 the footprint, p A / W (the study: the structure carries 10-15 %, section 7.0.2); and over the
 whole path the spring rate over table 5.2's fixed range (50 lbf to the maximum, the same range
 for both, so the change between the crowns compares like with like), the slopes of each 50 lbf
@@ -13,7 +13,7 @@ interval, and the fig. 5.5 test: whether the automatic linear-region search
 (``workbench.metrics.spring_rate``) finds a straight upper range, and which. That search
 needs six points in its range: the path runs on past the rate's range (to ``path_to_N``,
 400 lbf by default; a hyperelastic static path, so the points up to the range are the same).
-The footprint's extent is resolved inside the elements (:func:`workbench.tire.deflect.
+The footprint's extent is resolved inside the elements (:func:`workbench.tire.footprint.
 footprint_extent`), but the FE contact edge itself stays near a node: on the sweep mesh's 5 deg
 ring (20 mm) the half length moves in near-element steps, so the area and p A / W are coarse
 where the footprint is short (p A / W = 1.34 for the slick at 50 lbf, 0.85-0.96 for the
@@ -31,8 +31,10 @@ from ..errors import InputError
 from ..metrics.spring_rate import spring_rate
 from ..parallel import executor as make_executor
 from ..records import Record, to_plain
-from ..tire.deflect import LOAD_STEP_N, deflect_case, deflect_spring_rate, regression_range_N
+from ..tire.deflect import LOAD_STEP_N, deflect_case, fixed_range_spring_rate, regression_range_N
 from ..tire.mass import tire_mass
+from ..tire.model import TireModel
+from ..units import parse_quantity
 from .tire import with_crown
 
 
@@ -86,12 +88,12 @@ def tread_drop_m(section) -> float:
 
 
 #: where the crown study's paths end by default: past table 5.2's 250 lbf so the fig. 5.5 test
-#: has points enough (the deflect module's docstring: to 400 lbf the flatter crown's linear
+#: has points enough (benchmarks/tire_spring_rate.py: to 400 lbf the flatter crown's linear
 #: region is 150-400 lbf)
-PATH_TO_N = 400 * 4.4482216152605
+PATH_TO_N = parse_quantity("400 lbf", "force")
 
 
-def crown_case(tire, crown: str, pressure_Pa: float, rate_to_N: float,
+def crown_case(tire: TireModel, crown: str, pressure_Pa: float, rate_to_N: float,
                path_to_N: float | None = None, mesh_overrides: dict | None = None) -> CrownCase:
     """The virtual load-deflection test of ``tire`` with ``crown`` to ``path_to_N``, its spring
     rate over table 5.2's range to ``rate_to_N`` (module docstring)."""
@@ -99,7 +101,7 @@ def crown_case(tire, crown: str, pressure_Pa: float, rate_to_N: float,
     path_to_N = max(path_to_N or rate_to_N, rate_to_N)
     case = deflect_case(model, pressure_Pa, path_to_N, mesh_overrides=mesh_overrides)
     test = case.loading_test()
-    fixed = deflect_spring_rate(test, rate_to_N, regression_range_N(rate_to_N))
+    fixed = fixed_range_spring_rate(test, rate_to_N)
     try:
         auto = spring_rate(test)
     except InputError:     # the automatic test's "no linear region": its verdict, not an error
@@ -122,7 +124,7 @@ def crown_case(tire, crown: str, pressure_Pa: float, rate_to_N: float,
 class _Case:
     """Picklable: one crown on a worker."""
 
-    tire: object
+    tire: TireModel
     pressure_Pa: float
     rate_to_N: float
     path_to_N: float
@@ -133,7 +135,7 @@ class _Case:
                           self.mesh_overrides)
 
 
-def crown_study(tire, pressure_Pa: float, rate_to_N: float, mesh_overrides: dict | None = None,
+def crown_study(tire: TireModel, pressure_Pa: float, rate_to_N: float, mesh_overrides: dict | None = None,
                 executor=None, path_to_N: float = PATH_TO_N) -> CrownStudy:
     """Both crowns (in parallel on ``executor``): paths to ``path_to_N``, spring rates over
     table 5.2's range to ``rate_to_N``."""

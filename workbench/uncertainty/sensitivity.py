@@ -279,7 +279,7 @@ def lhs_band(fn, inputs: list[UncertainInput], n: int = 32, seed: int = 0, execu
                 wall_s=time.perf_counter() - t0, rejected=rejected)
 
 
-def combined(screen: Sensitivity, indices: Sensitivity | None) -> Sensitivity:
+def screen_with_sobol(screen: Sensitivity, indices: Sensitivity | None) -> Sensitivity:
     """Morris' columns of ``screen`` with the Sobol columns of ``indices`` (a subset of its
     inputs, or None) filled in where computed."""
     if indices is None:

@@ -13,12 +13,13 @@
   rubber enters as k independent standard normals z (``rubber_pc1..``) with
   C = C_card + L z, L L^T = Sigma (Cholesky): centred on the model's own card, spread as fitted.
 
-:func:`perturbed` maps a dict of input values to the TireModel the FE run takes: tire.toml's
-parsed tables with the estimates replaced, re-read into the section and mesh spec by the tire
-package's own readers, and the cards through ``TireModel.with_cards``. :class:`SpringRate`
-is the picklable evaluator of the spring rate over table 5.2's fixed range (50 lbf to the
-maximum load, :func:`workbench.tire.deflect.regression_range_N`), the same range for every run
-so the band compares like with like.
+:func:`perturbed` maps a dict of input values to the TireModel the FE run takes: the record's
+parsed tire.toml tables (``TireModel.tire_toml``) with the estimates replaced, re-read into the
+section, mesh spec and dimensions by the tire package's own readers, and the cards through
+``TireModel.with_cards``. :class:`SpringRateEvaluator` is the picklable evaluator of the spring
+rate over table 5.2's fixed range (50 lbf to the maximum load,
+:func:`workbench.tire.deflect.fixed_range_spring_rate`), the same range for every run so the
+band compares like with like.
 """
 
 from __future__ import annotations
@@ -32,17 +33,18 @@ import numpy as np
 
 from ..coupon.inverse import fit_cord_modulus, read_curves, read_models
 from ..errors import InputError
-from ..io.loaddeflection import LoadDeflectionTest
 from ..materials.cyclic import stable_curves
 from ..materials.fit import fit_hyperelastic
 from ..records import Record
-from ..tire.deflect import deflect_case, deflect_spring_rate, regression_range_N
+from ..tire.deflect import deflect_case, fixed_range_spring_rate
+from ..tire.dimensions import dimensions_from_toml
 from ..tire.mesh import mesh_spec_from_toml
-from ..tire.model import tire_mesh
-from ..tire.section import CROWNS, ESTIMATE_KEYS, crown_of, read_tire_toml, section_from_toml
+from ..tire.model import TireModel, tire_mesh
+from ..tire.section import CROWNS, ESTIMATE_KEYS, crown_of, section_from_toml
 from ..tomlfile import read_toml
 from ..units import parse_quantity
-from .sensitivity import Band, Sensitivity, UncertainInput, combined, lhs_band, morris, ranked_names, sobol
+from .sensitivity import (Band, Sensitivity, UncertainInput, lhs_band, morris, ranked_names, screen_with_sobol,
+                          sobol)
 
 FILE = "uncertainty.toml"
 CORD_E = "cord_modulus"
@@ -58,14 +60,15 @@ def _dimension(table: str, key: str) -> str:
     raise KeyError(key)
 
 
-def read_estimates(model_dir: str | Path, crown: str | None = None) -> list[UncertainInput]:
-    """The ``[[estimate]]`` entries of ``uncertainty.toml`` as uniform inputs (SI); an entry
-    with ``crown = "generated"`` or ``"slick"`` applies only to a model of that crown (``crown``
-    overrides the model's own ``[profile] crown``, as :func:`with_crown`)."""
-    where = Path(model_dir) / FILE
+def estimate_inputs(model: TireModel) -> list[UncertainInput]:
+    """The ``[[estimate]]`` entries of the model folder's ``uncertainty.toml`` as uniform inputs
+    (SI), each range checked to hold the record's own value; an entry with ``crown =
+    "generated"`` or ``"slick"`` applies only to a model of that crown (the record's ``[profile]
+    crown``, which :func:`with_crown` sets)."""
+    where = Path(model.model_dir) / FILE
     data = read_toml(where, f"no {FILE} in the model folder")
-    tire = read_toml(Path(model_dir) / "tire.toml", "no tire.toml in the model folder")
-    crown = crown or crown_of(tire)
+    tire = model.tire_toml
+    crown = crown_of(tire)
     unknown = sorted(set(data) - {"estimate", "measured"})
     if unknown:
         raise InputError(f"unknown key(s) {', '.join(unknown)}: expected [[estimate]] entries "
@@ -144,27 +147,24 @@ def rubber_inputs(fit) -> tuple[list[UncertainInput], np.ndarray]:
     return inputs, L
 
 
-def _rebuilt(tire, edit):
-    """The TireModel with its section and mesh spec re-read from tire.toml's parsed tables after
-    ``edit(data)``, the model's own crown kept (it may differ from the file's: :func:`with_crown`)."""
-    data = copy.deepcopy(read_tire_toml(tire.model_dir))
-    data.setdefault("profile", {})["crown"] = crown_of_model(tire)
+def _rebuilt(tire: TireModel, edit) -> TireModel:
+    """The TireModel with its section, mesh spec and dimensions re-read from its parsed
+    tire.toml tables after ``edit(data)`` (a copy: the record keeps its own)."""
+    data = copy.deepcopy(tire.tire_toml)
     edit(data)
+    where = Path(tire.model_dir) / "tire.toml"
     return dataclasses.replace(tire, section=section_from_toml(data, tire.model_dir),
-                               mesh_spec=mesh_spec_from_toml(data, Path(tire.model_dir) / "tire.toml"))
+                               mesh_spec=mesh_spec_from_toml(data, where),
+                               dimensions=dimensions_from_toml(data, where), tire_toml=data)
 
 
-def crown_of_model(tire) -> str:
-    return "generated" if tire.estimates.crown_drop_m is None else "slick"
-
-
-def with_crown(tire, crown: str):
+def with_crown(tire: TireModel, crown: str) -> TireModel:
     """The TireModel with ``[profile] crown`` set to ``crown`` (tire.toml's other values kept)."""
-    return _rebuilt(tire, lambda data: data["profile"].update(crown=crown))
+    return _rebuilt(tire, lambda data: data.setdefault("profile", {}).update(crown=crown))
 
 
-def perturbed(tire, values: dict, rubber_factor: np.ndarray | None = None):
-    """The TireModel with ``values`` (input name -> SI value, names as :func:`read_estimates`,
+def perturbed(tire: TireModel, values: dict, rubber_factor: np.ndarray | None = None) -> TireModel:
+    """The TireModel with ``values`` (input name -> SI value, names as :func:`estimate_inputs`,
     :func:`cord_modulus_input`, :func:`rubber_inputs` give them) applied."""
     estimates = {name: v for name, v in values.items() if "." in name}
 
@@ -197,11 +197,11 @@ def perturbed(tire, values: dict, rubber_factor: np.ndarray | None = None):
 
 
 @dataclasses.dataclass(frozen=True)
-class SpringRate:
+class SpringRateEvaluator:
     """f(values) = the spring rate (N/m) of the perturbed tire at ``pressure_Pa`` over table
     5.2's fixed range to ``max_load_N`` (picklable: goes to worker processes as is)."""
 
-    tire: object
+    tire: TireModel
     pressure_Pa: float
     max_load_N: float
     mesh_overrides: dict | None = None
@@ -212,15 +212,10 @@ class SpringRate:
         model = perturbed(self.tire, values, self.rubber_factor)
         case = deflect_case(model, self.pressure_Pa, self.max_load_N,
                             mesh_overrides=self.mesh_overrides, progress=False, engine=self.engine)
-        test = LoadDeflectionTest(session="virtual", pressure_Pa=self.pressure_Pa, control="load",
-                                  condition="static", speed_m_per_s=float("nan"),
-                                  deflection_m=case.deflection_m, load_N=case.load_N,
-                                  peak_index=len(case.load_N) - 1)
-        return deflect_spring_rate(test, self.max_load_N,
-                                   regression_range_N(self.max_load_N)).rate_N_per_m
+        return fixed_range_spring_rate(case.loading_test(), self.max_load_N).rate_N_per_m
 
 
-OUTPUTS = {"spring_rate": ("N/m", SpringRate)}
+OUTPUTS = {"spring_rate": ("N/m", SpringRateEvaluator)}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -230,9 +225,9 @@ class SectionBuilds:
     turn-up and bead cover thinner than the wall near the bead). The Hoosier's declared box
     passes it everywhere tried (every range end, 30 random corners); a box reaching thinner walls
     does not. A check costs about a second (the profile fit), an FE run a minute. Picklable, like
-    :class:`SpringRate`."""
+    :class:`SpringRateEvaluator`."""
 
-    tire: object
+    tire: TireModel
     mesh_overrides: dict | None = None
     rubber_factor: np.ndarray | None = None
 
@@ -328,7 +323,7 @@ def tire_sensitivity(fn, inputs: list[UncertainInput], output: str, unit: str,
     if sobol_top > 0:
         top = set(ranked_names(screen, sobol_top))
         sub = [i for i in inputs if i.name in top]
-        screen = combined(screen, sobol(fn, sub, base_samples=sobol_base, seed=seed,
+        screen = screen_with_sobol(screen, sobol(fn, sub, base_samples=sobol_base, seed=seed,
                                         executor=executor, output=output, unit=unit, feasible=feasible,
                                         fixed={k: v for k, v in medians.items() if k not in top}))
     return TireSensitivity(output, unit, tuple(inputs), screen, band, nominal,

@@ -271,7 +271,7 @@ def fe_fit_curves(fe: Sequence[SlipSweep]) -> list[SlipSweep]:
 def fe_magic_formula(fe: Sequence[SlipSweep], dimensions=None, fittyp: int = 61, progress: bool = False):
     """MF fit (:func:`~workbench.validation.mf_fit.fit_magic_formula`) of the FE sweeps, with
     UNLOADED_RADIUS R0 = RIM_RADIUS + ASPECT_RATIO x WIDTH of the tire's ``dimensions``
-    (:func:`~workbench.validation.tir.read_dimensions`; the generator's 9 in when None)."""
+    (:class:`~workbench.tire.dimensions.TireDimensions`; the generator's 9 in when None)."""
     curves = fe_fit_curves(fe)
     if not curves:
         raise InputError("no FE sweep to fit")

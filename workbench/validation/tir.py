@@ -50,8 +50,8 @@ from .. import __version__
 from ..errors import InputError
 from ..records import Provenance, Record, sha256_file, write_atomic
 from ..textfile import read_bytes
-from ..tomlfile import read_toml
-from ..units import parse_quantity, to_si
+from ..tire.dimensions import TireDimensions
+from ..units import to_si
 from .magic_formula import (COMBINED_KEYS_61, FX_COMBINED_KEYS, FX_KEYS, FX_KEYS_61, FY_COMBINED_KEYS,
                             FY_KEYS, FY_KEYS_52, FY_KEYS_61, MZ_COMBINED_KEYS, MZ_KEYS, MZ_KEYS_61,
                             SCALING_KEYS, VERSIONS, MFParameters, coefficient_keys, family)
@@ -126,17 +126,6 @@ _QUOTED = re.compile(r"^'([^']*)'\s*(?:[$!].*)?$")
 
 
 @dataclasses.dataclass(frozen=True)
-class TireDimensions(Record):
-    """[DIMENSION] entries from the tire model: section width, aspect ratio (section height /
-    width), rim radius (half the rim diameter) and rim width."""
-
-    width_m: float
-    aspect_ratio: float
-    rim_radius_m: float
-    rim_width_m: float
-
-
-@dataclasses.dataclass(frozen=True)
 class ValidityRanges(Record):
     """The ranges a parameter set is valid over (ISO-W; None: not stated)."""
 
@@ -145,27 +134,6 @@ class ValidityRanges(Record):
     inclination_rad: tuple[float, float] | None = None
     load_N: tuple[float, float] | None = None
     pressure_Pa: tuple[float, float] | None = None
-
-
-def read_dimensions(model_dir: str | Path) -> TireDimensions:
-    """[DIMENSION] of a tire model folder's ``tire.toml`` ``[dimensions]``: WIDTH =
-    section_width, ASPECT_RATIO = (overall_diameter - rim_diameter) / 2 / section_width,
-    RIM_RADIUS = rim_diameter / 2, RIM_WIDTH = rim_width."""
-    where = Path(model_dir) / "tire.toml"
-    dims = read_toml(where, "no tire.toml in the model folder").get("dimensions")
-    if not isinstance(dims, dict):
-        raise InputError("no [dimensions] table", path=where)
-
-    def length(key):
-        if key not in dims:
-            raise InputError(f"[dimensions] {key} missing", path=where)
-        try:
-            return parse_quantity(dims[key], "length")
-        except InputError as exc:
-            raise InputError(f"[dimensions] {key}: {exc.message}", path=where) from None
-
-    od, sw, rd, rw = (length(k) for k in ("overall_diameter", "section_width", "rim_diameter", "rim_width"))
-    return TireDimensions(width_m=sw, aspect_ratio=(od - rd) / 2 / sw, rim_radius_m=rd / 2, rim_width_m=rw)
 
 
 def validity_ranges(curves: Sequence) -> ValidityRanges:
