@@ -38,15 +38,9 @@ class Layer:
     n_elements: int
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
-class HexMesh:
-    """Nodes (n, 3) in m, hexahedra (m, 8), region id per cell, named node sets."""
-
-    nodes_m: np.ndarray
-    cells: np.ndarray
-    cell_region: np.ndarray
-    region_names: tuple[str, ...]
-    node_sets: dict[str, np.ndarray]
+class MeshSizes:
+    """``n_nodes`` and ``n_cells`` of a mesh record with ``nodes_m`` and ``cells`` (this
+    module's and the tire's meshes)."""
 
     @property
     def n_nodes(self) -> int:
@@ -55,6 +49,28 @@ class HexMesh:
     @property
     def n_cells(self) -> int:
         return len(self.cells)
+
+
+def write_mesh_vtu(mesh: meshio.Mesh, path: str | Path) -> Path:
+    """Write ``mesh`` to the VTU file ``path`` through a temporary name, so no half-written
+    file ever stands under the result's name."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp.vtu")
+    mesh.write(tmp)
+    tmp.replace(path)
+    return path
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class HexMesh(MeshSizes):
+    """Nodes (n, 3) in m, hexahedra (m, 8), region id per cell, named node sets."""
+
+    nodes_m: np.ndarray
+    cells: np.ndarray
+    cell_region: np.ndarray
+    region_names: tuple[str, ...]
+    node_sets: dict[str, np.ndarray]
 
     def region_cells(self, name: str) -> np.ndarray:
         if name not in self.region_names:
@@ -91,15 +107,9 @@ class HexMesh:
         """Write the mesh (and fields: point arrays (n, ...) / cell arrays (m, ...)) to VTU."""
         cd = {"region": [self.cell_region.astype(np.int32)]}
         cd.update({k: [np.asarray(v)] for k, v in (cell_data or {}).items()})
-        out = meshio.Mesh(self.nodes_m, [("hexahedron", self.cells)],
-                          point_data={k: np.asarray(v) for k, v in (point_data or {}).items()},
-                          cell_data=cd)
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.stem}.tmp.vtu")
-        out.write(tmp)
-        tmp.replace(path)
-        return path
+        return write_mesh_vtu(meshio.Mesh(self.nodes_m, [("hexahedron", self.cells)],
+                                          point_data={k: np.asarray(v) for k, v in (point_data or {}).items()},
+                                          cell_data=cd), path)
 
 
 def graded(a: float, b: float, n: int) -> np.ndarray:

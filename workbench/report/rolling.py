@@ -60,7 +60,7 @@ def table_6_4(validation) -> str:
 
 
 def free_rolling_table(rolling: Sequence[dict]) -> str:
-    """Free rolling and the FE's own slip stiffnesses (central differences) per condition."""
+    """Free rolling and the FE's own slip stiffnesses (table 6.4's slopes at zero slip) per condition."""
     rows = []
     for s in rolling:
         f = s["free_rolling"]

@@ -11,11 +11,13 @@
 * :mod:`~workbench.tire.photo` - sample points from a photo of a cut section;
 * :mod:`~workbench.tire.section` - the cross-section: bands, segments, regions, rebar layers;
 * :mod:`~workbench.tire.mesh` - the section mesh, the axisymmetric wedge, the revolved 3D ring;
+* :mod:`~workbench.tire.dimensions` - the nominal dimensions ([DIMENSION] of a .tir);
 * :mod:`~workbench.tire.model` - the :class:`~workbench.tire.model.TireModel` record (tire.toml
   read once; every region's card and its origin: model file, pinned, or fitted from a dataset)
   and the FE builder (rim, wedge ties, follower pressure, road contact, the inflated state);
 * :mod:`~workbench.tire.mass` - the mass check against the weighed tire (table 4.5);
 * :mod:`~workbench.tire.inflate` - inflation against PHB theory (section 5.1);
+* :mod:`~workbench.tire.footprint` - the footprint of a static or rolling state (figs. 5.10, 6.12);
 * :mod:`~workbench.tire.deflect` - the static load-deflection test (section 5.2, table 5.2);
 * :mod:`~workbench.tire.roll` - steady-state rolling (section 6.5).
 

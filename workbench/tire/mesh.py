@@ -41,6 +41,7 @@ import meshio
 import numpy as np
 
 from ..errors import InputError
+from ..fe.mesh import MeshSizes, write_mesh_vtu
 from ..units import parse_quantity
 from .section import BANDS, REGIONS, SEGMENTS, TireSection, read_tire_toml, region_of
 
@@ -106,16 +107,8 @@ class RebarHosts:
     card_path: str
 
 
-class _Cells:
+class _Cells(MeshSizes):
     """Sizes and VTU cell data shared by the section and revolved meshes."""
-
-    @property
-    def n_nodes(self) -> int:
-        return len(self.nodes_m)
-
-    @property
-    def n_cells(self) -> int:
-        return len(self.cells)
 
     def _vtu_data(self) -> tuple[dict, dict]:
         """Cell data (region, cord direction of each rebar layer, zero off its hosts) and point
@@ -169,7 +162,7 @@ class SectionMesh(_Cells):
         pts = np.column_stack([self.nodes_m, np.zeros(self.n_nodes)])
         cd, pd = self._vtu_data()
         cd["band"] = [self.cell_band.astype(np.int32)]
-        return _write(meshio.Mesh(pts, [("quad", self.cells)], cell_data=cd, point_data=pd), path)
+        return write_mesh_vtu(meshio.Mesh(pts, [("quad", self.cells)], cell_data=cd, point_data=pd), path)
 
 
 def _flags(node_sets, n):
@@ -179,15 +172,6 @@ def _flags(node_sets, n):
         f[v] = 1
         out[f"set_{k}"] = f
     return out
-
-
-def _write(mesh, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp.vtu")
-    mesh.write(tmp)
-    tmp.replace(path)
-    return path
 
 
 def _column_positions(section: TireSection, spec: MeshSpec) -> np.ndarray:
@@ -369,8 +353,8 @@ class RevolvedMesh(_Cells):
         cd, pd = self._vtu_data()
         pd["ring"] = self.node_ring.astype(np.int32)
         pd["upstream"] = self.upstream_node.astype(np.int32)
-        return _write(meshio.Mesh(self.nodes_m, [("hexahedron", self.cells)], cell_data=cd,
-                                  point_data=pd), path)
+        return write_mesh_vtu(meshio.Mesh(self.nodes_m, [("hexahedron", self.cells)], cell_data=cd,
+                                          point_data=pd), path)
 
 
 def revolve(section: SectionMesh, theta_rad: np.ndarray, closed: bool) -> RevolvedMesh:

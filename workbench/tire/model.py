@@ -93,8 +93,9 @@ class StudyTests(Record):
     fitted-card sweep when fitted cards replaced any (``[]``: none); ``ring``: "sweep" (``SWEEP_MESH`` of
     ``workbench.tire.deflect``) or "model" (the [mesh] table as it is); ``rolling_slip_angles_deg``
     and ``rolling_slip_ratios`` (SAE S_X, eq. 6.3): the sweeps of the rolling stage at each
-    flat-track load (defaults: the study's ranges, -12..12 deg and -0.15..0.15, with five points
-    each side of zero within the stiffness's window)."""
+    flat-track load (defaults: the study's ranges, -12..12 deg and -0.15..0.15, with at least
+    five points within the stiffness's window, 2 deg and 0.03, reaching half of it on each side
+    of zero: the cubic of ``workbench.metrics.slip.slope_at_zero``)."""
 
     inflation_pressure_Pa: float = parse_quantity("10 psi", "pressure")
     pressures_Pa: tuple[float, ...] = tuple(parse_quantity_list("8, 10, 12, 14 psi", "pressure"))
