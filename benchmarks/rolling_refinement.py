@@ -33,8 +33,8 @@ def main(argv=None) -> int:
     for angle in (float(a) for a in args.angles.split(",")):
         mesh = dict(ROLL_MESH, contact_element_angle_rad=math.radians(angle))
         t0 = time.perf_counter()
-        r = roll(tire, to_si(10.0, "psi"), to_si(args.load, "lbf"), args.mu, "benchmark --mu", slip_angles_deg=[-1.0, 1.0],
-                 mesh_overrides=mesh)
+        r = roll(tire, to_si(10.0, "psi"), to_si(args.load, "lbf"), args.mu, "benchmark --mu",
+                 slip_angles_deg=[-1.0, 1.0], mesh_overrides=mesh)
         free = [m for m in r.maps if m.label == "free rolling"][0]
         rows.append({"contact_element_deg": angle, "n_dofs": r.n_dofs,
                      "contact_nodes_along_x": int(round(free.summary()["length_m"] / (math.radians(angle) * r.free.loaded_radius_m))) + 1,

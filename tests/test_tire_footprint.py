@@ -45,7 +45,8 @@ def test_centre_and_shoulder_pressures_are_means_over_the_quarter_windows():
     strip = np.abs(nodes[:, 0]) <= f.half_length_m / 4
     centre = strip & (np.abs(nodes[:, 1]) <= f.half_width_m / 4)
     shoulder = strip & (np.abs(nodes[:, 1]) >= 3 * f.half_width_m / 4)
-    assert f.centre_pressure_Pa == pytest.approx(p[centre].mean(), rel=1e-12) and centre.sum() == 25   # 0, +/-5, +/-10 mm
+    assert centre.sum() == 25                                  # x, y at 0, +/-5, +/-10 mm
+    assert f.centre_pressure_Pa == pytest.approx(p[centre].mean(), rel=1e-12)
     assert f.shoulder_pressure_Pa == pytest.approx(p[shoulder].mean(), rel=1e-12)
     assert f.area_m2 == pytest.approx(0.12**2, rel=1e-12)
     none = measure_footprint(np.zeros(len(nodes)), nodes, np.full(len(nodes), -1e-4), faces)
@@ -60,8 +61,8 @@ def test_contact_footprint_of_a_spherical_crown_on_the_plane():
     nodes, faces = _grid(0.06, 31)
     nodes[:, 2] = -(nodes[:, 0] ** 2 + nodes[:, 1] ** 2) / (2 * R)
     candidates = np.arange(len(nodes))
-    contact = PlaneContact(nodes, candidates, np.full(len(nodes), 1e-6), np.zeros(3), np.array([0.0, 0.0, -1.0]),
-                           2e9, 1e-5)
+    contact = PlaneContact(nodes, candidates, np.full(len(nodes), 1e-6), np.zeros(3),
+                           np.array([0.0, 0.0, -1.0]), 2e9, 1e-5)
     u = np.zeros_like(nodes)
     p, pos, f = contact_footprint(contact, faces, u, d)
     np.testing.assert_array_equal(p, contact.pressures_Pa(u, d))

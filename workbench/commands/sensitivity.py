@@ -77,8 +77,9 @@ def _crown_study(args) -> int:
     def text(out):
         lines = [f"crown study at {from_si(out['pressure_Pa'], 'psi'):.3g} psi: the spring rate over "
                  f"{round(from_si(out['spring_rate_range_N'][0], 'lbf'), -1):.0f}-"
-                 f"{round(from_si(out['spring_rate_range_N'][1], 'lbf'), -1):.0f} lbf changes by {out['spring_rate_change'] * 100:+.1f} % from the generated to "
-                 f"the slick crown ({out['wall_s']:.0f} s)"]
+                 f"{round(from_si(out['spring_rate_range_N'][1], 'lbf'), -1):.0f} lbf changes by "
+                 f"{out['spring_rate_change'] * 100:+.1f} % from the generated to the slick crown "
+                 f"({out['wall_s']:.0f} s)"]
         for c in out["cases"]:
             linear = ("no linear region (fig. 5.5 test)" if c["linear_region_N"] is None else
                       f"linear {from_si(c['linear_region_N'][0], 'lbf'):.0f}-"

@@ -53,8 +53,8 @@ from .section import REGIONS
 
 PRELOAD_N = parse_quantity("3 lbf", "force")       # table 5.2, step 3
 FIRST_LOAD_N = parse_quantity("50 lbf", "force")   # table 5.2, step 4
-LOAD_STEP_N = parse_quantity("50 lbf", "force")    # output interval to the maximum load (the study's:
-                                          # 50, 100, 150, 200, 250 lbf, section 5.2.2)
+LOAD_STEP_N = parse_quantity("50 lbf", "force")    # output interval to the maximum load (the
+                                                   # study's: 50 ... 250 lbf, section 5.2.2)
 INITIAL_CONTACT_M = 0.5e-3                # step 2: plane advance past first touch
 LANDING_TOLERANCE_N = 0.005 * LOAD_STEP_N  # displacement control ends its steps within 1.1 N
                                           # (0.25 lbf) of the output loads

@@ -363,8 +363,8 @@ def roll(tire: TireModel, pressure_Pa: float, load_N: float, mu: float, mu_sourc
         raise InputError("pressure, load and speed must be positive")
     mesh_overrides = ROLL_MESH if mesh_overrides is None else mesh_overrides
     t0 = time.perf_counter()
-    bar = tqdm(desc=f"roll {from_si(pressure_Pa, 'psi'):.3g} psi {from_si(load_N, 'lbf'):.0f} lbf", unit=" point",
-               disable=not progress, file=sys.stderr)
+    bar = tqdm(desc=f"roll {from_si(pressure_Pa, 'psi'):.3g} psi {from_si(load_N, 'lbf'):.0f} lbf",
+               unit=" point", disable=not progress, file=sys.stderr)
     r = _Roller(tire, pressure_Pa, load_N, speed_m_s, mu, inertia, mesh_overrides, slip_tolerance, engine,
                 note=bar.set_postfix_str)
     bar.set_postfix_str("loaded, friction ramped")

@@ -67,8 +67,8 @@ def estimate_inputs(model: TireModel) -> list[UncertainInput]:
     crown``, which :func:`with_crown` sets)."""
     where = Path(model.model_dir) / FILE
     data = read_toml(where, f"no {FILE} in the model folder")
-    tire = model.tire_toml
-    crown = crown_of(tire)
+    tables = model.tire_toml
+    crown = crown_of(tables)
     unknown = sorted(set(data) - {"estimate", "measured"})
     if unknown:
         raise InputError(f"unknown key(s) {', '.join(unknown)}: expected [[estimate]] entries "
@@ -86,7 +86,7 @@ def estimate_inputs(model: TireModel) -> list[UncertainInput]:
         if applies != crown:
             continue
         table, _, key = str(e["key"]).partition(".")
-        if key not in tire.get(table, {}):
+        if key not in tables.get(table, {}):
             raise InputError(f"{what}: key '{e['key']}' is not in tire.toml", path=where)
         try:
             dim = _dimension(table, key)
@@ -96,11 +96,11 @@ def estimate_inputs(model: TireModel) -> list[UncertainInput]:
         unit = "1" if dim == "dimensionless" else {"length": "m", "angle": "rad"}[dim]
         lo, hi = (parse_quantity(e[k], dim, default_unit="1" if dim == "dimensionless" else None)
                   for k in ("low", "high"))
-        nominal = parse_quantity(tire[table][key], dim,
+        nominal = parse_quantity(tables[table][key], dim,
                                  default_unit="1" if dim == "dimensionless" else None)
         if not lo <= nominal <= hi:
             raise InputError(f"{what}: range [{e['low']}, {e['high']}] does not hold the "
-                             f"model's {tire[table][key]}", path=where)
+                             f"model's {tables[table][key]}", path=where)
         out.append(UncertainInput(str(e["key"]), "uniform", (lo, hi), unit, str(e["why"]),
                                   key=str(e["key"])))
     return out
@@ -324,7 +324,8 @@ def tire_sensitivity(fn, inputs: list[UncertainInput], output: str, unit: str,
         top = set(ranked_names(screen, sobol_top))
         sub = [i for i in inputs if i.name in top]
         screen = screen_with_sobol(screen, sobol(fn, sub, base_samples=sobol_base, seed=seed,
-                                        executor=executor, output=output, unit=unit, feasible=feasible,
-                                        fixed={k: v for k, v in medians.items() if k not in top}))
+                                                 executor=executor, output=output, unit=unit,
+                                                 feasible=feasible,
+                                                 fixed={k: v for k, v in medians.items() if k not in top}))
     return TireSensitivity(output, unit, tuple(inputs), screen, band, nominal,
                            time.perf_counter() - t0)
