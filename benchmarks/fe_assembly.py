@@ -17,8 +17,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from workbench.fe.mesh import Layer, layered_box  # noqa: E402
 from workbench.fe.body import Body, RebarPly  # noqa: E402
+from workbench.fe.mesh import Layer, layered_box  # noqa: E402
 from workbench.fe.model import FEModel  # noqa: E402
 from workbench.materials.card import read_card  # noqa: E402
 

@@ -27,8 +27,9 @@ from typing import Sequence
 from .. import __version__
 from ..errors import InputError
 from ..records import write_atomic
+from ..tire.dimensions import TireDimensions
 from .magic_formula import SCALING_KEYS, MFParameters, coefficient_keys, family
-from .tir import COEFFICIENT_SECTIONS, DIMENSION_KEYS, RANGES, TireDimensions, ValidityRanges, version_label
+from .tir import COEFFICIENT_SECTIONS, DIMENSION_KEYS, RANGES, ValidityRanges, version_label
 
 
 def validity_ranges(curves: Sequence) -> ValidityRanges:
