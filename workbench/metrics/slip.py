@@ -90,7 +90,7 @@ def longitudinal_stiffness_N(curve: SlipSweep, window: float = SLIP_RATIO_WINDOW
     return slope_at_zero(curve.slip, curve.force_N, window)[0]
 
 
-def aligning_stiffness_Nm_per_deg(curve: SlipSweep, window_deg: float = 2.0) -> float:
+def aligning_stiffness_Nm_per_deg(curve: SlipSweep, window_deg: float = SLIP_ANGLE_WINDOW_DEG) -> float:
     """dMz/dalpha at SA = 0 [N m/deg] of a cornering curve's aligning moment (SAE J670 sign)."""
     return slope_at_zero(curve.slip, curve.mz_Nm, window_deg)[0]
 

@@ -23,9 +23,10 @@ load within 5 %, IA and SA within 0.5 deg: :meth:`SlipSweep.same_condition`), th
 study's "simulation" and the test its "test" (:func:`~workbench.validation.compare.compare`:
 eq. (6.1) area error, residual mean and SD, stiffness at zero slip, peak mu, pull forces), plus
 the peak forces and, for cornering, the same statistics of the aligning moment Mz. An FE sweep
-without a test curve of its condition, or too coarse near zero slip for the stiffness (five
-points within |SA| <= 2 deg or |slip ratio| <= 0.03, on both sides of zero), is listed in one
-line in ``missing``: never paired with the nearest condition.
+without a test curve of its condition, or too coarse near zero slip for the stiffness (no
+point on one side of zero within |SA| <= 2 deg or |slip ratio| <= 0.03:
+:func:`~workbench.metrics.slip.slope_at_zero`), is listed in one line in ``missing``: never
+paired with the nearest condition.
 """
 
 from __future__ import annotations
