@@ -2,9 +2,9 @@
 
     mesh.HexMesh / layered_box / layered_plan      structured layered hexahedra, named regions
                                                    and node sets, VTU output (meshio)
-    model.Body(mesh, {region: MaterialCard}, plies) -> model.FEModel(body, engine=...)
+    body.Body(mesh, {region: MaterialCard}, plies) -> model.FEModel(body, engine=...)
                                                    residual(x), tangent(x), residual_of_plies(x)
-    model.RebarPly                                 cords in a ply's host cells (eq. 4.29)
+    body.RebarPly                                  cords in a ply's host cells (eq. 4.29)
     kernel                                         engine "kernel" (default): our compiled
                                                    total-Lagrangian hexahedral kernel (numba)
     sfepy_body, terms                              engine "sfepy": SfePy's terms plus ours

@@ -29,7 +29,7 @@ Rebar (:class:`RebarHosts`): per layer the host cells, the cord direction per ce
 (d_r, d_z, d_theta); 3D: Cartesian at the cell's mid angle), the layer thickness and its card.
 The FE layer's ``RebarPly`` takes a region and per-cell directions: the tire model's builder
 (``workbench.tire.model.build_tire``) splits each ply's host row into regions
-``<region>/<ply>`` and builds the ``workbench.fe.model.Body`` from the model record's cards.
+``<region>/<ply>`` and builds the ``workbench.fe.body.Body`` from the model record's cards.
 """
 
 from __future__ import annotations

@@ -215,7 +215,7 @@ def _with_rule(origin: CardOrigin, rule: str) -> CardOrigin:
 
 def fitted_origin(card: MaterialCard) -> CardOrigin:
     """Origin of a fitted card record: the dataset id and digest its provenance names
-    (``dataset``, ``dataset_sha256``: ``workbench.catalogue.dataset_digest``, SHA-256 over the
+    (``dataset``, ``dataset_sha256``: ``workbench.catalogue.datasets.dataset_digest``, SHA-256 over the
     dataset.toml and every file, set by the stage that fitted it) and its rule;
     without them, the provenance's key stands for its inputs."""
     p = card.provenance.parameters
