@@ -144,3 +144,22 @@ def test_own_and_light_modules_are_imported_at_module_top():
 def test_no_module_over_500_lines(name):
     n = len(MODULES[name].read_text().splitlines())
     assert n <= 500, f"{MODULES[name].relative_to(PACKAGE.parent)} has {n} lines"
+
+
+def test_each_late_import_says_why():
+    """A heavy module imported inside a function carries its reason in a comment (on its line,
+    the line above, or the first of a run of such imports of the same library a few lines up)."""
+    silent = []
+    for m, path in MODULES.items():
+        lines = path.read_text().splitlines()
+        said: dict[str, int] = {}
+        for t, line, in_function in imports(m):
+            lib = t.split(".")[0]
+            if not in_function or lib not in HEAVY:
+                continue
+            text, above = lines[line - 1], lines[line - 2] if line > 1 else ""
+            if "#" in text or above.strip().startswith("#"):
+                said[lib] = line
+            elif not (lib in said and line - said[lib] <= 4):
+                silent.append(f"{path.relative_to(PACKAGE.parent)}:{line}: {t}")
+    assert not silent, "heavy imports inside functions without a reason:\n" + "\n".join(silent)

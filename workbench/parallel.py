@@ -67,7 +67,7 @@ def _budget_here(threads: int):
     Libraries first loaded inside the block (MKL with pardiso, OpenMP) start from the budget's
     environment and are set back with the others at the end; numba is imported first, because its
     pool is sized once, at import."""
-    import numba
+    import numba  # heavy (about 1 s): only in a worker setting its thread budget
 
     env = {v: os.environ.get(v) for v in _THREAD_VARS}
     apis = {i["user_api"]: i["num_threads"] for i in threadpool_info()}
@@ -169,7 +169,7 @@ class DaskExecutor(Executor):
 
     def __init__(self, workers: int, threads_per_worker: int, scheduler: str | None = None,
                  processes: bool = True):
-        from distributed import Client, LocalCluster
+        from distributed import Client, LocalCluster  # heavy (Dask, about 1.5 s): only when a cluster is used
 
         super().__init__(workers, threads_per_worker)
         self.scheduler = scheduler
@@ -189,7 +189,7 @@ class DaskExecutor(Executor):
                                          name="workbench-thread-budget")
 
     def map(self, fn, *iterables, progress=None):
-        from distributed import as_completed
+        from distributed import as_completed  # heavy (Dask, about 1.5 s): only when a cluster is used
 
         futures = self._client.map(fn, *[list(it) for it in iterables], pure=False)
         if progress:
@@ -210,6 +210,7 @@ class DaskExecutor(Executor):
 def _thread_budget_plugin(threads: int):
     """A Dask worker plugin running :func:`thread_budget` as each worker starts; made here so
     that importing this module does not import Dask (it travels to the workers by value)."""
+    # heavy (Dask, about 1.5 s): only when a cluster is used
     from distributed.diagnostics.plugin import WorkerPlugin
 
     class ThreadBudget(WorkerPlugin):

@@ -134,6 +134,7 @@ def interpolate_linear(points: np.ndarray, values: np.ndarray, query: np.ndarray
     triangulation. Triangles are found by matplotlib's trapezoid map (O(log n) a point; scipy
     1.17's ``Delaunay.find_simplex`` took 30 ms a point here).
     """
+    # heavy (about 1 s): only when a figure is drawn
     from matplotlib.tri import LinearTriInterpolator, Triangulation
 
     tri = Triangulation(points[:, 0], points[:, 1])

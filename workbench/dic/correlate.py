@@ -34,7 +34,7 @@ def integer_guess(reference: np.ndarray, deformed: np.ndarray, cx: int, cy: int,
     ``cv2.matchTemplate`` with ``TM_CCOEFF_NORMED`` (the ZNCC) over the whole deformed image, or
     over +-``search_px`` around the displacement ``around``.
     """
-    import cv2
+    import cv2  # heavy (OpenCV): only when images are read or correlated
 
     tmpl = np.ascontiguousarray(reference[cy - half:cy + half + 1, cx - half:cx + half + 1],
                                 dtype=np.float32)
@@ -55,7 +55,7 @@ def integer_guess(reference: np.ndarray, deformed: np.ndarray, cx: int, cy: int,
 
 def _subset_sd(image: np.ndarray, cx: np.ndarray, cy: np.ndarray, half: int) -> np.ndarray:
     """Grey-level SD of each subset (integral images); subsets off the image are left to IC-GN."""
-    import cv2
+    import cv2  # heavy (OpenCV): only when images are read or correlated
 
     height, width = image.shape
     inside = (cx - half >= 0) & (cx + half < width) & (cy - half >= 0) & (cy + half < height)

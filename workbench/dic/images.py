@@ -24,7 +24,7 @@ def read_image(path: str | Path) -> np.ndarray:
 
     Colour images are converted to grey (ITU-R 601 weights, OpenCV's ``COLOR_BGR2GRAY``).
     """
-    import cv2
+    import cv2  # heavy (OpenCV): only when images are read or correlated
 
     path = Path(path)
     raw = read_bytes(path, "image file", "image file not found")
@@ -62,7 +62,7 @@ def sequence_files(folder: str | Path) -> list[Path]:
 
 def write_image(path: str | Path, image: np.ndarray) -> Path:
     """Write an 8-bit grey image (PNG by the suffix), atomically."""
-    import cv2
+    import cv2  # heavy (OpenCV): only when images are read or correlated
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -77,7 +77,7 @@ class BSplineImage:
 
 def _remap(samples: np.ndarray, mx: np.ndarray, my: np.ndarray) -> np.ndarray:
     """Bilinear interpolation of an image at float32 maps: exact in OpenCV 5 (no 1/32 grid)."""
-    import cv2
+    import cv2  # heavy (OpenCV): only when images are read or correlated
 
     return cv2.remap(samples, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT_101)
 

@@ -42,7 +42,7 @@ def field_values(field: DICField, quantity: str, in_mm: bool = False) -> tuple[n
 def plot_field(field: DICField, quantity: str, path: str | Path, image: np.ndarray | None = None,
                in_mm: bool = False, title: str | None = None, alpha: float = 0.65) -> Path:
     """Filled contours of one quantity over the reference image; writes a PNG."""
-    import matplotlib
+    import matplotlib  # heavy (about 1 s): only when a figure is drawn
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -87,7 +87,7 @@ def plot_field(field: DICField, quantity: str, path: str | Path, image: np.ndarr
 
 def plot_comparison(comparison: FieldComparison, quantity: str, path: str | Path) -> Path:
     """DIC, FE and DIC - FE maps of one quantity side by side (FE frame, mm); writes a PNG."""
-    import matplotlib
+    import matplotlib  # heavy (about 1 s): only when a figure is drawn
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -119,7 +119,7 @@ def plot_comparison(comparison: FieldComparison, quantity: str, path: str | Path
 
 
 def save_figure(fig, path) -> Path:
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # heavy (about 1 s): only when a figure is drawn
 
     buffer = io.BytesIO()
     fig.tight_layout()

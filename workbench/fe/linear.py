@@ -37,7 +37,7 @@ class PardisoSolver:
             found = sorted(glob.glob(f"{sys.prefix}/lib/libmkl_rt.so*"), key=len)
             if found:
                 os.environ["PYPARDISO_MKL_RT"] = found[0]
-        import pypardiso
+        import pypardiso  # heavy (MKL): loaded only when a system is solved
 
         self.symmetric = symmetric
         self._ps = pypardiso.PyPardisoSolver(mtype=-2 if symmetric else 11)

@@ -26,6 +26,7 @@ INTEGRAL_ORDER = 2   # 2 x 2 x 2 Gauss points on trilinear hexahedra
 class SfepyBody:
     def __init__(self, body, pressure_cells: np.ndarray):
         sfepy()
+        # heavy (SfePy, seconds): only for the reference engine
         from sfepy.discrete import Equation, Equations, FieldVariable, Function, Integral, Material, Problem
         from sfepy.discrete.fem import FEDomain, Field
         from sfepy.terms import Term

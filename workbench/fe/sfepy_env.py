@@ -18,7 +18,7 @@ from . import terms
 def sfepy():
     """Import SfePy silently, switch its log off, register our terms; return the module."""
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        import sfepy as _sfepy
+        import sfepy as _sfepy  # heavy (SfePy, seconds): only for the reference engine
         import sfepy.discrete  # noqa: F401
         import sfepy.discrete.fem  # noqa: F401
         import sfepy.terms  # noqa: F401  (prints the jax warning)
@@ -31,6 +31,6 @@ def sfepy():
 
 def sfepy_mesh_class():
     sfepy()
-    from sfepy.discrete.fem import Mesh
+    from sfepy.discrete.fem import Mesh  # heavy (SfePy, seconds): only for the reference engine
 
     return Mesh

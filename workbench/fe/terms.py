@@ -83,7 +83,7 @@ def register() -> None:
     global _REGISTERED
     if _REGISTERED:
         return
-    from sfepy.terms import register_term
+    from sfepy.terms import register_term  # heavy (SfePy, seconds): only for the reference engine
     from sfepy.terms.terms_hyperelastic_tl import HyperElasticTLBase
 
     class RebarTLTerm(HyperElasticTLBase):

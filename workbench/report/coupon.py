@@ -14,7 +14,7 @@ PUBLISHED_CORD = {"area": "area", "spacing": "length", "E": "pressure"}
 
 def plot_curves(curves, simulations: dict, path: str | Path, fits=None) -> Path:
     """Load vs displacement per coupon type: test curves (points) and virtual tests (lines)."""
-    import matplotlib
+    import matplotlib  # heavy (about 1 s): only when a figure is drawn
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

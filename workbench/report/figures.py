@@ -16,7 +16,7 @@ SLIP_AXIS_LABEL = {"slip_angle_deg": "slip angle SA [deg]", "sr_loaded": "slip r
 
 def pyplot():
     """matplotlib.pyplot on the off-screen Agg backend (imported here: matplotlib is heavy)."""
-    import matplotlib
+    import matplotlib  # heavy (about 1 s): only when a figure is drawn
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt

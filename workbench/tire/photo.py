@@ -26,7 +26,7 @@ def samples_from_photo(image_path: str | Path, mm_per_px: float, centre_x_px: fl
     heel (largest z) and the toe (smallest z, the bead tip). The outer profile runs from the
     crown to the heel plus the base piece heel -> toe, the inner from the centre plane to the toe.
     """
-    import cv2
+    import cv2  # heavy (OpenCV): only when images are read or correlated
 
     img = cv2.imread(str(image_path), cv2.IMREAD_GRAYSCALE)
     if img is None:

@@ -218,7 +218,7 @@ def morris(fn, inputs: list[UncertainInput], trajectories: int = 10, levels: int
            seed: int = 0, executor=None, output: str = "f", unit: str = "1",
            fixed: dict | None = None, feasible=None, oversample: int = 4) -> Sensitivity:
     """Morris screening (module docstring): r (k + 1) runs; ``feasible`` a joint constraint."""
-    from SALib.analyze import morris as analyze
+    from SALib.analyze import morris as analyze  # heavy (about 1-2 s): only when a design is sampled
     from SALib.sample import morris as sample
 
     t0 = time.perf_counter()
@@ -242,7 +242,7 @@ def sobol(fn, inputs: list[UncertainInput], base_samples: int = 64, seed: int = 
           fixed: dict | None = None, feasible=None) -> Sensitivity:
     """First-order and total Sobol indices with 95 % confidence (module docstring):
     ``base_samples`` (a power of two) x (k + 2) runs; every one must satisfy ``feasible``."""
-    from SALib.analyze import sobol as analyze
+    from SALib.analyze import sobol as analyze  # heavy (about 1-2 s): only when a design is sampled
     from SALib.sample import sobol as sample
 
     t0 = time.perf_counter()
@@ -266,7 +266,7 @@ def lhs_band(fn, inputs: list[UncertainInput], n: int = 32, seed: int = 0, execu
              feasible=None, oversample: int = 4) -> Band:
     """The 5 / 50 / 95 % band of the output over an n-run Latin hypercube (its first n
     feasible points of an ``oversample`` x n one under a joint constraint ``feasible``)."""
-    from SALib.sample import latin
+    from SALib.sample import latin  # heavy (about 1-2 s): only when a design is sampled
 
     t0 = time.perf_counter()
     drawn = n if feasible is None else oversample * n
