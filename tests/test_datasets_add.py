@@ -45,8 +45,11 @@ def test_new_tire_marks_every_value_and_keeps_the_template_values(root):
     text = (root / "fe_models" / "tire2" / "tire.toml").read_text()
     new = tomllib.loads(text)
     template = tomllib.loads((REPO / "fe_models" / "hoosier_lc0" / "tire.toml").read_text())
-    assert new["tire"]["name"] == "tire2"
-    assert {k: v for k, v in new.items() if k != "tire"} == {k: v for k, v in template.items() if k != "tire"}
+    assert new["tire"] == {"name": "tire2"}
+    # the template's own weighed mass and the study's published results for it are not copied
+    assert "weighed" in template["tire"] and "published" in template and "published" not in new
+    assert {k: v for k, v in new.items() if k != "tire"} == {
+        k: v for k, v in template.items() if k not in ("tire", "published")}
     for table in ("dimensions", "carcass", "thickness", "bead"):
         lines = [line for line in text.split(f"[{table}]")[1].split("\n[")[0].splitlines()
                  if "=" in line and not line.lstrip().startswith("#") and not line.rstrip().endswith('.toml"')]

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from workbench.tire.mass import WEIGHED_MASS_KG, tire_mass
+from workbench.tire.mass import tire_mass
 from workbench.tire.mesh import SectionMesh
 from workbench.tire.model import read_tire_model
 
@@ -22,8 +22,10 @@ def test_revolved_volume_of_a_ring_is_exact():
 
 
 def test_hoosier_mass_within_10_percent_with_the_rubber_bead_split():
-    mass = tire_mass(read_tire_model(MODEL))
-    assert WEIGHED_MASS_KG == pytest.approx(3.1888, abs=1e-4)                # 7.03 lbf
+    tire = read_tire_model(MODEL)
+    mass = tire_mass(tire)
+    assert tire.weighed_mass_kg == pytest.approx(3.1888, abs=1e-4)            # [tire] weighed 7.03 lbf
+    assert mass.weighed_kg == tire.weighed_mass_kg
     assert abs(mass.relative_difference) < 0.10
     assert mass.mass_kg == pytest.approx(sum(mass.parts.values()))
     assert mass.bead_steel_kg == mass.parts["bead_coil"]
@@ -31,3 +33,28 @@ def test_hoosier_mass_within_10_percent_with_the_rubber_bead_split():
     # two steel coils of about 6 x 6 mm at r ~ 130 mm: 0.3 to 0.6 kg
     assert 0.3 < mass.bead_steel_kg < 0.6
     assert mass.rubber_kg > 4 * mass.bead_steel_kg
+
+
+def test_the_weighed_tire_and_the_published_results_come_from_the_model_file(tmp_path):
+    """[tire] weighed as a mass or a weight; without it the mass check says there is nothing to
+    check against; a bad value or an unknown [published] key is one line naming tire.toml."""
+    import shutil
+
+    from workbench.errors import InputError
+
+    model = tmp_path / "m"
+    shutil.copytree(MODEL, model)
+    toml = model / "tire.toml"
+    text = toml.read_text()
+    assert read_tire_model(MODEL).published == {"phb_max_difference": pytest.approx(0.014)}
+    toml.write_text(text.replace('weighed = "7.03 lbf"', 'weighed = "3.19 kg"'))
+    assert read_tire_model(model).weighed_mass_kg == 3.19
+    toml.write_text(text.replace('weighed = "7.03 lbf"', ''))
+    mass = tire_mass(read_tire_model(model))
+    assert mass.weighed_kg is None and mass.relative_difference is None
+    for old, new, message in (('weighed = "7.03 lbf"', 'weighed = "7 psi"', "expected a mass"),
+                              ('phb_max_difference', 'phb_max', r"unknown key\(s\) phb_max ")):
+        toml.write_text(text.replace(old, new))
+        with pytest.raises(InputError, match=message) as exc:
+            read_tire_model(model)
+        assert "tire.toml" in str(exc.value) and "\n" not in str(exc.value)

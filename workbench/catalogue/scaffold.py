@@ -18,6 +18,9 @@ from .datasets import KINDS, REPOSITORY, lab_data_root
 TEMPLATE_TIRE = "hoosier_lc0"
 #: tire.toml tables of numerical choices and card references, not values of the tire
 _NOT_ESTIMATES = frozenset({"mesh", "regions", "profile"})
+#: tire.toml entries of the template tire alone, not copied: its weighed mass and the study's
+#: published results for it (a mass check or a comparison against another tire's is no estimate)
+_NOT_COPIED = frozenset({("tire", "weighed"), ("published", None)})
 
 
 def _mark_estimates(text: str, name: str, template: str) -> str:
@@ -37,6 +40,8 @@ def _mark_estimates(text: str, name: str, template: str) -> str:
         if head:
             section = head.group(1).strip()
         key = re.match(r"\s*([A-Za-z0-9_]+)\s*=", line)
+        if (section, None) in _NOT_COPIED or (key and not head and (section, key.group(1)) in _NOT_COPIED):
+            continue
         if not key or head:
             out.append(line)
             continue

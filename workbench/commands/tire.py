@@ -113,9 +113,12 @@ def _mass(args) -> int:
         rows = [[k, f"{v:.4f}", f"{m.volumes_m3[k] * 1e6:.1f}"] for k, v in r["parts"].items()]
         return "\n".join([table(rows, ["region", "kg", "cm^3"]),
                           f"total {r['mass_kg']:.3f} kg (rubber {r['rubber_kg']:.3f}, bead steel "
-                          f"{r['bead_steel_kg']:.3f}); weighed {r['weighed_kg']:.3f} kg: "
-                          f"{r['relative_difference']:+.1%} (a calibration input where the model's "
-                          "thicknesses were tuned with this check, as tire.toml says: not a validation)",
+                          f"{r['bead_steel_kg']:.3f}); "
+                          + ("no weighed tire to check against (tire.toml [tire] weighed)"
+                             if r["weighed_kg"] is None else
+                             f"weighed {r['weighed_kg']:.3f} kg: {r['relative_difference']:+.1%} (a "
+                             "calibration input where the model's thicknesses were tuned with this "
+                             "check, as tire.toml says: not a validation)"),
                           "cards:", cards_text(r["cards"])])
 
     return emit(args, result, text)

@@ -213,10 +213,14 @@ def cards_table(cards: dict, rule: str = "") -> str:
 
 
 def fe_tire_section(inflation, result, figures: Sequence[Figure], reference=None, card_rule: str = "",
-                    ring: str = "") -> Section:
+                    ring: str = "", weighed_kg: float | None = None,
+                    published: dict[str, float] | None = None) -> Section:
     """Inflation and the virtual load-deflection test (sections 5.1-5.2) of an InflationResult
     and a LoadDeflectionResult, with the cards' origins; ``reference``: the same test with the
-    model file's (published) cards, beside it where it ran."""
+    model file's (published) cards, beside it where it ran; ``weighed_kg`` and ``published``
+    (the study's own results): the model file's ([tire] weighed, [published]), shown beside the
+    model's where given."""
+    published = published or {}
     p_max = max(float(c.load_N[-1]) for c in result.cases)
     rows = [[_psi(c.pressure_Pa), c.spring_rate_N_per_m / 1e3, from_si(c.spring_rate_N_per_m, "lbf/in"),
              c.r2, f"{c.regression} {from_si(c.linear_range_N[0], 'lbf'):.0f}..{from_si(c.linear_range_N[1], 'lbf'):.0f}",
@@ -226,9 +230,11 @@ def fe_tire_section(inflation, result, figures: Sequence[Figure], reference=None
     fitted = any(c["origin"]["how"] == "fitted" for c in result.cards.values())
     label = "fitted cards" if fitted else "model file cards"
     body = [f"<p>Wedge inflation at {_psi(inflation.pressure_Pa)}: carcass mid-surface against the PHB "
-            f"contour, max relative difference {inflation.phb_max_rel_diff:.2%} on tread and sidewall "
-            f"(study: 1.4 %). Model mass {result.mass_kg:.3f} kg (weighed 3.19 kg). FE engine: "
-            f"{escape(result.engine)}.</p>",
+            f"contour, max relative difference {inflation.phb_max_rel_diff:.2%} on tread and sidewall"
+            + (f" (study: {100 * published['phb_max_difference']:.1f} %)" if "phb_max_difference" in published else "")
+            + f". Model mass {result.mass_kg:.3f} kg"
+            + (f" (weighed {weighed_kg:.2f} kg)" if weighed_kg is not None else " (no weighed tire given)")
+            + f". FE engine: {escape(result.engine)}.</p>",
             cards_table(result.cards, card_rule),
             html_table(rows, ["P", "rate (N/mm)", "rate (lbf/in)", "R^2", "regression (lbf)",
                               f"centre pressure at {from_si(p_max, 'lbf'):.0f} lbf (psi)", "footprint (cm^2)",

@@ -53,7 +53,7 @@ def run(ctx: Context, rubber: RubberOutput | None, coupon: CouponOutput | None) 
           for f in figures_png if f.name.endswith("_contact.png")])]
     ring = "SWEEP_MESH (5 deg over +/-25 deg of the contact, 30 deg elsewhere)" if mesh else "tire.toml [mesh]"
     section = fe_tire_section(inflation, result, figures, reference=reference, card_rule=CARD_RULE,
-                              ring=ring)
+                              ring=ring, weighed_kg=published.weighed_mass_kg, published=published.published)
     ref = {round(c.pressure_Pa, 1): c.spring_rate_N_per_m for c in reference.cases} if reference else {}
     summary = {"inflation": inflation.summary(), "deflect": result.summary(), "cards": tire.card_summary(),
                "card_rule": CARD_RULE,

@@ -3,7 +3,8 @@
 Each region's volume is its section cells revolved a full turn (exact for the bilinear cells:
 V = 2 pi integral of r dA); its density comes from the region's material card. Cords are
 neglected (natural textile, section 4.5.1): the rebar card's density is not used. The check is
-against the weighed tire, 7.03 lbf = 3.19 kg; the study's model came within 5 %.
+against the weighed tire, tire.toml's ``[tire] weighed`` (the Hoosier: 7.03 lbf = 3.19 kg; the
+study's model came within 5 %).
 """
 
 from __future__ import annotations
@@ -11,11 +12,8 @@ from __future__ import annotations
 import dataclasses
 
 from ..records import Provenance, Record
-from ..units import from_si, parse_quantity
 from .mesh import SectionMesh, section_mesh
 from .model import TireModel
-
-WEIGHED_MASS_KG = from_si(parse_quantity("7.03 lbf", "force"), "kgf")   # a scale's kgf are kg
 
 
 @dataclasses.dataclass(frozen=True)
@@ -28,13 +26,13 @@ class TireMass(Record):
     densities_kg_per_m3: dict[str, float]
     rubber_kg: float                     # every region but the bead coil
     bead_steel_kg: float
-    weighed_kg: float = WEIGHED_MASS_KG
+    weighed_kg: float | None = None      # the weighed tire ([tire] weighed), if given
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
 
     @property
-    def relative_difference(self) -> float:
-        """(model - weighed) / weighed."""
-        return (self.mass_kg - self.weighed_kg) / self.weighed_kg
+    def relative_difference(self) -> float | None:
+        """(model - weighed) / weighed; None without a weighed tire."""
+        return None if self.weighed_kg is None else (self.mass_kg - self.weighed_kg) / self.weighed_kg
 
 
 def tire_mass(tire: TireModel, mesh: SectionMesh | None = None) -> TireMass:
@@ -51,5 +49,5 @@ def tire_mass(tire: TireModel, mesh: SectionMesh | None = None) -> TireMass:
     steel = parts.get("bead_coil", 0.0)
     total = float(sum(parts.values()))
     return TireMass(mass_kg=total, parts=parts, volumes_m3=volumes, densities_kg_per_m3=dens,
-                    rubber_kg=total - steel, bead_steel_kg=steel,
+                    rubber_kg=total - steel, bead_steel_kg=steel, weighed_kg=tire.weighed_mass_kg,
                     provenance=tire.provenance.merged(Provenance(parameters={"cells": mesh.n_cells})))

@@ -53,7 +53,7 @@ from ..fe.pressure import FollowerPressure
 from ..fe.solver import Dirichlet, LoadPath, NewtonOptions
 from ..materials.card import MaterialCard, read_card
 from ..records import Provenance, Record, sha256_file
-from ..units import parse_quantity, parse_quantity_list
+from ..units import from_si, parse_positive, parse_quantity, parse_quantity_list
 from .dimensions import TireDimensions, dimensions_from_toml
 from .mesh import MeshSpec, mesh_spec_from_toml, revolve, ring_angles, section_mesh, wedge_mesh
 from .section import BANDS, REGIONS, TireSection, read_tire_toml, section_from_toml
@@ -108,6 +108,37 @@ class StudyTests(Record):
                                               0.02, 0.03, 0.04, 0.05, 0.06, 0.1, 0.15)
 
 
+#: tire.toml [published]: the study's own results for the tire, shown beside the model's in the
+#: report and never used to compute -> their dimension
+PUBLISHED_KEYS = {"phb_max_difference": "dimensionless"}
+
+
+def _weighed_mass_kg(table: dict, where: Path) -> float | None:
+    """[tire] weighed: the weighed tire as a mass, or as a weight (lbf, N: over standard
+    gravity, as a scale reads it); None when not given."""
+    if "weighed" not in table:
+        return None
+    for dimension in ("mass", "force"):
+        try:
+            value = parse_positive(table["weighed"], dimension, "[tire] weighed")
+        except InputError:
+            continue
+        return value if dimension == "mass" else from_si(value, "kgf")
+    raise InputError(f"[tire] weighed: expected a mass ('3.19 kg') or a weight ('7.03 lbf'), got "
+                     f"'{table['weighed']}'", path=where)
+
+
+def _published(table: dict, where: Path) -> dict[str, float]:
+    unknown = sorted(set(table) - set(PUBLISHED_KEYS))
+    if unknown:
+        raise InputError(f"[published] unknown key(s) {', '.join(unknown)} (known: "
+                         f"{', '.join(PUBLISHED_KEYS)})", path=where)
+    try:
+        return {k: parse_quantity(v, PUBLISHED_KEYS[k], default_unit="1") for k, v in table.items()}
+    except InputError as exc:
+        raise InputError(f"[published] {exc.message}", path=where) from None
+
+
 def _study_tests(table: dict, where: Path) -> StudyTests:
     known = {"inflation_pressure", "pressures", "max_load", "published_pressures", "ring",
              "rolling_slip_angles", "rolling_slip_ratios"}
@@ -160,6 +191,8 @@ class TireModel(Record):
     origins: dict[str, CardOrigin]           # region (and CORD) -> origin
     dimensions: TireDimensions               # [DIMENSION] of a .tir
     tire_toml: dict                          # the parsed tire.toml the record was built from
+    weighed_mass_kg: float | None = None     # [tire] weighed: the mass check's reference
+    published: dict[str, float] = dataclasses.field(default_factory=dict)   # [published], SI
     pinned: dict[str, str] = dataclasses.field(default_factory=dict)
     study_tests: StudyTests = dataclasses.field(default_factory=StudyTests)
     provenance: Provenance = dataclasses.field(default_factory=Provenance)
@@ -263,7 +296,9 @@ def read_tire_model(model_dir: str | Path) -> TireModel:
         "cards": {k: o.to_dict() for k, o in origins.items()}}))
     return TireModel(name=section.name, model_dir=str(model_dir), section=section, mesh_spec=spec,
                      cards=cards, cord_card=read[cord_path], origins=origins,
-                     dimensions=dimensions_from_toml(data, where), tire_toml=data, pinned=dict(pinned),
+                     dimensions=dimensions_from_toml(data, where), tire_toml=data,
+                     weighed_mass_kg=_weighed_mass_kg(data.get("tire", {}), where),
+                     published=_published(data.get("published", {}), where), pinned=dict(pinned),
                      study_tests=_study_tests(data.get("reproduce", {}), where), provenance=provenance)
 
 
