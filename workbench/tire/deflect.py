@@ -41,6 +41,7 @@ from ..fe.contact import PlaneSystem
 from ..fe.mesh import HexMesh
 from ..fe.solver import Dirichlet, LoadPath
 from ..io.loaddeflection import LoadDeflectionTest
+from ..metrics.difference import difference_percent
 from ..metrics.spring_rate import SpringRate, spring_rate
 from ..parallel import SweepOptions
 from ..records import Provenance, Record, to_plain
@@ -460,13 +461,13 @@ class RateComparison(Record):
                               "regressed over the same load range",
                     "load_ranges_N": [list(r) for r in self.test_ranges_N],
                     "test_N_per_m": self.test_N_per_m, "model_N_per_m": self.model_N_per_m,
-                    "error_percent": 100.0 * (self.model_N_per_m / self.test_N_per_m - 1.0)},
+                    "error_percent": difference_percent(self.model_N_per_m, self.test_N_per_m)},
                 "fixed_range": {
                     "method": "test and FE regressed over one fixed range (table 5.2's load-control "
                               "range, 50 lbf to the maximum load)",
                     "load_range_N": list(self.fixed_range_N),
                     "test_N_per_m": self.test_fixed_N_per_m, "model_N_per_m": self.model_fixed_N_per_m,
-                    "error_percent": 100.0 * (self.model_fixed_N_per_m / self.test_fixed_N_per_m - 1.0)}}
+                    "error_percent": difference_percent(self.model_fixed_N_per_m, self.test_fixed_N_per_m)}}
 
 
 def compare_rates(case: LoadDeflectionCase, tests, rates) -> RateComparison:
